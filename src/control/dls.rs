@@ -1,0 +1,84 @@
+//! Damped least squares: `q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ v` (Buss 2004; the paper's
+//! eq. 3 and 7, with the damping written λ² so that λ is in the task's units).
+//!
+//! J is held column by column (`m × n` with `m` = 3 or 6), so `J Jᵀ` is a
+//! small fixed-size matrix whatever the robot: no allocation, and one 3×3 or
+//! 6×6 Cholesky solve per call.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+use crate::math::DVec3;
+
+/// `q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ v` for a 3×n Jacobian given by its columns.
+/// Writes `q̇` into `qd` (same length as `columns`). With λ > 0 the system is
+/// positive definite and always solvable.
+pub fn solve3(columns: &[DVec3], lambda: f64, v: DVec3, qd: &mut [f64]) {
+    let mut a = Matrix3::<f64>::identity() * (lambda * lambda);
+    for c in columns {
+        let c = Vector3::new(c.x, c.y, c.z);
+        a += c * c.transpose();
+    }
+    let y = match a.cholesky() {
+        Some(ch) => ch.solve(&Vector3::new(v.x, v.y, v.z)),
+        None => Vector3::zeros(),
+    };
+    let y = DVec3::new(y.x, y.y, y.z);
+    for (out, c) in qd.iter_mut().zip(columns) {
+        *out = c.dot(y);
+    }
+}
+
+/// `q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ [v; w]` for a 6×n Jacobian given by its linear
+/// and angular columns.
+pub fn solve6(linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVec3, qd: &mut [f64]) {
+    let mut a = Matrix6::<f64>::identity() * (lambda * lambda);
+    for (l, g) in linear.iter().zip(angular) {
+        let c = Vector6::new(l.x, l.y, l.z, g.x, g.y, g.z);
+        a += c * c.transpose();
+    }
+    let y = match a.cholesky() {
+        Some(ch) => ch.solve(&Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)),
+        None => Vector6::zeros(),
+    };
+    let (yl, yw) = (DVec3::new(y[0], y[1], y[2]), DVec3::new(y[3], y[4], y[5]));
+    for ((out, l), g) in qd.iter_mut().zip(linear).zip(angular) {
+        *out = l.dot(yl) + g.dot(yw);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn undamped_limit_is_the_pseudoinverse() {
+        // J = [e_x, e_y, e_z, e_x]: minimum-norm solution splits X evenly.
+        let cols = [DVec3::X, DVec3::Y, DVec3::Z, DVec3::X];
+        let mut qd = [0.0; 4];
+        solve3(&cols, 1e-8, DVec3::new(1.0, 2.0, 3.0), &mut qd);
+        let expect = [0.5, 2.0, 3.0, 0.5];
+        for (a, b) in qd.iter().zip(expect) {
+            assert!((a - b).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn damping_shrinks_the_step() {
+        let cols = [DVec3::X * 0.01];
+        let mut qd = [0.0];
+        solve3(&cols, 0.1, DVec3::X, &mut qd);
+        // 0.01 / (1e-4 + 1e-2) ≈ 0.99, far below the undamped 100.
+        assert!((qd[0] - 0.01 / (1e-4 + 1e-2)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn six_dof_solve_reproduces_the_twist() {
+        let lin = [DVec3::X, DVec3::Y, DVec3::Z, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO];
+        let ang = [DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+        let mut qd = [0.0; 6];
+        solve6(&lin, &ang, 1e-9, DVec3::new(1.0, 2.0, 3.0), DVec3::new(4.0, 5.0, 6.0), &mut qd);
+        for (i, v) in qd.iter().enumerate() {
+            assert!((v - (i + 1) as f64).abs() < 1e-9);
+        }
+    }
+}

@@ -1,0 +1,224 @@
+//! The paper's potential-field controller (eq. 1–8).
+//!
+//! Attraction at the tool centre point (TCP):
+//! `e = p_tcp − p_goal`, `v_att = v_ff − Kp e − Ki ∫e dt` (eq. 1–2, plus an
+//! optional feed-forward of the goal's own velocity when the goal moves),
+//! optionally `ω_att = Kr · rot(goal ← tool)` to hold the tool orientation
+//! (`kp_rot = 0` gives the paper's position-only law), mapped to joint
+//! speeds by damped least squares on the tool Jacobian (eq. 3).
+//!
+//! Repulsion at the robot point closest to the co-worker P_r:
+//! `f_rep = k_rep (d0/d_min − 1)` for `d_min < d0`, else 0 (eq. 5),
+//! saturated at `f_rep_max` (it would diverge as `d_min → 0`; at and below
+//! contact it equals `f_rep_max`); `v_rep = f_rep S` (eq. 6) with S the unit
+//! direction from the co-worker to the robot; mapped through the 3×n
+//! Jacobian of P_r on its link (eq. 7, whose `v_e.att` is a misprint for
+//! `v_rep`). The joint speeds add (eq. 8).
+//!
+//! Anti-windup: the integral is frozen while repulsion acts or the
+//! attraction is saturated at `max_tcp_speed`, and each component is clamped
+//! to ±`integral_limit`.
+//!
+//! Units: positions m, velocities m/s, `Kp` 1/s, `Ki` 1/s², `k_rep` and
+//! `f_rep` m/s (the paper's "force" is a velocity command), λ m.
+
+use crate::control::dls;
+use crate::geometry::Proximity;
+use crate::math::{DQuat, DVec3, rotation_error};
+use crate::robot::{KinematicState, LinkId, RobotModel, frame_jacobian, point_jacobian};
+
+/// Gains of the potential field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldParams {
+    /// Diagonal of Kp (1/s).
+    pub kp: DVec3,
+    /// Diagonal of Ki (1/s²).
+    pub ki: DVec3,
+    /// Orientation gain (1/s); 0 disables orientation holding.
+    pub kp_rot: f64,
+    /// DLS damping λ (m).
+    pub lambda: f64,
+    /// Repulsion gain k_rep (m/s).
+    pub k_rep: f64,
+    /// Activation distance d0 (m).
+    pub d0: f64,
+    /// Saturation of f_rep (m/s).
+    pub f_rep_max: f64,
+    /// Clamp of each component of ∫e dt (m·s).
+    pub integral_limit: f64,
+    /// Largest attraction speed |v_att| (m/s).
+    pub max_tcp_speed: f64,
+}
+
+impl FieldParams {
+    /// Repulsion magnitude f_rep for a signed distance `d` (m): eq. 5,
+    /// saturated.
+    pub fn repulsion(&self, d: f64) -> f64 {
+        if d >= self.d0 {
+            0.0
+        } else if d <= 0.0 {
+            self.f_rep_max
+        } else {
+            (self.k_rep * (self.d0 / d - 1.0)).min(self.f_rep_max)
+        }
+    }
+}
+
+/// What the attraction pulls the tool towards.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Goal {
+    /// Goal position p_goal (m, world).
+    pub position: DVec3,
+    /// Goal velocity, fed forward (m/s, world; zero for a fixed goal).
+    pub velocity: DVec3,
+    /// Goal orientation of the tool frame (used when `kp_rot > 0`).
+    pub orientation: DQuat,
+}
+
+/// The tool as the controller sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tool {
+    /// Link the TCP is attached to.
+    pub link: LinkId,
+    /// TCP position (m, world).
+    pub position: DVec3,
+    /// Tool frame orientation.
+    pub rotation: DQuat,
+}
+
+/// Inputs of one controller evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct FieldInput<'a> {
+    /// Robot model.
+    pub model: &'a RobotModel,
+    /// Kinematics at the current joint positions.
+    pub kinematics: &'a KinematicState,
+    /// The tool.
+    pub tool: Tool,
+    /// The goal.
+    pub goal: Goal,
+    /// The closest robot–co-worker pair.
+    pub proximity: Proximity,
+    /// Control period (s).
+    pub dt: f64,
+}
+
+/// The terms of one evaluation, for logging.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FieldTerms {
+    /// e = p_tcp − p_goal (m).
+    pub error: DVec3,
+    /// v_att after saturation (m/s).
+    pub v_att: DVec3,
+    /// ω_att (rad/s).
+    pub w_att: DVec3,
+    /// f_rep (m/s).
+    pub f_rep: f64,
+    /// v_rep = f_rep S (m/s).
+    pub v_rep: DVec3,
+    /// Whether v_att hit `max_tcp_speed`.
+    pub saturated: bool,
+}
+
+/// Controller state (the integral) and scratch buffers.
+#[derive(Debug, Clone)]
+pub struct PotentialField {
+    integral: DVec3,
+    tool_linear: Vec<DVec3>,
+    tool_angular: Vec<DVec3>,
+    point_linear: Vec<DVec3>,
+    qd_rep: Vec<f64>,
+}
+
+impl PotentialField {
+    /// A controller for a robot with `dof` actuated joints.
+    pub fn new(dof: usize) -> Self {
+        Self {
+            integral: DVec3::ZERO,
+            tool_linear: vec![DVec3::ZERO; dof],
+            tool_angular: vec![DVec3::ZERO; dof],
+            point_linear: vec![DVec3::ZERO; dof],
+            qd_rep: vec![0.0; dof],
+        }
+    }
+
+    /// ∫e dt (m·s).
+    pub fn integral(&self) -> DVec3 {
+        self.integral
+    }
+
+    /// The linear columns of the tool Jacobian from the last evaluation.
+    pub fn tool_jacobian_linear(&self) -> &[DVec3] {
+        &self.tool_linear
+    }
+
+    /// Evaluate eq. 1–8 and write q̇ = q̇_att + q̇_rep into `qd`.
+    pub fn command(&mut self, params: &FieldParams, input: &FieldInput<'_>, qd: &mut [f64]) -> FieldTerms {
+        let FieldInput { model, kinematics, tool, goal, proximity, dt } = *input;
+        // Attraction (eq. 1–3).
+        let error = tool.position - goal.position;
+        let mut v_att = goal.velocity - params.kp * error - params.ki * self.integral;
+        let speed = v_att.length();
+        let saturated = speed > params.max_tcp_speed;
+        if saturated {
+            v_att *= params.max_tcp_speed / speed;
+        }
+        frame_jacobian(model, kinematics, tool.link, tool.position, &mut self.tool_linear, &mut self.tool_angular);
+        let w_att = if params.kp_rot > 0.0 {
+            let w = rotation_error(goal.orientation, tool.rotation) * params.kp_rot;
+            dls::solve6(&self.tool_linear, &self.tool_angular, params.lambda, v_att, w, qd);
+            w
+        } else {
+            dls::solve3(&self.tool_linear, params.lambda, v_att, qd);
+            DVec3::ZERO
+        };
+        // Repulsion (eq. 4–7).
+        let f_rep = params.repulsion(proximity.distance);
+        let v_rep = proximity.direction * f_rep;
+        if f_rep > 0.0 {
+            point_jacobian(model, kinematics, proximity.link, proximity.robot_point, &mut self.point_linear);
+            dls::solve3(&self.point_linear, params.lambda, v_rep, &mut self.qd_rep);
+            // Eq. 8.
+            for (q, r) in qd.iter_mut().zip(&self.qd_rep) {
+                *q += r;
+            }
+        }
+        if f_rep == 0.0 && !saturated {
+            let limit = DVec3::splat(params.integral_limit);
+            self.integral = (self.integral + error * dt).clamp(-limit, limit);
+        }
+        FieldTerms { error, v_att, w_att, f_rep, v_rep, saturated }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> FieldParams {
+        FieldParams {
+            kp: DVec3::splat(1.0),
+            ki: DVec3::ZERO,
+            kp_rot: 0.0,
+            lambda: 0.1,
+            k_rep: 0.5,
+            d0: 1.0,
+            f_rep_max: 2.0,
+            integral_limit: 1.0,
+            max_tcp_speed: 1.0,
+        }
+    }
+
+    #[test]
+    fn repulsion_follows_eq5_and_saturates() {
+        let p = params();
+        assert_eq!(p.repulsion(1.2), 0.0);
+        assert_eq!(p.repulsion(1.0), 0.0);
+        assert!((p.repulsion(0.5) - 0.5).abs() < 1e-12);
+        assert_eq!(p.repulsion(0.01), 2.0);
+        assert_eq!(p.repulsion(0.0), 2.0);
+        assert_eq!(p.repulsion(-0.3), 2.0);
+        // Continuous at d0.
+        assert!(p.repulsion(0.999_999) < 1e-5);
+    }
+}

@@ -1,0 +1,265 @@
+//! Minimum distance between the robot and the co-worker, with witness
+//! points.
+//!
+//! Sign convention: the distance is **signed**: positive when the surfaces
+//! are apart, zero at contact, negative by the penetration depth when they
+//! overlap. It is never NaN. The repulsion direction `S` is a unit vector
+//! pointing from the co-worker towards the robot (the paper's
+//! `(P_r − P_o)/|P_r − P_o|` while apart, kept consistent when overlapping).
+
+use parry3d_f64::query::{self, ClosestPoints};
+use parry3d_f64::shape::Capsule as ParryCapsule;
+
+use super::capsule::{Capsule, distance_capsule_capsule};
+use super::shapes::RobotGeometry;
+use crate::human::{BODY_PARTS, Body, BodyPart};
+use crate::math::{DAffine3, DVec3, ParryPose, to_parry};
+use crate::robot::LinkId;
+
+/// Which robot geometry the distance is computed on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GeometryLevel {
+    /// Enclosing capsules, one per collision element (fast; the distance is
+    /// a lower bound of the exact one).
+    #[default]
+    Capsules,
+    /// The collision elements themselves (meshes as triangle meshes).
+    Exact,
+}
+
+/// The closest pair of points between robot and co-worker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Proximity {
+    /// Signed surface distance d_min (m).
+    pub distance: f64,
+    /// P_r: the robot point closest to the co-worker (world, m).
+    pub robot_point: DVec3,
+    /// P_o: the co-worker point closest to the robot (world, m).
+    pub human_point: DVec3,
+    /// S: unit repulsion direction, from the co-worker towards the robot.
+    pub direction: DVec3,
+    /// The robot link that holds P_r.
+    pub link: LinkId,
+    /// The body part that holds P_o.
+    pub part: BodyPart,
+    /// Index of the robot collision element (into
+    /// [`RobotGeometry::elements`]).
+    pub element: usize,
+}
+
+/// Reusable scratch space for distance queries (no allocation per query).
+#[derive(Debug, Clone)]
+pub struct DistanceQuery {
+    level: GeometryLevel,
+    world: Vec<Capsule>,
+    bounds: Vec<f64>,
+}
+
+impl DistanceQuery {
+    /// Scratch space for `geometry` at `level`.
+    pub fn new(geometry: &RobotGeometry, level: GeometryLevel) -> Self {
+        let n = geometry.elements().len();
+        Self { level, world: vec![Capsule::sphere(DVec3::ZERO, 0.0); n], bounds: vec![0.0; n * BODY_PARTS] }
+    }
+
+    /// The geometry level in use.
+    pub fn level(&self) -> GeometryLevel {
+        self.level
+    }
+
+    /// Switch the geometry level (takes effect at the next query).
+    pub fn set_level(&mut self, level: GeometryLevel) {
+        self.level = level;
+    }
+
+    /// Minimum distance between the robot (links at `link_poses`, world
+    /// frame) and the co-worker's body.
+    pub fn min_distance(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) -> Proximity {
+        for (w, e) in self.world.iter_mut().zip(geometry.elements()) {
+            *w = e.proxy.transformed(&link_poses[e.link.0]);
+        }
+        match self.level {
+            GeometryLevel::Capsules => self.capsules(geometry, body),
+            GeometryLevel::Exact => self.exact(geometry, link_poses, body),
+        }
+    }
+
+    fn capsules(&mut self, geometry: &RobotGeometry, body: &Body) -> Proximity {
+        let (hc, hr) = body.bounding_sphere();
+        // Visit elements nearest the body first so the bound prunes early.
+        let mut first = 0;
+        let mut first_lb = f64::INFINITY;
+        for (i, w) in self.world.iter().enumerate() {
+            let lb = (w.center() - hc).length() - w.bounding_radius() - hr;
+            self.bounds[i] = lb;
+            if lb < first_lb {
+                first_lb = lb;
+                first = i;
+            }
+        }
+        let mut best = Best::new();
+        self.capsule_element(first, body, &mut best);
+        for i in 0..self.world.len() {
+            if i != first && self.bounds[i] < best.distance {
+                self.capsule_element(i, body, &mut best);
+            }
+        }
+        best.finish(geometry, &self.world, body)
+    }
+
+    #[inline]
+    fn capsule_element(&self, i: usize, body: &Body, best: &mut Best) {
+        let w = &self.world[i];
+        let (wc, wr) = (w.center(), w.bounding_radius());
+        for (j, part) in body.parts.iter().enumerate() {
+            let reach = best.distance + wr + part.bounding_radius();
+            if reach <= 0.0 || (part.center() - wc).length_squared() >= reach * reach {
+                continue;
+            }
+            let (d, p, q) = distance_capsule_capsule(w, part);
+            if d < best.distance {
+                *best = Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, exact: None };
+            }
+        }
+    }
+
+    fn exact(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) -> Proximity {
+        // Capsule distances of every pair: lower bounds of the exact ones.
+        let mut first = (0, 0);
+        let mut first_lb = f64::INFINITY;
+        for (i, w) in self.world.iter().enumerate() {
+            for (j, part) in body.parts.iter().enumerate() {
+                let (d, _, _) = distance_capsule_capsule(w, part);
+                self.bounds[i * BODY_PARTS + j] = d;
+                if d < first_lb {
+                    first_lb = d;
+                    first = (i, j);
+                }
+            }
+        }
+        let mut best = Best::new();
+        self.exact_pair(geometry, link_poses, body, first.0, first.1, &mut best);
+        for i in 0..self.world.len() {
+            for j in 0..BODY_PARTS {
+                if (i, j) != first && self.bounds[i * BODY_PARTS + j] < best.distance {
+                    self.exact_pair(geometry, link_poses, body, i, j, &mut best);
+                }
+            }
+        }
+        best.finish(geometry, &self.world, body)
+    }
+
+    fn exact_pair(
+        &self,
+        geometry: &RobotGeometry,
+        link_poses: &[DAffine3],
+        body: &Body,
+        i: usize,
+        j: usize,
+        best: &mut Best,
+    ) {
+        let e = &geometry.elements()[i];
+        let pose = to_parry(&(link_poses[e.link.0] * e.exact_origin));
+        let part = &body.parts[j];
+        let capsule = ParryCapsule::new(part.a, part.b, part.radius);
+        let identity = ParryPose::IDENTITY;
+        let margin = if best.distance.is_finite() { best.distance.max(0.0) } else { f64::MAX };
+        let Ok(result) = query::closest_points(&pose, e.exact.as_ref(), &identity, &capsule, margin) else {
+            return;
+        };
+        match result {
+            ClosestPoints::WithinMargin(pr, po) => {
+                let d = (pr - po).length();
+                if d < best.distance {
+                    let dir = if d > 1e-12 { (pr - po) / d } else { fallback_direction(&self.world[i], part) };
+                    *best = Best { distance: d, element: i, part: j, axis_robot: pr, axis_human: po, exact: Some(dir) };
+                }
+            }
+            ClosestPoints::Intersecting => {
+                if let Ok(Some(c)) = query::contact(&pose, e.exact.as_ref(), &identity, &capsule, 0.0) {
+                    let d = c.dist.min(0.0);
+                    if d < best.distance {
+                        let dir = -c.normal1;
+                        let dir = if dir.is_finite() && dir.length() > 0.5 {
+                            dir.normalize()
+                        } else {
+                            fallback_direction(&self.world[i], part)
+                        };
+                        *best = Best {
+                            distance: d,
+                            element: i,
+                            part: j,
+                            axis_robot: c.point1,
+                            axis_human: c.point2,
+                            exact: Some(dir),
+                        };
+                    }
+                }
+            }
+            ClosestPoints::Disjoint => {}
+        }
+    }
+}
+
+/// Direction from the co-worker part to the robot element when the witness
+/// points coincide: between the shapes' centres, or straight up.
+fn fallback_direction(robot: &Capsule, human: &Capsule) -> DVec3 {
+    let d = robot.center() - human.center();
+    if d.length() > 1e-12 { d.normalize() } else { DVec3::Z }
+}
+
+struct Best {
+    distance: f64,
+    element: usize,
+    part: usize,
+    /// Capsule level: closest points of the two axes. Exact level: the
+    /// witness points themselves.
+    axis_robot: DVec3,
+    axis_human: DVec3,
+    /// Exact level: the repulsion direction.
+    exact: Option<DVec3>,
+}
+
+impl Best {
+    fn new() -> Self {
+        Self {
+            distance: f64::INFINITY,
+            element: 0,
+            part: 0,
+            axis_robot: DVec3::ZERO,
+            axis_human: DVec3::ZERO,
+            exact: None,
+        }
+    }
+
+    fn finish(self, geometry: &RobotGeometry, world: &[Capsule], body: &Body) -> Proximity {
+        let e = &geometry.elements()[self.element];
+        let part = BodyPart::ALL[self.part];
+        if let Some(direction) = self.exact {
+            return Proximity {
+                distance: self.distance,
+                robot_point: self.axis_robot,
+                human_point: self.axis_human,
+                direction,
+                link: e.link,
+                part,
+                element: self.element,
+            };
+        }
+        let w = &world[self.element];
+        let h = &body.parts[self.part];
+        let axis = self.axis_robot - self.axis_human;
+        let len = axis.length();
+        let direction = if len > 1e-12 { axis / len } else { fallback_direction(w, h) };
+        Proximity {
+            distance: self.distance,
+            robot_point: self.axis_robot - direction * w.radius,
+            human_point: self.axis_human + direction * h.radius,
+            direction,
+            link: e.link,
+            part,
+            element: self.element,
+        }
+    }
+}

@@ -1,0 +1,52 @@
+//! # safecell
+//!
+//! A simulator for human–robot collision avoidance in industrial cells. It
+//! reproduces Safeea & Neto, "Human-Robot Collision Avoidance for
+//! Industrial Robots: A V-REP Based Solution": a 6-DOF FANUC M-710iC/50
+//! keeps clear of a walking co-worker with a potential field (PI attraction
+//! at the tool through damped least squares, repulsion at the robot point
+//! closest to the human through that point's Jacobian).
+//!
+//! ## Data flow
+//!
+//! ```text
+//! scenario.toml ─▶ Scenario ─▶ World ─▶ step() ─▶ Frame ─▶ sinks (trace.csv, summary.json)
+//! ```
+//!
+//! * [`scenario`]: TOML schema, defaults, validation.
+//! * [`robot`]: URDF / built-in robots, forward kinematics, Jacobians.
+//! * [`human`]: capsule mannequin, walking gait, motions.
+//! * [`geometry`]: capsules, collision shapes, minimum distance.
+//! * [`control`]: potential field, DLS, joint limits, task state machine.
+//! * [`sim`]: the world, the fixed-step loop, frames, the summary.
+//! * [`output`]: atomic files, the trace writer.
+//! * [`runner`]: one scenario end to end.
+//!
+//! ## Conventions
+//!
+//! World frame = robot base frame, Z up; metres, seconds, radians; `f64`
+//! everywhere. Time is `step × dt`. Same scenario ⇒ same trace, bit for bit.
+//!
+//! ## Limitations
+//!
+//! * Rendering, plots and the interactive viewer are not part of this
+//!   version yet; `--no-render` is accepted and is the only mode.
+//! * Distances are between the robot and the co-worker only: the conveyors,
+//!   the carried object and the robot itself (self-collision) are not
+//!   obstacles.
+//! * At the `exact` level, meshes are surfaces: a body part entirely inside
+//!   a closed mesh is not detected as penetrating.
+//! * Movable joints off the controlled chain are held at 0; mimic joints on
+//!   the chain are rejected.
+
+#![warn(missing_docs)]
+
+pub mod control;
+pub mod geometry;
+pub mod human;
+pub mod math;
+pub mod output;
+pub mod robot;
+pub mod runner;
+pub mod scenario;
+pub mod sim;

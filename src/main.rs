@@ -1,0 +1,308 @@
+//! The `safecell` command line. Thin: parsing, progress display and
+//! printing; all work happens in the library.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use safecell::math::quat_of;
+use safecell::robot::{self, PackageMap, RobotSource, forward_kinematics, frame_jacobian};
+use safecell::runner;
+use safecell::scenario::Scenario;
+use safecell::sim::World;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "safecell",
+    version,
+    about = "Human-robot collision avoidance simulator for industrial cells",
+    long_about = "safecell simulates a robot cell shared with a walking co-worker. The robot keeps \
+clear with the potential-field controller of Safeea & Neto (PI attraction at the tool through \
+damped least squares, repulsion at the robot point closest to the human).\n\n\
+Start with:\n  safecell run scenarios/test1.toml      # Test 1 of the paper -> out/test1/\n  \
+safecell check scenarios/test3.toml    # validate a scenario\n  \
+safecell kin --robot builtin:fanuc_m710ic50 --q 0,0,0,0,0,0 --link flange",
+    after_help = "Scenario keys are documented in scenarios/README.md."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scenario: writes DIR/trace.csv and DIR/summary.json.
+    #[command(
+        long_about = "Run a scenario headless at its fixed control step and write DIR/trace.csv (one row \
+per step, or per output.trace_every steps) and DIR/summary.json (minimum distance, collisions, speeds, \
+time per task state, ...). Files appear only when complete.",
+        after_help = "Examples:\n  safecell run scenarios/test1.toml\n  \
+safecell run scenarios/test1.toml --set sim.dt=0.005 --out out/test1-5ms\n  \
+safecell run scenarios/test3.toml --set controller.geometry=exact --set human.seed=7"
+    )]
+    Run(RunArgs),
+    /// Validate a scenario (and the robot it names) without running it.
+    #[command(long_about = "Validate a scenario: schema, every value, and the robot it names (URDF, meshes, \
+chain, joint counts). Exit status 0 when valid, 1 with every problem listed otherwise.")]
+    Check(CheckArgs),
+    /// Forward kinematics and Jacobian of a robot, as JSON.
+    #[command(
+        long_about = "Print, as JSON, the pose of a link frame in the base frame and the 6xn Jacobian of \
+a point on that link: rows 0-2 are the point's linear velocity, rows 3-5 the link's angular velocity, \
+both in the base frame, one column per actuated joint.",
+        after_help = "Examples:\n  safecell kin --robot builtin:fanuc_m710ic50 --q 0,0,0,0,0,0\n  \
+safecell kin --robot my_arm.urdf --q 0.1,0.2,0.3 --link forearm --point 0,0,0.25 \
+--package-path my_arm=./my_arm_description"
+    )]
+    Kin(KinArgs),
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Output directory [default: out/<scenario file stem>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Do not render (the only mode in this version; accepted for scripts).
+    #[arg(long)]
+    no_render: bool,
+    #[command(flatten)]
+    overrides: Overrides,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct Overrides {
+    /// Override a scenario key, e.g. --set sim.dt=0.005 (VALUE in TOML syntax; repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+struct CheckArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+#[derive(Args, Debug)]
+struct KinArgs {
+    /// builtin:NAME or a URDF file.
+    #[arg(long, value_name = "builtin:NAME|PATH.urdf")]
+    robot: String,
+    /// Joint positions, comma-separated, one per actuated joint (rad, m).
+    #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
+    q: String,
+    /// Take --q in degrees.
+    #[arg(long)]
+    deg: bool,
+    /// Link whose frame to report [default: the tip link].
+    #[arg(long, value_name = "NAME")]
+    link: Option<String>,
+    /// Point in the link's frame for the Jacobian (m) [default: its origin].
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    point: Option<String>,
+    /// Base link of the chain [default: the root].
+    #[arg(long, value_name = "NAME")]
+    base: Option<String>,
+    /// Tip link of the chain [default: the single leaf].
+    #[arg(long, value_name = "NAME")]
+    tip: Option<String>,
+    /// Resolve package://NAME/ to DIR (repeatable; ROS_PACKAGE_PATH is also searched).
+    #[arg(long = "package-path", value_name = "NAME=DIR")]
+    package_path: Vec<String>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => cmd_run(args),
+        Command::Check(args) => cmd_check(args),
+        Command::Kin(args) => cmd_kin(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn default_out(scenario: &Path) -> PathBuf {
+    let stem = scenario.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "run".into());
+    PathBuf::from("out").join(stem)
+}
+
+fn load(path: &Path, overrides: &Overrides) -> Result<Scenario> {
+    Ok(Scenario::load(path, &overrides.set)?)
+}
+
+struct Progress {
+    bar: ProgressBar,
+    start: Instant,
+    shown: bool,
+    enabled: bool,
+}
+
+impl Progress {
+    fn new(total: u64, enabled: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} {msg} [{bar:30}] {percent:>3}%  {human_pos}/{human_len} steps  ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        Self { bar, start: Instant::now(), shown: false, enabled }
+    }
+
+    fn update(&mut self, done: u64) {
+        if self.enabled && !self.shown && self.start.elapsed() > Duration::from_millis(400) {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+            self.shown = true;
+        }
+        self.bar.set_position(done);
+    }
+
+    fn finish(self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+fn cmd_run(args: RunArgs) -> Result<ExitCode> {
+    let scenario = load(&args.scenario, &args.overrides)?;
+    let out = args.out.clone().unwrap_or_else(|| default_out(&args.scenario));
+    let interactive = std::io::stdout().is_terminal() && std::io::stderr().is_terminal() && !args.quiet;
+    let mut progress = Progress::new(scenario.steps, interactive);
+    progress.bar.set_message(scenario.name.clone());
+    let outcome = runner::run_to_dir(&scenario, &out, &mut |done, _| progress.update(done));
+    progress.finish();
+    let outcome = outcome?;
+    if !args.quiet {
+        let s = &outcome.summary;
+        println!("{}: {} steps of {} ms in {:.2} s", s.scenario, s.steps, s.dt_s * 1e3, s.wall_time_s);
+        println!(
+            "  min distance     {:.3} m at t = {:.2} s ({} <-> {})",
+            s.min_distance_m, s.min_distance_time_s, s.min_distance_link, s.min_distance_part
+        );
+        println!(
+            "  min TCP-human    x {:.3} m, y {:.3} m, floor {:.3} m",
+            s.min_tcp_separation_m.x, s.min_tcp_separation_m.y, s.min_tcp_separation_m.xy
+        );
+        println!("  collision steps  {}", s.collision_steps);
+        println!("  max TCP speed    {:.3} m/s, accel {:.2} m/s^2", s.max_tcp_speed_mps, s.max_tcp_accel_mps2);
+        println!("  avoidance time   {:.2} s, cycles completed {}", s.avoidance_time_s, s.cycles_completed);
+        println!("  final rest error {:.4} m", s.final_rest_error_m);
+        println!("wrote {} and {}", outcome.trace_path.display(), outcome.summary_path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_check(args: CheckArgs) -> Result<ExitCode> {
+    let scenario = match Scenario::load(&args.scenario, &args.overrides.set) {
+        Ok(s) => s,
+        Err(e) => {
+            for m in e.messages() {
+                eprintln!("{m}");
+            }
+            return Ok(ExitCode::from(1));
+        }
+    };
+    match World::from_scenario(&scenario) {
+        Ok(world) => {
+            let m = world.model();
+            println!(
+                "ok: {} (\"{}\"): {} steps of {} s; robot {} with {} joints, tip \"{}\"",
+                args.scenario.display(),
+                scenario.name,
+                scenario.steps,
+                scenario.dt,
+                m.name,
+                m.dof(),
+                m.link(m.tip()).name
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+fn parse_list(what: &str, text: &str) -> Result<Vec<f64>> {
+    text.split(',')
+        .map(|s| {
+            let s = s.trim();
+            s.parse::<f64>().ok().filter(|v| v.is_finite()).with_context(|| format!("{what}: \"{s}\" is not a number"))
+        })
+        .collect()
+}
+
+fn cmd_kin(args: KinArgs) -> Result<ExitCode> {
+    let mut packages = PackageMap::from_env();
+    for entry in &args.package_path {
+        let (name, dir) = PackageMap::parse_entry(entry).map_err(|e| anyhow::anyhow!("--package-path: {e}"))?;
+        packages.insert(name, dir);
+    }
+    let source = RobotSource { model: args.robot.clone(), base_link: args.base, tip_link: args.tip, packages };
+    let model = robot::load(&source, Path::new("."))?;
+    let mut q = parse_list("--q", &args.q)?;
+    if args.deg {
+        q.iter_mut().for_each(|v| *v = v.to_radians());
+    }
+    if q.len() != model.dof() {
+        let names: Vec<_> = (0..model.dof()).map(|i| model.dof_name(i)).collect();
+        bail!("--q has {} values; {} has {} actuated joints ({})", q.len(), model.name, model.dof(), names.join(", "));
+    }
+    let link = match &args.link {
+        Some(name) => model
+            .link_id(name)
+            .with_context(|| format!("--link: unknown link \"{name}\" (links: {})", model.link_names().join(", ")))?,
+        None => model.tip(),
+    };
+    let point_local = match &args.point {
+        Some(text) => {
+            let p = parse_list("--point", text)?;
+            if p.len() != 3 {
+                bail!("--point needs X,Y,Z (3 values), got {}", p.len());
+            }
+            safecell::math::DVec3::new(p[0], p[1], p[2])
+        }
+        None => safecell::math::DVec3::ZERO,
+    };
+    let mut kin = robot::KinematicState::new(&model);
+    forward_kinematics(&model, &q, &mut kin);
+    let pose = kin.link_pose(link);
+    let point = pose.transform_point3(point_local);
+    let n = model.dof();
+    let mut lin = vec![safecell::math::DVec3::ZERO; n];
+    let mut ang = vec![safecell::math::DVec3::ZERO; n];
+    frame_jacobian(&model, &kin, link, point, &mut lin, &mut ang);
+    let rows: Vec<Vec<f64>> =
+        (0..6).map(|r| (0..n).map(|c| if r < 3 { lin[c][r] } else { ang[c][r - 3] }).collect()).collect();
+    let quat = quat_of(pose);
+    let out = serde_json::json!({
+        "robot": model.name,
+        "link": model.link(link).name,
+        "joints": (0..n).map(|i| model.dof_name(i)).collect::<Vec<_>>(),
+        "q": q,
+        "position": pose.translation.to_array(),
+        "quaternion_xyzw": [quat.x, quat.y, quat.z, quat.w],
+        "point_local": point_local.to_array(),
+        "point_world": point.to_array(),
+        "jacobian": rows,
+    });
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(ExitCode::SUCCESS)
+}

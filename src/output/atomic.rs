@@ -1,0 +1,56 @@
+//! Files that appear under their final name only when complete: written to
+//! a temporary file in the same directory, then renamed over the target. An
+//! error or an interruption leaves the final name untouched.
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::OutputError;
+
+/// A file being written; [`AtomicFile::commit`] publishes it.
+#[derive(Debug)]
+pub struct AtomicFile {
+    target: PathBuf,
+    writer: BufWriter<tempfile::NamedTempFile>,
+}
+
+impl AtomicFile {
+    /// Start writing `target` (its directory must exist).
+    pub fn create(target: &Path) -> Result<Self, OutputError> {
+        let dir = target.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let tmp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".partial")
+            .tempfile_in(dir)
+            .map_err(|source| OutputError::Io { path: target.to_path_buf(), source })?;
+        Ok(Self { target: target.to_path_buf(), writer: BufWriter::with_capacity(1 << 20, tmp) })
+    }
+
+    /// The final path.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Flush, sync and rename into place.
+    pub fn commit(self) -> Result<PathBuf, OutputError> {
+        let target = self.target;
+        let io = |source| OutputError::Io { path: target.clone(), source };
+        let tmp = self.writer.into_inner().map_err(|e| io(e.into_error()))?;
+        tmp.as_file().sync_all().map_err(io)?;
+        tmp.persist(&target).map_err(|e| io(e.error))?;
+        Ok(target)
+    }
+
+    /// Write all of `bytes`.
+    pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+        self.writer.write_all(bytes).map_err(|source| OutputError::Io { path: self.target.clone(), source })
+    }
+}
+
+/// Write a whole file atomically.
+pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<PathBuf, OutputError> {
+    let mut f = AtomicFile::create(target)?;
+    f.write_all(bytes)?;
+    f.commit()
+}

@@ -1,0 +1,80 @@
+//! Running a scenario end to end: build the world, step it, stream the
+//! trace, accumulate the summary, publish both files atomically.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::output::{OutputError, TraceWriter, write_atomic};
+use crate::scenario::Scenario;
+use crate::sim::{self, FrameSink, SimError, Summary, SummaryBuilder, World};
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// The world could not be built.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// The summary (also in `summary.json`).
+    pub summary: Summary,
+    /// Path of `trace.csv`.
+    pub trace_path: PathBuf,
+    /// Path of `summary.json`.
+    pub summary_path: PathBuf,
+}
+
+/// How often the progress callback is called (steps).
+pub const PROGRESS_EVERY: u64 = 2000;
+
+/// Run a scenario and write `out_dir/trace.csv` and `out_dir/summary.json`.
+/// `progress(done, total)` is called every [`PROGRESS_EVERY`] steps and at
+/// the end.
+pub fn run_to_dir(
+    scenario: &Scenario,
+    out_dir: &Path,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<RunOutcome, RunError> {
+    let mut world = World::from_scenario(scenario)?;
+    std::fs::create_dir_all(out_dir).map_err(|source| OutputError::Io { path: out_dir.to_path_buf(), source })?;
+    let link_names = world.model().links().iter().map(|l| l.name.clone()).collect();
+    let mut trace =
+        TraceWriter::create(&out_dir.join("trace.csv"), world.model().dof(), link_names, scenario.trace_every)?;
+    let mut summary = SummaryBuilder::new(sim::summary_context(scenario, &world));
+    let start = Instant::now();
+    let total = scenario.steps;
+    let mut done = 0;
+    while done < total {
+        let chunk = PROGRESS_EVERY.min(total - done);
+        sim::run(&mut world, chunk, |frame| {
+            let Ok(()) = summary.record(frame);
+            trace.record(frame)
+        })?;
+        done += chunk;
+        progress(done, total);
+    }
+    let summary = summary.finish(start.elapsed().as_secs_f64());
+    let summary_path = out_dir.join("summary.json");
+    let mut json = serde_json::to_vec_pretty(&summary)
+        .map_err(|source| OutputError::Json { path: summary_path.clone(), source })?;
+    json.push(b'\n');
+    let trace_path = trace.commit()?;
+    write_atomic(&summary_path, &json)?;
+    Ok(RunOutcome { summary, trace_path, summary_path })
+}
+
+/// Run a scenario headless without writing anything; returns the summary.
+pub fn simulate(scenario: &Scenario) -> Result<Summary, SimError> {
+    let mut world = World::from_scenario(scenario)?;
+    let mut summary = SummaryBuilder::new(sim::summary_context(scenario, &world));
+    let start = Instant::now();
+    let Ok(()) = sim::run(&mut world, scenario.steps, |frame| summary.record(frame));
+    Ok(summary.finish(start.elapsed().as_secs_f64()))
+}

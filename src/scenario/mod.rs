@@ -1,0 +1,186 @@
+//! Scenarios: TOML files that describe one run (time base, robot,
+//! controller, co-worker, task, outputs).
+//!
+//! [`Scenario::load`] reads a file, applies `--set KEY=VALUE` overrides,
+//! checks it against the schema ([`schema`], unknown keys rejected) and
+//! validates every value ([`validate`]). Errors name the file, the key and
+//! the reason — `scenarios/x.toml: controller.d0 = -1: must be > 0 (line 12)`
+//! — and TOML syntax errors give line and column. All problems found are
+//! reported together.
+
+pub mod schema;
+mod source;
+pub mod validate;
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+pub use schema::ScenarioFile;
+pub use validate::{HomePose, HumanSpec, LayoutSpec, RobotSpec, SwitchSpec, TaskSpec};
+
+use crate::control::FieldParams;
+use crate::geometry::GeometryLevel;
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Display name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The file it came from.
+    pub path: PathBuf,
+    /// Directory that relative paths in the file are taken from.
+    pub base_dir: PathBuf,
+    /// Control period (s).
+    pub dt: f64,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Number of control steps, `round(duration / dt)`.
+    pub steps: u64,
+    /// Robot.
+    pub robot: RobotSpec,
+    /// Potential-field gains.
+    pub controller: FieldParams,
+    /// Distance geometry level.
+    pub geometry: GeometryLevel,
+    /// Co-worker.
+    pub human: HumanSpec,
+    /// Task.
+    pub task: TaskSpec,
+    /// Trace decimation (every k-th step).
+    pub trace_every: u32,
+    /// The file as read, after overrides and defaults.
+    pub file: ScenarioFile,
+}
+
+/// One problem with a scenario.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Issue {
+    /// Dotted key, e.g. `controller.d0` or `human.waypoints[1].speed`.
+    pub key: String,
+    /// The offending value as written, when there is one.
+    pub value: Option<String>,
+    /// What is wrong.
+    pub reason: String,
+    /// Line in the file, when the key is written there.
+    pub line: Option<usize>,
+    /// Whether the value came from `--set`.
+    pub from_override: bool,
+}
+
+impl fmt::Display for Issue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.value {
+            Some(v) => write!(f, "{} = {}: {}", self.key, v, self.reason)?,
+            None => write!(f, "{}: {}", self.key, self.reason)?,
+        }
+        if self.from_override {
+            write!(f, " (set by --set)")
+        } else if let Some(line) = self.line {
+            write!(f, " (line {line})")
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Why a scenario could not be loaded.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: cannot read scenario: {source}", path = path.display())]
+    Read {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML.
+    #[error("{path}:{line}:{column}: TOML syntax error: {message}", path = path.display())]
+    Syntax {
+        /// File.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// Parser message.
+        message: String,
+    },
+    /// A `--set` argument is malformed.
+    #[error("--set {arg}: {reason}")]
+    Override {
+        /// The argument as given.
+        arg: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// One or more values are invalid.
+    #[error("{}", list(path, issues))]
+    Invalid {
+        /// File.
+        path: PathBuf,
+        /// Every problem found.
+        issues: Vec<Issue>,
+    },
+}
+
+fn list(path: &Path, issues: &[Issue]) -> String {
+    let lines: Vec<String> = issues.iter().map(|i| format!("{}: {i}", path.display())).collect();
+    lines.join("\n")
+}
+
+impl ScenarioError {
+    /// The individual problems (one for syntax and read errors).
+    pub fn messages(&self) -> Vec<String> {
+        match self {
+            ScenarioError::Invalid { path, issues } => {
+                issues.iter().map(|i| format!("{}: {i}", path.display())).collect()
+            }
+            other => vec![other.to_string()],
+        }
+    }
+}
+
+impl Scenario {
+    /// Load and validate a scenario file, applying `overrides` (each
+    /// `KEY=VALUE`, VALUE in TOML syntax; bare words are strings).
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { path: path.into(), source })?;
+        Self::from_str(&text, path, overrides)
+    }
+
+    /// [`Scenario::load`] from text; `path` names the file in messages and
+    /// anchors relative paths.
+    pub fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| source::line_col(text, s.start));
+            ScenarioError::Syntax { path: path.into(), line, column, message: e.message().trim().to_string() }
+        })?;
+        let mut overridden = Vec::new();
+        for arg in overrides {
+            overridden.push(source::apply_override(&mut table, arg)?);
+        }
+        let locate = |mut issues: Vec<Issue>| {
+            for issue in &mut issues {
+                issue.from_override = overridden.iter().any(|k| source::same_or_inside(&issue.key, k));
+                if !issue.from_override {
+                    issue.line = source::line_of_key(text, &issue.key);
+                }
+            }
+            ScenarioError::Invalid { path: path.into(), issues }
+        };
+        let file: ScenarioFile = match serde_path_to_error::deserialize(toml::Value::Table(table.clone())) {
+            Ok(f) => f,
+            Err(e) => {
+                let key = e.path().to_string();
+                let reason = source::explain_serde(e.inner().to_string().trim());
+                let value = source::value_at(&table, &key);
+                return Err(locate(vec![Issue { key, value, reason, line: None, from_override: false }]));
+            }
+        };
+        validate::validate(file, path).map_err(locate)
+    }
+}

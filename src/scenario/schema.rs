@@ -1,0 +1,411 @@
+//! The scenario file format, as serde reads it (`deny_unknown_fields`
+//! everywhere). Every key has a documented default; `scenarios/README.md`
+//! is the user-facing reference and must stay in step with this file.
+//!
+//! Units: m, s, m/s, rad unless the key name says `_deg`.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::GeometryLevel;
+
+/// A whole scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Display name (default: the file stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// `[sim]`.
+    #[serde(default)]
+    pub sim: SimSection,
+    /// `[robot]`.
+    #[serde(default)]
+    pub robot: RobotSection,
+    /// `[controller]`.
+    #[serde(default)]
+    pub controller: ControllerSection,
+    /// `[human]`.
+    #[serde(default)]
+    pub human: HumanSection,
+    /// `[task]`.
+    #[serde(default)]
+    pub task: TaskSection,
+    /// `[output]`.
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+/// `[sim]`: time base.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSection {
+    /// Control period (s). Default 0.001.
+    pub dt: f64,
+    /// Simulated time (s). Default 60.
+    pub duration: f64,
+}
+
+impl Default for SimSection {
+    fn default() -> Self {
+        Self { dt: 0.001, duration: 60.0 }
+    }
+}
+
+/// A number or a list of numbers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    /// The same value for every element.
+    One(f64),
+    /// One value per element.
+    Many(Vec<f64>),
+}
+
+/// `[robot]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotSection {
+    /// `builtin:NAME` or a URDF path relative to the scenario file.
+    /// Default `builtin:fanuc_m710ic50`.
+    pub model: String,
+    /// Base link of the chain (default: the root link).
+    pub base_link: Option<String>,
+    /// Tip (tool) link (default: the single leaf link).
+    pub tip_link: Option<String>,
+    /// `package://NAME` → directory (relative to the scenario file).
+    pub package_paths: BTreeMap<String, String>,
+    /// TCP offset in the tip link's frame (m). Default [0, 0, 0].
+    pub tcp_offset: [f64; 3],
+    /// Joint acceleration limits (rad/s² or m/s²): one value for all joints
+    /// or one per joint. Default 10; the URDF's own `acceleration` limits,
+    /// where given, take precedence when lower.
+    pub max_joint_accel: OneOrMany,
+    /// Time constant of the joint drives (s): each joint follows the
+    /// commanded velocity through a first-order lag. 0 = ideal drives.
+    /// Default 0.
+    pub drive_time_constant: f64,
+}
+
+impl Default for RobotSection {
+    fn default() -> Self {
+        Self {
+            model: "builtin:fanuc_m710ic50".to_string(),
+            base_link: None,
+            tip_link: None,
+            package_paths: BTreeMap::new(),
+            tcp_offset: [0.0; 3],
+            max_joint_accel: OneOrMany::One(10.0),
+            drive_time_constant: 0.0,
+        }
+    }
+}
+
+/// A diagonal gain: one value for X, Y and Z or three values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Gain3 {
+    /// Same gain on every axis.
+    One(f64),
+    /// Per-axis gains.
+    Three([f64; 3]),
+}
+
+impl Gain3 {
+    /// As a per-axis array.
+    pub fn to_array(&self) -> [f64; 3] {
+        match self {
+            Gain3::One(v) => [*v; 3],
+            Gain3::Three(a) => *a,
+        }
+    }
+}
+
+/// `[controller]`: the potential field's gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSection {
+    /// Kp diagonal (1/s). Default 1.5.
+    pub kp: Gain3,
+    /// Ki diagonal (1/s²). Default 0.3.
+    pub ki: Gain3,
+    /// Orientation hold gain (1/s); 0 = position-only as in the paper.
+    /// Default 0.
+    pub kp_rot: f64,
+    /// DLS damping λ (m). Default 0.1.
+    pub lambda: f64,
+    /// Repulsion gain k_rep (m/s). Default 0.5.
+    pub k_rep: f64,
+    /// Repulsion activation distance d0 (m). Default 1.0.
+    pub d0: f64,
+    /// Saturation of f_rep (m/s). Default 2.0.
+    pub f_rep_max: f64,
+    /// Anti-windup clamp of each component of ∫e dt (m·s). Default 0.2.
+    pub integral_limit: f64,
+    /// Largest attraction speed (m/s). Default 1.0.
+    pub max_tcp_speed: f64,
+    /// Distance geometry: `capsules` (default) or `exact`.
+    pub geometry: GeometryLevel,
+}
+
+impl Default for ControllerSection {
+    fn default() -> Self {
+        Self {
+            kp: Gain3::One(1.5),
+            ki: Gain3::One(0.3),
+            kp_rot: 0.0,
+            lambda: 0.1,
+            k_rep: 0.5,
+            d0: 1.0,
+            f_rep_max: 2.0,
+            integral_limit: 0.2,
+            max_tcp_speed: 1.0,
+            geometry: GeometryLevel::Capsules,
+        }
+    }
+}
+
+/// The co-worker's motions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// Stand still at `from`.
+    #[default]
+    Stand,
+    /// Back and forth between `from` and `to`.
+    Oscillate,
+    /// From `from` to `to`, pause, retreat.
+    Approach,
+    /// Through `waypoints`.
+    Waypoints,
+    /// Seeded random walk in `area`.
+    Random,
+}
+
+/// One waypoint in `human.waypoints`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointEntry {
+    /// Position (m).
+    pub at: [f64; 2],
+    /// Cruise speed on the way there (m/s). Default: `human.speed`.
+    #[serde(default)]
+    pub speed: Option<f64>,
+    /// Standing time after arriving (s). Default 0.
+    #[serde(default)]
+    pub pause: f64,
+}
+
+/// A rectangle on the floor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Area {
+    /// Lower corner (m).
+    pub min: [f64; 2],
+    /// Upper corner (m).
+    pub max: [f64; 2],
+}
+
+/// `[human]`: the co-worker.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HumanSection {
+    /// Standing height (m). Default 1.75.
+    pub height: f64,
+    /// Motion kind. Default `stand`.
+    pub motion: MotionKind,
+    /// Start point (m). Default [4, 0].
+    pub from: Option<[f64; 2]>,
+    /// Turn-around / target point (oscillate, approach).
+    pub to: Option<[f64; 2]>,
+    /// Cruise speed (m/s): oscillate, approach, default for waypoints.
+    pub speed: Option<f64>,
+    /// Facing direction when standing (deg). Default 180 (towards −X).
+    pub heading_deg: f64,
+    /// Oscillate: there-and-back cycles (default: until the end).
+    pub cycles: Option<u32>,
+    /// Approach: time at the target (s). Default 0.
+    pub pause: Option<f64>,
+    /// Approach: walk back to `from` afterwards. Default true.
+    pub retreat: Option<bool>,
+    /// Approach: retreat speed (m/s). Default: `speed`.
+    pub retreat_speed: Option<f64>,
+    /// Waypoints: the list.
+    pub waypoints: Option<Vec<WaypointEntry>>,
+    /// Waypoints: start over after the last. Default false.
+    pub repeat: Option<bool>,
+    /// Random: the rectangle to stay in.
+    pub area: Option<Area>,
+    /// Random: cruise speed range (m/s). Default [0.2, 0.6].
+    pub speed_range: Option<[f64; 2]>,
+    /// Random: leg length range (m). Default [0.5, 2.0].
+    pub leg_range: Option<[f64; 2]>,
+    /// Random: largest heading change per leg (deg). Default 120.
+    pub max_turn_deg: Option<f64>,
+    /// Random: probability of a pause after a leg. Default 0.3.
+    pub pause_probability: Option<f64>,
+    /// Random: pause duration range (s). Default [0.5, 3.0].
+    pub pause_range: Option<[f64; 2]>,
+    /// Random: seed. Default 1.
+    pub seed: Option<u64>,
+    /// Walking acceleration (m/s²). Default 0.5.
+    pub accel: f64,
+    /// Turning rate (deg/s). Default 120.
+    pub turn_rate_deg: f64,
+    /// Standing time before the motion starts (s). Default 0.
+    pub start_delay: f64,
+}
+
+impl Default for HumanSection {
+    fn default() -> Self {
+        Self {
+            height: 1.75,
+            motion: MotionKind::Stand,
+            from: None,
+            to: None,
+            speed: None,
+            heading_deg: 180.0,
+            cycles: None,
+            pause: None,
+            retreat: None,
+            retreat_speed: None,
+            waypoints: None,
+            repeat: None,
+            area: None,
+            speed_range: None,
+            leg_range: None,
+            max_turn_deg: None,
+            pause_probability: None,
+            pause_range: None,
+            seed: None,
+            accel: 0.5,
+            turn_rate_deg: 120.0,
+            start_delay: 0.0,
+        }
+    }
+}
+
+/// Task kinds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TaskMode {
+    /// Keep the resting pose.
+    #[default]
+    Hold,
+    /// Pick and place between two conveyors.
+    PickAndPlace,
+}
+
+/// A conveyor in the scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConveyorEntry {
+    /// Upstream end of the centre line (m).
+    pub start: [f64; 2],
+    /// Downstream end (m).
+    pub end: [f64; 2],
+    /// Belt surface height (m). Default 0.8.
+    #[serde(default = "default_belt_height")]
+    pub height: f64,
+    /// Belt width (m). Default 0.5.
+    #[serde(default = "default_belt_width")]
+    pub width: f64,
+    /// Belt speed (m/s). Default 0.25.
+    #[serde(default = "default_belt_speed")]
+    pub speed: f64,
+}
+
+fn default_belt_height() -> f64 {
+    0.8
+}
+fn default_belt_width() -> f64 {
+    0.5
+}
+fn default_belt_speed() -> f64 {
+    0.25
+}
+
+/// `[task]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TaskSection {
+    /// `hold` (default) or `pick_and_place`.
+    pub mode: TaskMode,
+    /// Resting (hold) or home (pick_and_place) joint positions (rad, m).
+    pub home_q: Option<Vec<f64>>,
+    /// The same in degrees (revolute joints only).
+    pub home_q_deg: Option<Vec<f64>>,
+    /// Enter Avoid below this distance (m). Default: `controller.d0`.
+    pub safety_distance: Option<f64>,
+    /// Leave Avoid above safety_distance + this (m). Default 0.1.
+    pub hysteresis: f64,
+    /// …after this long clear (s). Default 0.5.
+    pub clear_time: f64,
+    /// Supply conveyor (pick_and_place).
+    pub conveyor_a: Option<ConveyorEntry>,
+    /// Take-away conveyor (pick_and_place).
+    pub conveyor_b: Option<ConveyorEntry>,
+    /// Object size (m). Default [0.3, 0.2, 0.15].
+    pub object_size: [f64; 3],
+    /// The object stops this far before conveyor A's end (m). Default 0.25.
+    pub pick_before_end: f64,
+    /// It is placed this far after conveyor B's start (m). Default 0.3.
+    pub place_after_start: f64,
+    /// Approach height above grasp and place points (m). Default 0.25.
+    pub approach_height: f64,
+    /// Via points between pick and place approaches (m). Default none.
+    pub via: Vec<[f64; 3]>,
+    /// Nominal tool speed (m/s). Default 0.6.
+    pub tool_speed: f64,
+    /// Nominal tool acceleration (m/s²). Default 1.0.
+    pub tool_accel: f64,
+    /// Dwell at the pick (s). Default 0.5.
+    pub pick_time: f64,
+    /// Dwell at the place (s). Default 0.5.
+    pub place_time: f64,
+    /// Distance at which a path end counts as reached (m). Default 0.01.
+    pub tolerance: f64,
+}
+
+impl Default for TaskSection {
+    fn default() -> Self {
+        Self {
+            mode: TaskMode::Hold,
+            home_q: None,
+            home_q_deg: None,
+            safety_distance: None,
+            hysteresis: 0.1,
+            clear_time: 0.5,
+            conveyor_a: None,
+            conveyor_b: None,
+            object_size: [0.3, 0.2, 0.15],
+            pick_before_end: 0.25,
+            place_after_start: 0.3,
+            approach_height: 0.25,
+            via: Vec::new(),
+            tool_speed: 0.6,
+            tool_accel: 1.0,
+            pick_time: 0.5,
+            place_time: 0.5,
+            tolerance: 0.01,
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSection {
+    /// Write every k-th control step to trace.csv. Default 1.
+    pub trace_every: u32,
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self { trace_every: 1 }
+    }
+}

@@ -1,0 +1,143 @@
+//! Working with the scenario's TOML text: positions of keys for messages,
+//! and `--set KEY=VALUE` overrides.
+
+use super::ScenarioError;
+
+/// 1-based line and column of a byte offset.
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+enum Segment<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+/// `a.b[2].c` → `a`, `b`, 2, `c`.
+fn segments(key: &str) -> Vec<Segment<'_>> {
+    let mut out = Vec::new();
+    for part in key.split('.') {
+        let (name, mut rest) = part.split_once('[').map_or((part, ""), |(n, r)| (n, r));
+        if !name.is_empty() {
+            out.push(Segment::Key(name));
+        }
+        while let Some((idx, after)) = rest.split_once(']') {
+            if let Ok(i) = idx.parse() {
+                out.push(Segment::Index(i));
+            }
+            rest = after.strip_prefix('[').unwrap_or(after);
+        }
+    }
+    out
+}
+
+/// The line where `key` is written in `text`, if it is.
+pub(crate) fn line_of_key(text: &str, key: &str) -> Option<usize> {
+    let root = toml::de::DeTable::parse(text).ok()?;
+    let segs = segments(key);
+    let Some(Segment::Key(first)) = segs.first() else { return None };
+    let (_, mut value) = root.get_ref().iter().find(|(k, _)| k.get_ref() == first)?;
+    for seg in &segs[1..] {
+        value = match seg {
+            Segment::Key(k) => value.get_ref().get(*k)?,
+            Segment::Index(i) => value.get_ref().get(*i)?,
+        };
+    }
+    Some(line_col(text, value.span().start).0)
+}
+
+/// The value at `key` in a parsed table, as TOML text.
+pub(crate) fn value_at(table: &toml::Table, key: &str) -> Option<String> {
+    let segs = segments(key);
+    let Some(Segment::Key(first)) = segs.first() else { return None };
+    let mut value = table.get(*first)?;
+    for seg in &segs[1..] {
+        value = match seg {
+            Segment::Key(k) => value.get(*k)?,
+            Segment::Index(i) => value.get(*i)?,
+        };
+    }
+    match value {
+        toml::Value::Table(_) => None,
+        v => Some(v.to_string()),
+    }
+}
+
+/// Whether an issue at `issue_key` concerns the overridden `set_key`.
+pub(crate) fn same_or_inside(issue_key: &str, set_key: &str) -> bool {
+    let within = |a: &str, b: &str| a == b || a.starts_with(&format!("{b}.")) || a.starts_with(&format!("{b}["));
+    within(issue_key, set_key) || within(set_key, issue_key)
+}
+
+/// Rewrite serde's messages where they are cryptic.
+pub(crate) fn explain_serde(message: &str) -> String {
+    if message.contains("untagged enum Gain3") {
+        "expected a number or an array of 3 numbers".to_string()
+    } else if message.contains("untagged enum OneOrMany") {
+        "expected a number or an array of numbers".to_string()
+    } else {
+        message.to_string()
+    }
+}
+
+/// Apply one `KEY=VALUE` override to the table; returns the key.
+pub(crate) fn apply_override(table: &mut toml::Table, arg: &str) -> Result<String, ScenarioError> {
+    let bad = |reason: &str| ScenarioError::Override { arg: arg.to_string(), reason: reason.to_string() };
+    let (key, raw) = arg.split_once('=').ok_or_else(|| bad("expected KEY=VALUE, e.g. --set sim.dt=0.005"))?;
+    let key = key.trim();
+    let raw = raw.trim();
+    if key.is_empty() {
+        return Err(bad("the key is empty"));
+    }
+    if key.contains('[') || key.contains(']') {
+        return Err(bad("array elements cannot be set one by one: set the whole array, e.g. KEY=[1, 2, 3]"));
+    }
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(bad("the key has an empty component"));
+    }
+    let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.to_string())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let (last, parents) = parts.split_last().ok_or_else(|| bad("the key is empty"))?;
+    let mut cursor = table;
+    for (i, p) in parents.iter().enumerate() {
+        let entry = cursor.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        cursor = match entry {
+            toml::Value::Table(t) => t,
+            _ => return Err(bad(&format!("{} is not a table", parts[..=i].join(".")))),
+        };
+    }
+    cursor.insert(last.to_string(), value);
+    Ok(key.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_of_nested_keys() {
+        let text = "[sim]\ndt = 0.001\n\n[human]\nwaypoints = [\n  { at = [1, 2], speed = 0.3 },\n  { at = [3, 4], speed = -1 },\n]\n";
+        assert_eq!(line_of_key(text, "sim.dt"), Some(2));
+        assert_eq!(line_of_key(text, "human.waypoints[1].speed"), Some(7));
+        assert_eq!(line_of_key(text, "sim.duration"), None);
+    }
+
+    #[test]
+    fn overrides_parse_toml_or_strings() {
+        let mut t = toml::Table::new();
+        apply_override(&mut t, "sim.dt=0.005").unwrap();
+        apply_override(&mut t, "controller.geometry=exact").unwrap();
+        apply_override(&mut t, "controller.kp=[1, 2, 3]").unwrap();
+        assert_eq!(t["sim"]["dt"].as_float(), Some(0.005));
+        assert_eq!(t["controller"]["geometry"].as_str(), Some("exact"));
+        assert_eq!(t["controller"]["kp"].as_array().map(Vec::len), Some(3));
+        assert!(apply_override(&mut t, "sim.dt").is_err());
+        assert!(apply_override(&mut t, "sim.dt.x=1").is_err());
+    }
+}

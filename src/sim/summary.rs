@@ -1,0 +1,223 @@
+//! Run summary: figures computed over **every** control step (not only the
+//! steps written to the trace).
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::frame::{Frame, FrameSink};
+use crate::control::TaskState;
+use crate::math::DVec3;
+
+/// Smallest TCP-to-reference-point separations (m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Separation {
+    /// min |x_tcp − x_ref|.
+    pub x: f64,
+    /// min |y_tcp − y_ref|.
+    pub y: f64,
+    /// min of the floor-plane distance.
+    pub xy: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario file.
+    pub scenario_file: String,
+    /// Robot name and source.
+    pub robot: String,
+    /// Distance geometry level.
+    pub geometry: String,
+    /// Control period (s).
+    pub dt_s: f64,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Control steps.
+    pub steps: u64,
+    /// Smallest signed robot–co-worker distance (m).
+    pub min_distance_m: f64,
+    /// When it happened (s).
+    pub min_distance_time_s: f64,
+    /// Robot link holding P_r then.
+    pub min_distance_link: String,
+    /// Body part holding P_o then.
+    pub min_distance_part: String,
+    /// Smallest TCP–reference point separations.
+    pub min_tcp_separation_m: Separation,
+    /// Steps with d_min ≤ 0.
+    pub collision_steps: u64,
+    /// Largest TCP speed (m/s).
+    pub max_tcp_speed_mps: f64,
+    /// Largest TCP acceleration, |Δv|/dt between steps (m/s²).
+    pub max_tcp_accel_mps2: f64,
+    /// Largest |q̇ᵢ| / limitᵢ.
+    pub max_joint_speed_ratio: f64,
+    /// Σ |Δqᵢ| per joint (rad or m).
+    pub joint_travel_rad: Vec<f64>,
+    /// Time with f_rep > 0 (s).
+    pub avoidance_time_s: f64,
+    /// Objects placed.
+    pub cycles_completed: u32,
+    /// Time in each task state (s).
+    pub time_in_state_s: BTreeMap<String, f64>,
+    /// TCP distance to its resting/home position at the end (m).
+    pub final_rest_error_m: f64,
+    /// Wall-clock time of the run (s); the only field that is not
+    /// deterministic.
+    pub wall_time_s: f64,
+}
+
+/// Static facts the summary reports alongside the accumulated figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryContext {
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario file.
+    pub scenario_file: String,
+    /// Robot description.
+    pub robot: String,
+    /// Distance geometry level.
+    pub geometry: String,
+    /// Control period (s).
+    pub dt: f64,
+    /// Per-joint speed limits.
+    pub velocity_limits: Vec<f64>,
+    /// Link names by `LinkId`.
+    pub link_names: Vec<String>,
+    /// Resting/home TCP position (m).
+    pub rest: DVec3,
+    /// States the task can report, listed in the summary even at 0 s.
+    pub states: Vec<TaskState>,
+}
+
+/// Accumulates a [`Summary`] frame by frame.
+#[derive(Debug, Clone)]
+pub struct SummaryBuilder {
+    ctx: SummaryContext,
+    steps: u64,
+    min_distance: f64,
+    min_time: f64,
+    min_link: usize,
+    min_part: &'static str,
+    sep: Separation,
+    collisions: u64,
+    max_speed: f64,
+    max_accel: f64,
+    max_ratio: f64,
+    travel: Vec<f64>,
+    avoid_steps: u64,
+    cycles: u32,
+    state_steps: [u64; TaskState::ALL.len()],
+    last_velocity: Option<DVec3>,
+    last_tcp: DVec3,
+    last_time: f64,
+}
+
+impl SummaryBuilder {
+    /// An empty accumulator.
+    pub fn new(ctx: SummaryContext) -> Self {
+        let n = ctx.velocity_limits.len();
+        Self {
+            ctx,
+            steps: 0,
+            min_distance: f64::INFINITY,
+            min_time: 0.0,
+            min_link: 0,
+            min_part: "",
+            sep: Separation { x: f64::INFINITY, y: f64::INFINITY, xy: f64::INFINITY },
+            collisions: 0,
+            max_speed: 0.0,
+            max_accel: 0.0,
+            max_ratio: 0.0,
+            travel: vec![0.0; n],
+            avoid_steps: 0,
+            cycles: 0,
+            state_steps: [0; TaskState::ALL.len()],
+            last_velocity: None,
+            last_tcp: DVec3::ZERO,
+            last_time: 0.0,
+        }
+    }
+
+    /// The summary so far. `wall_time_s` is the caller's measurement.
+    pub fn finish(&self, wall_time_s: f64) -> Summary {
+        let dt = self.ctx.dt;
+        let mut time_in_state = BTreeMap::new();
+        for s in &self.ctx.states {
+            time_in_state.insert(s.name().to_string(), self.state_steps[s.index()] as f64 * dt);
+        }
+        for s in TaskState::ALL {
+            if self.state_steps[s.index()] > 0 {
+                time_in_state.insert(s.name().to_string(), self.state_steps[s.index()] as f64 * dt);
+            }
+        }
+        Summary {
+            scenario: self.ctx.scenario.clone(),
+            scenario_file: self.ctx.scenario_file.clone(),
+            robot: self.ctx.robot.clone(),
+            geometry: self.ctx.geometry.clone(),
+            dt_s: dt,
+            duration_s: self.steps as f64 * dt,
+            steps: self.steps,
+            min_distance_m: self.min_distance,
+            min_distance_time_s: self.min_time,
+            min_distance_link: self.ctx.link_names.get(self.min_link).cloned().unwrap_or_default(),
+            min_distance_part: self.min_part.to_string(),
+            min_tcp_separation_m: self.sep,
+            collision_steps: self.collisions,
+            max_tcp_speed_mps: self.max_speed,
+            max_tcp_accel_mps2: self.max_accel,
+            max_joint_speed_ratio: self.max_ratio,
+            joint_travel_rad: self.travel.clone(),
+            avoidance_time_s: self.avoid_steps as f64 * dt,
+            cycles_completed: self.cycles,
+            time_in_state_s: time_in_state,
+            final_rest_error_m: (self.last_tcp - self.ctx.rest).length(),
+            wall_time_s,
+        }
+    }
+}
+
+impl FrameSink for SummaryBuilder {
+    type Error = std::convert::Infallible;
+
+    fn record(&mut self, f: &Frame<'_>) -> Result<(), Self::Error> {
+        let dt = self.ctx.dt;
+        self.steps += 1;
+        let d = f.proximity.distance;
+        if d < self.min_distance {
+            self.min_distance = d;
+            self.min_time = f.time;
+            self.min_link = f.proximity.link.0;
+            self.min_part = f.proximity.part.name();
+        }
+        if d <= 0.0 {
+            self.collisions += 1;
+        }
+        let r = f.body.reference;
+        let gap = f.tcp - r;
+        self.sep.x = self.sep.x.min(gap.x.abs());
+        self.sep.y = self.sep.y.min(gap.y.abs());
+        self.sep.xy = self.sep.xy.min(gap.truncate().length());
+        self.max_speed = self.max_speed.max(f.tcp_velocity.length());
+        if let Some(v) = self.last_velocity {
+            self.max_accel = self.max_accel.max((f.tcp_velocity - v).length() / dt);
+        }
+        self.last_velocity = Some(f.tcp_velocity);
+        for ((travel, qd), lim) in self.travel.iter_mut().zip(f.qd).zip(&self.ctx.velocity_limits) {
+            *travel += qd.abs() * dt;
+            self.max_ratio = self.max_ratio.max(qd.abs() / lim);
+        }
+        if f.terms.f_rep > 0.0 {
+            self.avoid_steps += 1;
+        }
+        self.state_steps[f.state.index()] += 1;
+        self.cycles = f.cycles;
+        self.last_tcp = f.tcp;
+        self.last_time = f.time;
+        Ok(())
+    }
+}
