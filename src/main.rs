@@ -256,7 +256,7 @@ fn cmd_kin(args: KinArgs) -> Result<ExitCode> {
         packages.insert(name, dir);
     }
     let source = RobotSource { model: args.robot.clone(), base_link: args.base, tip_link: args.tip, packages };
-    let model = robot::load(&source, Path::new("."))?;
+    let model = robot::load(&source, Path::new(""))?;
     let mut q = parse_list("--q", &args.q)?;
     if args.deg {
         q.iter_mut().for_each(|v| *v = v.to_radians());

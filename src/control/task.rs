@@ -512,12 +512,15 @@ impl PickAndPlace {
                 self.path = Path::new(&[cfg.home, grasp + up]);
                 self.awaiting_object = true;
             }
-            TaskState::ToObject if self.path.done() && self.awaiting_object => {
-                if self.objects.iter().flatten().any(|o| o.state == ObjectState::Waiting) {
-                    self.path = Path::new(&[grasp + up, grasp]);
-                    self.awaiting_object = false;
-                }
+            TaskState::ToObject
+                if self.path.done()
+                    && self.awaiting_object
+                    && self.objects.iter().flatten().any(|o| o.state == ObjectState::Waiting) =>
+            {
+                self.path = Path::new(&[grasp + up, grasp]);
+                self.awaiting_object = false;
             }
+            TaskState::ToObject if self.awaiting_object => {}
             TaskState::ToObject if reached => {
                 self.state = TaskState::Pick;
                 self.dwell = 0.0;

@@ -183,7 +183,7 @@ impl Builder {
             // peak stays at the turn rate.
             self.push(1.5 * delta.abs() / self.gait.turn_rate, Segment::Turn { heading: self.heading, delta });
         }
-        self.heading = self.heading + delta;
+        self.heading += delta;
     }
 
     fn walk_to(&mut self, target: DVec2, speed: f64) {

@@ -125,7 +125,7 @@ impl FrameSink for TraceWriter {
     type Error = OutputError;
 
     fn record(&mut self, fr: &Frame<'_>) -> Result<(), OutputError> {
-        if fr.step % self.every != 0 {
+        if !fr.step.is_multiple_of(self.every) {
             return Ok(());
         }
         self.row.clear();

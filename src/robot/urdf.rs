@@ -358,7 +358,7 @@ impl Ctx<'_> {
                     format!("limit lower = {} must not exceed upper = {}", limits.lower, limits.upper),
                 ));
             }
-            if !(limits.acceleration > 0.0) {
+            if limits.acceleration.is_nan() || limits.acceleration <= 0.0 {
                 return Err(self.invalid(element, "limit acceleration must be > 0"));
             }
         }

@@ -167,9 +167,11 @@ impl Scenario {
             for issue in &mut issues {
                 issue.from_override = overridden.iter().any(|k| source::same_or_inside(&issue.key, k));
                 if !issue.from_override {
-                    issue.line = source::line_of_key(text, &issue.key);
+                    issue.line = source::line_of_key_or_parent(text, &issue.key);
                 }
             }
+            // Report in file order; keys not written in the file last.
+            issues.sort_by_key(|i| i.line.unwrap_or(usize::MAX));
             ScenarioError::Invalid { path: path.into(), issues }
         };
         let file: ScenarioFile = match serde_path_to_error::deserialize(toml::Value::Table(table.clone())) {

@@ -49,6 +49,19 @@ pub(crate) fn line_of_key(text: &str, key: &str) -> Option<usize> {
     Some(line_col(text, value.span().start).0)
 }
 
+/// The line of `key`, or of the nearest enclosing table that is written in
+/// the file (for keys that are missing).
+pub(crate) fn line_of_key_or_parent(text: &str, key: &str) -> Option<usize> {
+    let mut k = key;
+    loop {
+        if let Some(line) = line_of_key(text, k) {
+            return Some(line);
+        }
+        let cut = k.rfind(['.', '['])?;
+        k = &k[..cut];
+    }
+}
+
 /// The value at `key` in a parsed table, as TOML text.
 pub(crate) fn value_at(table: &toml::Table, key: &str) -> Option<String> {
     let segs = segments(key);
@@ -74,6 +87,9 @@ pub(crate) fn same_or_inside(issue_key: &str, set_key: &str) -> bool {
 
 /// Rewrite serde's messages where they are cryptic.
 pub(crate) fn explain_serde(message: &str) -> String {
+    // toml's value deserializer appends "in `key`"; the key is reported anyway.
+    let message = message.lines().filter(|l| !l.trim_start().starts_with("in `")).collect::<Vec<_>>().join(" ");
+    let message = message.trim();
     if message.contains("untagged enum Gain3") {
         "expected a number or an array of 3 numbers".to_string()
     } else if message.contains("untagged enum OneOrMany") {

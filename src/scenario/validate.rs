@@ -475,7 +475,7 @@ fn human(c: &mut Checker, h: &HumanSection) -> HumanSpec {
             let to =
                 c.require("human.to", &h.to, &ctx("oscillate")).map(|p| c.point2("human.to", p)).unwrap_or_default();
             let speed = speed(c, &ctx("oscillate")).unwrap_or(1.0);
-            if (to - from).length() < 0.05 {
+            if h.from.is_some() && h.to.is_some() && (to - from).length() < 0.05 {
                 c.issue("human.to", None, "must be at least 0.05 m from human.from");
             }
             if h.cycles == Some(0) {

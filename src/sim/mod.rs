@@ -29,7 +29,7 @@ pub enum SimError {
         /// Scenario file.
         scenario: PathBuf,
         /// Cause.
-        source: RobotError,
+        source: Box<RobotError>,
     },
     /// The robot's collision geometry is unusable.
     #[error("{scenario}: robot.model: {source}", scenario = scenario.display())]
@@ -37,7 +37,7 @@ pub enum SimError {
         /// Scenario file.
         scenario: PathBuf,
         /// Cause.
-        source: GeometryError,
+        source: Box<GeometryError>,
     },
 }
 

@@ -73,7 +73,7 @@ impl World {
     /// robot-dependent keys, compile the co-worker's motion, set up the task.
     pub fn from_scenario(scenario: &Scenario) -> Result<Self, SimError> {
         let mut model = crate::robot::load(&scenario.robot.source, &scenario.base_dir)
-            .map_err(|source| SimError::Robot { scenario: scenario.path.clone(), source })?;
+            .map_err(|source| SimError::Robot { scenario: scenario.path.clone(), source: Box::new(source) })?;
         let n = model.dof();
         if n == 0 {
             return Err(invalid(
@@ -105,7 +105,7 @@ impl World {
 
         let home_q = home_pose(scenario, &model)?;
         let geometry = RobotGeometry::new(&model)
-            .map_err(|source| SimError::Geometry { scenario: scenario.path.clone(), source })?;
+            .map_err(|source| SimError::Geometry { scenario: scenario.path.clone(), source: Box::new(source) })?;
         let trajectory = Trajectory::compile(&scenario.human.motion, scenario.human.gait, scenario.duration);
         let human = Human::new(scenario.human.height, trajectory);
 
