@@ -1,1 +1,124 @@
-fn main() {}
+//! Benchmarks of the simulation core. See benches/README.md for what each
+//! measures and BENCHMARKS.md for the figures.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use safecell::geometry::{DistanceQuery, GeometryLevel, RobotGeometry};
+use safecell::human::gait::pose_body;
+use safecell::human::{Body, Mannequin, MotionSample};
+use safecell::math::DVec2;
+use safecell::robot::{self, KinematicState, PackageMap, RobotModel, RobotSource, forward_kinematics};
+use safecell::runner::run_to_dir;
+use safecell::scenario::Scenario;
+use safecell::sim::World;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fanuc() -> RobotModel {
+    robot::load(&RobotSource { model: "builtin:fanuc_m710ic50".into(), ..Default::default() }, Path::new(""))
+        .expect("builtin")
+}
+
+/// The FANUC at its resting pose and a walking co-worker `gap` metres in
+/// front of the TCP.
+fn scene(model: &RobotModel, x: f64) -> (KinematicState, Body) {
+    let mut kin = KinematicState::new(model);
+    forward_kinematics(model, &[0.0, 0.0, 0.0, 0.0, -std::f64::consts::FRAC_PI_2, 0.0], &mut kin);
+    let mut body = Body::empty();
+    let sample = MotionSample {
+        position: DVec2::new(x, 0.1),
+        heading: std::f64::consts::PI,
+        speed: 0.3,
+        velocity: DVec2::new(-0.3, 0.0),
+        distance: 3.3,
+    };
+    pose_body(&Mannequin::new(1.75), &sample, &mut body);
+    (kin, body)
+}
+
+fn distance(c: &mut Criterion) {
+    let model = fanuc();
+    let geometry = RobotGeometry::new(&model).unwrap();
+    let mut group = c.benchmark_group("distance");
+    for (label, x) in [("near", 1.9), ("far", 3.0)] {
+        let (kin, body) = scene(&model, x);
+        for level in [GeometryLevel::Capsules, GeometryLevel::Exact] {
+            let mut q = DistanceQuery::new(&geometry, level);
+            let name = format!("fanuc_{}_{label}", if level == GeometryLevel::Capsules { "capsules" } else { "exact" });
+            group.bench_function(name, |b| {
+                b.iter(|| black_box(q.min_distance(&geometry, black_box(kin.link_poses()), black_box(&body))))
+            });
+        }
+    }
+    // Triangle meshes with their BVH (STL, OBJ, DAE links).
+    let mut packages = PackageMap::new();
+    packages.insert("mesh_arm", root().join("tests/fixtures/urdf/mesh_arm"));
+    let arm = robot::load(
+        &RobotSource {
+            model: root().join("tests/fixtures/urdf/mesh_arm/mesh_arm.urdf").display().to_string(),
+            packages,
+            ..Default::default()
+        },
+        Path::new(""),
+    )
+    .unwrap();
+    let arm_geometry = RobotGeometry::new(&arm).unwrap();
+    let mut kin = KinematicState::new(&arm);
+    forward_kinematics(&arm, &[0.3, 0.6, 0.4], &mut kin);
+    let (_, body) = scene(&model, 0.7);
+    let mut q = DistanceQuery::new(&arm_geometry, GeometryLevel::Exact);
+    group.bench_function("mesh_arm_exact", |b| {
+        b.iter(|| black_box(q.min_distance(&arm_geometry, black_box(kin.link_poses()), black_box(&body))))
+    });
+    group.finish();
+}
+
+fn world_at(name: &str, t: f64) -> World {
+    let scenario = Scenario::load(&root().join("scenarios").join(name), &[]).unwrap();
+    let mut world = World::from_scenario(&scenario).unwrap();
+    for _ in 0..(t / scenario.dt).round() as u64 {
+        world.step();
+    }
+    world
+}
+
+fn step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("control_step");
+    // Test 1 at 36 s: the co-worker is inside d0, repulsion active.
+    for (label, name, t) in [
+        ("test1_repelling", "test1.toml", 36.4),
+        ("test1_idle", "test1.toml", 1.0),
+        ("test3_pick_and_place", "test3.toml", 30.0),
+    ] {
+        let world = world_at(name, t);
+        group.bench_function(label, |b| {
+            b.iter_batched_ref(
+                || world.clone(),
+                |w| {
+                    w.step();
+                    black_box(w.frame().proximity.distance)
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+fn episode(c: &mut Criterion) {
+    let mut group = c.benchmark_group("episode");
+    group.sample_size(10);
+    let scenario = Scenario::load(&root().join("scenarios/test1.toml"), &[]).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    group.bench_function("test1_60s_trace_written", |b| {
+        b.iter(|| black_box(run_to_dir(&scenario, dir.path(), &mut |_, _| {}).unwrap().summary.min_distance_m))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, distance, step, episode);
+criterion_main!(benches);

@@ -60,12 +60,12 @@ pub fn run_to_dir(
         done += chunk;
         progress(done, total);
     }
+    let trace_path = trace.commit()?;
     let summary = summary.finish(start.elapsed().as_secs_f64());
     let summary_path = out_dir.join("summary.json");
     let mut json = serde_json::to_vec_pretty(&summary)
         .map_err(|source| OutputError::Json { path: summary_path.clone(), source })?;
     json.push(b'\n');
-    let trace_path = trace.commit()?;
     write_atomic(&summary_path, &json)?;
     Ok(RunOutcome { summary, trace_path, summary_path })
 }

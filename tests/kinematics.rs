@@ -48,6 +48,8 @@ fn fanuc_zero_pose_matches_the_published_facts() {
 }
 
 #[test]
+// The published limits are four-decimal numbers, not approximations of π.
+#[allow(clippy::approx_constant)]
 fn fanuc_joint_limits_and_speeds() {
     let m = fanuc();
     let expect_v = [3.0543, 3.0543, 3.0543, 4.3633, 4.3633, 6.1959];

@@ -53,14 +53,27 @@ pub struct Proximity {
 pub struct DistanceQuery {
     level: GeometryLevel,
     world: Vec<Capsule>,
+    /// Bounding spheres (centre, radius) of the robot elements in `world`.
+    spheres: Vec<(DVec3, f64)>,
+    /// Bounding spheres of the body parts.
+    parts: [(DVec3, f64); BODY_PARTS],
     bounds: Vec<f64>,
+    /// Element indices sorted by their lower bound.
+    order: Vec<usize>,
 }
 
 impl DistanceQuery {
     /// Scratch space for `geometry` at `level`.
     pub fn new(geometry: &RobotGeometry, level: GeometryLevel) -> Self {
         let n = geometry.elements().len();
-        Self { level, world: vec![Capsule::sphere(DVec3::ZERO, 0.0); n], bounds: vec![0.0; n * BODY_PARTS] }
+        Self {
+            level,
+            world: vec![Capsule::sphere(DVec3::ZERO, 0.0); n],
+            spheres: vec![(DVec3::ZERO, 0.0); n],
+            parts: [(DVec3::ZERO, 0.0); BODY_PARTS],
+            bounds: vec![0.0; n * BODY_PARTS],
+            order: (0..n).collect(),
+        }
     }
 
     /// The geometry level in use.
@@ -76,8 +89,12 @@ impl DistanceQuery {
     /// Minimum distance between the robot (links at `link_poses`, world
     /// frame) and the co-worker's body.
     pub fn min_distance(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) -> Proximity {
-        for (w, e) in self.world.iter_mut().zip(geometry.elements()) {
+        for ((w, s), e) in self.world.iter_mut().zip(self.spheres.iter_mut()).zip(geometry.elements()) {
             *w = e.proxy.transformed(&link_poses[e.link.0]);
+            *s = (w.center(), w.bounding_radius());
+        }
+        for (s, p) in self.parts.iter_mut().zip(body.parts.iter()) {
+            *s = (p.center(), p.bounding_radius());
         }
         match self.level {
             GeometryLevel::Capsules => self.capsules(geometry, body),
@@ -86,24 +103,40 @@ impl DistanceQuery {
     }
 
     fn capsules(&mut self, geometry: &RobotGeometry, body: &Body) -> Proximity {
-        let (hc, hr) = body.bounding_sphere();
-        // Visit elements nearest the body first so the bound prunes early.
-        let mut first = 0;
-        let mut first_lb = f64::INFINITY;
-        for (i, w) in self.world.iter().enumerate() {
-            let lb = (w.center() - hc).length() - w.bounding_radius() - hr;
-            self.bounds[i] = lb;
-            if lb < first_lb {
-                first_lb = lb;
-                first = i;
+        // One sphere around the whole body, from the parts' spheres.
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for (c, r) in &self.parts {
+            lo = lo.min(*c - *r);
+            hi = hi.max(*c + *r);
+        }
+        let hc = (lo + hi) * 0.5;
+        let hr = self.parts.iter().map(|(c, r)| (*c - hc).length() + r).fold(0.0, f64::max);
+        for (i, (c, r)) in self.spheres.iter().enumerate() {
+            self.bounds[i] = (*c - hc).length() - r - hr;
+        }
+        // Visit elements nearest the body first so the bound prunes early;
+        // once an element's bound exceeds the best distance, all later ones
+        // do too. The sort starts from index order every time and is stable,
+        // so ties resolve the same way whatever came before: the result is a
+        // pure function of the poses.
+        let n = self.world.len();
+        for (k, o) in self.order.iter_mut().enumerate() {
+            *o = k;
+        }
+        for k in 1..n {
+            let mut j = k;
+            while j > 0 && self.bounds[self.order[j - 1]] > self.bounds[self.order[j]] {
+                self.order.swap(j - 1, j);
+                j -= 1;
             }
         }
         let mut best = Best::new();
-        self.capsule_element(first, body, &mut best);
-        for i in 0..self.world.len() {
-            if i != first && self.bounds[i] < best.distance {
-                self.capsule_element(i, body, &mut best);
+        for k in 0..n {
+            let i = self.order[k];
+            if self.bounds[i] >= best.distance {
+                break;
             }
+            self.capsule_element(i, body, &mut best);
         }
         best.finish(geometry, &self.world, body)
     }
@@ -111,10 +144,10 @@ impl DistanceQuery {
     #[inline]
     fn capsule_element(&self, i: usize, body: &Body, best: &mut Best) {
         let w = &self.world[i];
-        let (wc, wr) = (w.center(), w.bounding_radius());
-        for (j, part) in body.parts.iter().enumerate() {
-            let reach = best.distance + wr + part.bounding_radius();
-            if reach <= 0.0 || (part.center() - wc).length_squared() >= reach * reach {
+        let (wc, wr) = self.spheres[i];
+        for (j, (part, (pc, pr))) in body.parts.iter().zip(&self.parts).enumerate() {
+            let reach = best.distance + wr + pr;
+            if reach <= 0.0 || (*pc - wc).length_squared() >= reach * reach {
                 continue;
             }
             let (d, p, q) = distance_capsule_capsule(w, part);

@@ -1,6 +1,8 @@
 //! Files that appear under their final name only when complete: written to
 //! a temporary file in the same directory, then renamed over the target. An
-//! error or an interruption leaves the final name untouched.
+//! error or an interrupted run leaves the final name untouched (an old file
+//! of that name stays as it was). The data is not fsync'ed: this guards
+//! against failed and interrupted runs, not against power loss.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -19,11 +21,16 @@ impl AtomicFile {
     pub fn create(target: &Path) -> Result<Self, OutputError> {
         let dir = target.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let tmp = tempfile::Builder::new()
-            .prefix(&format!(".{name}."))
-            .suffix(".partial")
-            .tempfile_in(dir)
-            .map_err(|source| OutputError::Io { path: target.to_path_buf(), source })?;
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".partial");
+        #[cfg(unix)]
+        {
+            // Temporary files are private by default; outputs are ordinary files.
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let tmp = builder.tempfile_in(dir).map_err(|source| OutputError::Io { path: target.to_path_buf(), source })?;
         Ok(Self { target: target.to_path_buf(), writer: BufWriter::with_capacity(1 << 20, tmp) })
     }
 
@@ -32,12 +39,11 @@ impl AtomicFile {
         &self.target
     }
 
-    /// Flush, sync and rename into place.
+    /// Flush and rename into place.
     pub fn commit(self) -> Result<PathBuf, OutputError> {
         let target = self.target;
         let io = |source| OutputError::Io { path: target.clone(), source };
         let tmp = self.writer.into_inner().map_err(|e| io(e.into_error()))?;
-        tmp.as_file().sync_all().map_err(io)?;
         tmp.persist(&target).map_err(|e| io(e.error))?;
         Ok(target)
     }

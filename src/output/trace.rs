@@ -10,10 +10,19 @@
 //! `human_*` is the co-worker's reference point; `pr_*`/`po_*` are P_r and
 //! P_o; `object_*` is the object the task is working on (empty when none).
 //! Units: s, rad (or m), m, m/s, rad.
+//!
+//! Formatting and writing run on a worker thread: the simulation thread only
+//! copies each row's numbers into a batch, and full batches travel through a
+//! bounded channel (memory stays flat however long the run).
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
 use super::OutputError;
 use super::atomic::AtomicFile;
-use crate::control::ObjectState;
+use crate::control::{ObjectState, TaskState};
+use crate::human::BodyPart;
 use crate::sim::{Frame, FrameSink};
 
 /// The column names for `dof` joints.
@@ -57,67 +66,107 @@ pub fn columns(dof: usize) -> Vec<String> {
     c
 }
 
-/// Streams frames into `trace.csv` (atomically published on
-/// [`TraceWriter::commit`]).
-pub struct TraceWriter {
-    file: AtomicFile,
-    every: u64,
-    link_names: Vec<String>,
-    row: Vec<u8>,
-    float: ryu::Buffer,
-    int: itoa::Buffer,
+/// Rows per batch handed to the writer thread.
+const BATCH_ROWS: usize = 1024;
+/// Batches in flight (bounds memory).
+const BATCHES: usize = 4;
+
+/// Numbers before the `link` column: t, q, qd, tcp, tcp_v, goal, human xyz,
+/// heading, speed, d_min, P_r, P_o.
+fn head_width(dof: usize) -> usize {
+    1 + 2 * dof + 3 * 4 + 2 + 1 + 6
 }
 
-impl std::fmt::Debug for TraceWriter {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TraceWriter").field("file", &self.file).field("every", &self.every).finish_non_exhaustive()
-    }
+#[derive(Debug, Clone, Copy)]
+struct Tags {
+    link: usize,
+    part: BodyPart,
+    state: TaskState,
+    cycles: u32,
+    f_rep: f64,
+    object: Option<[f64; 3]>,
+}
+
+#[derive(Debug, Default)]
+struct Batch {
+    values: Vec<f64>,
+    tags: Vec<Tags>,
+}
+
+/// Streams frames into `trace.csv`, published atomically on
+/// [`TraceWriter::commit`].
+#[derive(Debug)]
+pub struct TraceWriter {
+    every: u64,
+    width: usize,
+    batch: Batch,
+    full: Option<SyncSender<Batch>>,
+    empty: Receiver<Batch>,
+    worker: Option<JoinHandle<Result<AtomicFile, OutputError>>>,
+    path: PathBuf,
 }
 
 impl TraceWriter {
-    /// Create the file and write the header.
-    pub fn create(
-        path: &std::path::Path,
-        dof: usize,
-        link_names: Vec<String>,
-        every: u32,
-    ) -> Result<Self, OutputError> {
+    /// Create the file, write the header and start the writer thread.
+    pub fn create(path: &Path, dof: usize, link_names: Vec<String>, every: u32) -> Result<Self, OutputError> {
         let mut file = AtomicFile::create(path)?;
         let mut header = columns(dof).join(",");
         header.push('\n');
         file.write_all(header.as_bytes())?;
+        let width = head_width(dof);
+        let (full_tx, full_rx) = sync_channel::<Batch>(BATCHES);
+        let (empty_tx, empty_rx) = sync_channel::<Batch>(BATCHES + 1);
+        for _ in 0..BATCHES {
+            let b = Batch { values: Vec::with_capacity(BATCH_ROWS * width), tags: Vec::with_capacity(BATCH_ROWS) };
+            // The channel has room for every batch; a send cannot fail here.
+            let _ = empty_tx.send(b);
+        }
+        let worker = std::thread::Builder::new()
+            .name("trace-writer".into())
+            .spawn(move || write_batches(file, width, link_names, full_rx, empty_tx))
+            .map_err(|source| OutputError::Io { path: path.to_path_buf(), source })?;
+        let batch = Batch { values: Vec::with_capacity(BATCH_ROWS * width), tags: Vec::with_capacity(BATCH_ROWS) };
         Ok(Self {
-            file,
             every: u64::from(every.max(1)),
-            link_names,
-            row: Vec::with_capacity(1024),
-            float: ryu::Buffer::new(),
-            int: itoa::Buffer::new(),
+            width,
+            batch,
+            full: Some(full_tx),
+            empty: empty_rx,
+            worker: Some(worker),
+            path: path.to_path_buf(),
         })
     }
 
-    fn f(&mut self, v: f64) {
-        if v.is_finite() {
-            self.row.extend_from_slice(self.float.format_finite(v).as_bytes());
-        } else if v.is_nan() {
-            self.row.extend_from_slice(b"NaN");
-        } else if v > 0.0 {
-            self.row.extend_from_slice(b"inf");
-        } else {
-            self.row.extend_from_slice(b"-inf");
+    fn flush_batch(&mut self) -> Result<(), OutputError> {
+        let next = self.empty.recv().unwrap_or_default();
+        let full = std::mem::replace(&mut self.batch, next);
+        let sent = self.full.as_ref().is_some_and(|tx| tx.send(full).is_ok());
+        if sent { Ok(()) } else { Err(self.worker_failure()) }
+    }
+
+    /// The writer thread stopped early: collect its error.
+    fn worker_failure(&mut self) -> OutputError {
+        self.full = None;
+        match self.worker.take().map(JoinHandle::join) {
+            Some(Ok(Err(e))) => e,
+            _ => OutputError::Io {
+                path: self.path.clone(),
+                source: std::io::Error::other("the trace writer thread stopped unexpectedly"),
+            },
         }
-        self.row.push(b',');
     }
 
-    fn v3(&mut self, v: crate::math::DVec3) {
-        self.f(v.x);
-        self.f(v.y);
-        self.f(v.z);
-    }
-
-    /// Publish the file under its final name.
-    pub fn commit(self) -> Result<std::path::PathBuf, OutputError> {
-        self.file.commit()
+    /// Write what is left and publish the file under its final name.
+    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+        if !self.batch.tags.is_empty() {
+            self.flush_batch()?;
+        }
+        self.full = None;
+        match self.worker.take().map(JoinHandle::join) {
+            Some(Ok(Ok(file))) => file.commit(),
+            Some(Ok(Err(e))) => Err(e),
+            _ => Err(self.worker_failure()),
+        }
     }
 }
 
@@ -128,46 +177,85 @@ impl FrameSink for TraceWriter {
         if !fr.step.is_multiple_of(self.every) {
             return Ok(());
         }
-        self.row.clear();
-        self.f((fr.time * 1e9).round() / 1e9);
-        for &q in fr.q {
-            self.f(q);
+        let v = &mut self.batch.values;
+        let start = v.len();
+        v.push((fr.time * 1e9).round() / 1e9);
+        v.extend_from_slice(fr.q);
+        v.extend_from_slice(fr.qd);
+        for p in [fr.tcp, fr.tcp_velocity, fr.goal, fr.body.reference] {
+            v.extend_from_slice(&p.to_array());
         }
-        for &qd in fr.qd {
-            self.f(qd);
-        }
-        self.v3(fr.tcp);
-        self.v3(fr.tcp_velocity);
-        self.v3(fr.goal);
-        self.v3(fr.body.reference);
-        self.f(fr.motion.heading);
-        self.f(fr.motion.speed);
-        self.f(fr.proximity.distance);
-        self.v3(fr.proximity.robot_point);
-        self.v3(fr.proximity.human_point);
-        let link = self.link_names.get(fr.proximity.link.0).map_or("", String::as_str);
-        self.row.extend_from_slice(link.as_bytes());
-        self.row.push(b',');
-        self.row.extend_from_slice(fr.proximity.part.name().as_bytes());
-        self.row.push(b',');
-        self.f(fr.terms.f_rep);
-        self.row.extend_from_slice(fr.state.name().as_bytes());
-        self.row.push(b',');
-        self.row.extend_from_slice(self.int.format(fr.cycles).as_bytes());
-        self.row.push(b',');
-        let focus = [ObjectState::Carried, ObjectState::Waiting, ObjectState::OnConveyorA]
+        v.extend_from_slice(&[fr.motion.heading, fr.motion.speed, fr.proximity.distance]);
+        v.extend_from_slice(&fr.proximity.robot_point.to_array());
+        v.extend_from_slice(&fr.proximity.human_point.to_array());
+        debug_assert_eq!(v.len() - start, self.width);
+        let object = [ObjectState::Carried, ObjectState::Waiting, ObjectState::OnConveyorA]
             .iter()
-            .find_map(|s| fr.objects.iter().flatten().find(|o| o.state == *s));
-        match focus {
-            Some(o) => self.v3(o.position),
-            None => self.row.extend_from_slice(b",,,"),
-        }
-        // Replace the trailing comma with the line end.
-        self.row.pop();
-        self.row.push(b'\n');
-        let row = std::mem::take(&mut self.row);
-        let result = self.file.write_all(&row);
-        self.row = row;
-        result
+            .find_map(|s| fr.objects.iter().flatten().find(|o| o.state == *s))
+            .map(|o| o.position.to_array());
+        self.batch.tags.push(Tags {
+            link: fr.proximity.link.0,
+            part: fr.proximity.part,
+            state: fr.state,
+            cycles: fr.cycles,
+            f_rep: fr.terms.f_rep,
+            object,
+        });
+        if self.batch.tags.len() >= BATCH_ROWS { self.flush_batch() } else { Ok(()) }
     }
+}
+
+fn write_batches(
+    mut file: AtomicFile,
+    width: usize,
+    link_names: Vec<String>,
+    full: Receiver<Batch>,
+    empty: SyncSender<Batch>,
+) -> Result<AtomicFile, OutputError> {
+    let mut float = ryu::Buffer::new();
+    let mut int = itoa::Buffer::new();
+    let mut out: Vec<u8> = Vec::with_capacity(1 << 20);
+    let mut f = |out: &mut Vec<u8>, x: f64| {
+        if x.is_finite() {
+            out.extend_from_slice(float.format_finite(x).as_bytes());
+        } else if x.is_nan() {
+            out.extend_from_slice(b"NaN");
+        } else {
+            out.extend_from_slice(if x > 0.0 { b"inf" } else { b"-inf" });
+        }
+    };
+    while let Ok(mut batch) = full.recv() {
+        out.clear();
+        for (row, tags) in batch.values.chunks_exact(width).zip(&batch.tags) {
+            for x in row {
+                f(&mut out, *x);
+                out.push(b',');
+            }
+            out.extend_from_slice(link_names.get(tags.link).map_or("", String::as_str).as_bytes());
+            out.push(b',');
+            out.extend_from_slice(tags.part.name().as_bytes());
+            out.push(b',');
+            f(&mut out, tags.f_rep);
+            out.push(b',');
+            out.extend_from_slice(tags.state.name().as_bytes());
+            out.push(b',');
+            out.extend_from_slice(int.format(tags.cycles).as_bytes());
+            match tags.object {
+                Some(p) => {
+                    for x in p {
+                        out.push(b',');
+                        f(&mut out, x);
+                    }
+                }
+                None => out.extend_from_slice(b",,,"),
+            }
+            out.push(b'\n');
+        }
+        file.write_all(&out)?;
+        batch.values.clear();
+        batch.tags.clear();
+        // The simulation side may already be gone (it stopped early).
+        let _ = empty.send(batch);
+    }
+    Ok(file)
 }

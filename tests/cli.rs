@@ -1,0 +1,188 @@
+//! The `safecell` binary: run, check, kin, help and usage errors.
+
+mod common;
+
+use std::process::Command;
+
+use common::{fixture, root};
+
+fn safecell() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_safecell"));
+    c.current_dir(root());
+    c
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let out = safecell().args(args).output().expect("spawn");
+    assert!(out.status.success(), "{args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).expect("utf-8")
+}
+
+#[test]
+fn run_writes_trace_and_summary_and_nothing_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t1");
+    let stdout = run_ok(&[
+        "run",
+        "scenarios/test1.toml",
+        "--no-render",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "sim.duration=5",
+        "--set",
+        "output.trace_every=10",
+    ]);
+    assert!(stdout.contains("min distance"), "{stdout}");
+    let mut names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    assert_eq!(names, ["summary.json", "trace.csv"], "no temporary files left behind");
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let mut lines = trace.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "t", "q1", "q6", "qd1", "qd6", "tcp_x", "tcp_vz", "human_x", "human_z", "d_min", "pr_x", "po_z", "link",
+        "f_rep", "state",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 500, "5 s at 1 ms, every 10th step");
+    assert!(rows.iter().all(|r| r.split(',').count() == header.len()));
+    assert!(rows[1].starts_with("0.01,"), "{}", rows[1]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "scenario",
+        "dt_s",
+        "duration_s",
+        "steps",
+        "min_distance_m",
+        "min_distance_time_s",
+        "min_tcp_separation_m",
+        "collision_steps",
+        "max_tcp_speed_mps",
+        "max_tcp_accel_mps2",
+        "max_joint_speed_ratio",
+        "joint_travel_rad",
+        "avoidance_time_s",
+        "cycles_completed",
+        "time_in_state_s",
+        "final_rest_error_m",
+        "wall_time_s",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    // Summary figures come from every step, not only the rows written.
+    assert_eq!(summary["steps"], 5000);
+    for k in ["x", "y", "xy"] {
+        assert!(summary["min_tcp_separation_m"][k].is_number());
+    }
+}
+
+#[test]
+fn a_failed_run_leaves_no_file_under_the_final_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bad");
+    let st = safecell()
+        .args(["run", "scenarios/test1.toml", "--out", out.to_str().unwrap(), "--set", "task.home_q_deg=[0,0]"])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("task.home_q_deg: has 2 values"));
+    assert!(!out.join("trace.csv").exists() && !out.join("summary.json").exists());
+}
+
+#[test]
+fn check_exits_0_or_1_with_every_message() {
+    let ok = safecell().args(["check", "scenarios/test3.toml"]).output().unwrap();
+    assert_eq!(ok.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&ok.stdout).starts_with("ok: scenarios/test3.toml"));
+    let bad = safecell()
+        .args(["check", "scenarios/test1.toml", "--set", "controller.d0=-1", "--set", "sim.dt=0"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("scenarios/test1.toml: sim.dt = 0: must be > 0 (set by --set)"), "{err}");
+    assert!(err.contains("scenarios/test1.toml: controller.d0 = -1: must be > 0 (set by --set)"), "{err}");
+}
+
+#[test]
+fn kin_prints_pose_and_jacobian() {
+    let out = run_ok(&["kin", "--robot", "builtin:fanuc_m710ic50", "--q", "0,0,0,0,0,0", "--link", "flange"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["link"], "flange");
+    let p: Vec<f64> = v["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((p[0] - 1.341).abs() < 1e-12 && p[1].abs() < 1e-12 && (p[2] - 1.605).abs() < 1e-12, "{p:?}");
+    assert_eq!(v["quaternion_xyzw"].as_array().unwrap().len(), 4);
+    let j = v["jacobian"].as_array().unwrap();
+    assert_eq!(j.len(), 6);
+    assert!(j.iter().all(|row| row.as_array().unwrap().len() == 6));
+    // Joint 1 (about Z) moves the flange along +Y at 1.341 m/s per rad/s; angular row 5 is 1.
+    assert!((j[1][0].as_f64().unwrap() - 1.341).abs() < 1e-12);
+    assert!((j[5][0].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    // A point off the link origin.
+    let out = run_ok(&[
+        "kin",
+        "--robot",
+        "builtin:fanuc_m710ic50",
+        "--q",
+        "0,0,0,0,0,0",
+        "--link",
+        "link_6",
+        "--point",
+        "0.1,0,0",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!((v["point_world"][0].as_f64().unwrap() - 1.441).abs() < 1e-12);
+}
+
+#[test]
+fn kin_resolves_packages_from_ros_package_path() {
+    let urdf = fixture("urdf/mesh_arm/mesh_arm.urdf");
+    let out = safecell()
+        .args(["kin", "--robot", urdf.to_str().unwrap(), "--q", "0,0,0"])
+        .env("ROS_PACKAGE_PATH", fixture("urdf"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let without = safecell()
+        .args(["kin", "--robot", urdf.to_str().unwrap(), "--q", "0,0,0"])
+        .env_remove("ROS_PACKAGE_PATH")
+        .output()
+        .unwrap();
+    assert_eq!(without.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&without.stderr).contains("package \"mesh_arm\" is unknown"));
+}
+
+#[test]
+fn kin_rejects_bad_input_clearly() {
+    for (args, expect) in [
+        (vec!["--q", "0,0,0"], "--q has 3 values; fanuc_m710ic50 has 6 actuated joints (joint_1, joint_2"),
+        (vec!["--q", "0,0,a,0,0,0"], "--q: \"a\" is not a number"),
+        (vec!["--q", "0,0,0,0,0,0", "--link", "wrist"], "--link: unknown link \"wrist\" (links: base_link"),
+        (vec!["--q", "0,0,0,0,0,0", "--point", "1,2"], "--point needs X,Y,Z (3 values), got 2"),
+    ] {
+        let mut full = vec!["kin", "--robot", "builtin:fanuc_m710ic50"];
+        full.extend(args);
+        let out = safecell().args(&full).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{full:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expect), "{full:?}: {err}");
+    }
+}
+
+#[test]
+fn help_teaches_and_usage_errors_exit_2() {
+    let help = run_ok(&["--help"]);
+    assert!(help.contains("safecell run scenarios/test1.toml"), "{help}");
+    let run_help = run_ok(&["run", "--help"]);
+    assert!(run_help.contains("--set sim.dt=0.005") && run_help.contains("--no-render"), "{run_help}");
+    let out = safecell().args(["run"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("<SCENARIO>"));
+    let out = safecell().args(["fly"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
