@@ -224,8 +224,8 @@ pub struct HumanSection {
     pub to: Option<[f64; 2]>,
     /// Cruise speed (m/s): oscillate, approach, default for waypoints.
     pub speed: Option<f64>,
-    /// Facing direction when standing (deg). Default 180 (towards −X).
-    pub heading_deg: f64,
+    /// Stand: facing direction (deg). Default 180 (towards −X).
+    pub heading_deg: Option<f64>,
     /// Oscillate: there-and-back cycles (default: until the end).
     pub cycles: Option<u32>,
     /// Approach: time at the target (s). Default 0.
@@ -268,7 +268,7 @@ impl Default for HumanSection {
             from: None,
             to: None,
             speed: None,
-            heading_deg: 180.0,
+            heading_deg: None,
             cycles: None,
             pause: None,
             retreat: None,

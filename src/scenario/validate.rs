@@ -442,6 +442,7 @@ fn human(c: &mut Checker, h: &HumanSection) -> HumanSpec {
         }
     };
     use MotionKind::*;
+    only(c, "human.heading_deg", h.heading_deg.is_some(), &[Stand], "\"stand\"");
     only(c, "human.to", h.to.is_some(), &[Oscillate, Approach], "\"oscillate\" or \"approach\"");
     only(c, "human.cycles", h.cycles.is_some(), &[Oscillate], "\"oscillate\"");
     only(c, "human.pause", h.pause.is_some(), &[Approach], "\"approach\"");
@@ -469,7 +470,10 @@ fn human(c: &mut Checker, h: &HumanSection) -> HumanSpec {
     );
 
     let motion = match kind {
-        Stand => MotionSpec::Stand { at: from.unwrap_or(DVec2::new(4.0, 0.0)), heading: h.heading_deg.to_radians() },
+        Stand => MotionSpec::Stand {
+            at: from.unwrap_or(DVec2::new(4.0, 0.0)),
+            heading: c.finite("human.heading_deg", h.heading_deg.unwrap_or(180.0)).to_radians(),
+        },
         Oscillate => {
             let from = c.require("human.from", &from, &ctx("oscillate")).unwrap_or_default();
             let to =
