@@ -59,3 +59,20 @@ fn test3_pick_and_place_completes_cycles_without_collision() {
     let total: f64 = s.time_in_state_s.values().sum();
     assert!((total - s.duration_s).abs() < 1e-6, "state times sum to {total}");
 }
+
+#[test]
+fn collisions_are_counted_when_avoidance_is_off() {
+    // Repulsion disabled, the co-worker walks straight through the tool.
+    let s = simulate(&scenario(
+        "test1.toml",
+        &["controller.k_rep=0", "human.to=[0.9, 0.0]", "human.cycles=1", "sim.duration=20"],
+    ))
+    .unwrap();
+    assert!(s.collision_steps > 100, "collision steps {}", s.collision_steps);
+    assert!(s.min_distance_m < 0.0 && s.min_distance_m.is_finite(), "{}", s.min_distance_m);
+    // With repulsion on, a co-worker walking to 1.9 m (0.5 m closer than in
+    // Test 1) is avoided without contact.
+    let avoided =
+        simulate(&scenario("test1.toml", &["human.to=[1.9, 0.0]", "human.cycles=1", "sim.duration=20"])).unwrap();
+    assert_eq!(avoided.collision_steps, 0);
+}

@@ -528,11 +528,16 @@ impl PickAndPlace {
             TaskState::Pick => {
                 self.dwell += input.dt;
                 if self.dwell >= cfg.pick_time {
-                    let mut points = Vec::with_capacity(cfg.via.len() + 4);
-                    points.extend([grasp, grasp + up]);
-                    points.extend(cfg.via.iter().copied());
-                    points.extend([place + up, place]);
-                    self.path = Path::new(&points);
+                    // grasp, lift, via points, place approach, place (the
+                    // scenario allows at most MAX_PATH_POINTS - 4 via points).
+                    let mut points = [DVec3::ZERO; MAX_PATH_POINTS];
+                    let via = &cfg.via[..cfg.via.len().min(MAX_PATH_POINTS - 4)];
+                    points[0] = grasp;
+                    points[1] = grasp + up;
+                    points[2..2 + via.len()].copy_from_slice(via);
+                    points[2 + via.len()] = place + up;
+                    points[3 + via.len()] = place;
+                    self.path = Path::new(&points[..4 + via.len()]);
                     self.state = TaskState::ToGoal;
                     if let Some(obj) = self.find(ObjectState::Waiting) {
                         obj.state = ObjectState::Carried;

@@ -148,17 +148,4 @@ impl Body {
     pub fn part(&self, part: BodyPart) -> &Capsule {
         &self.parts[part.index()]
     }
-
-    /// Centre and radius of a sphere that holds the whole body.
-    pub fn bounding_sphere(&self) -> (DVec3, f64) {
-        let mut lo = DVec3::splat(f64::INFINITY);
-        let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for p in &self.parts {
-            lo = lo.min(p.a.min(p.b) - p.radius);
-            hi = hi.max(p.a.max(p.b) + p.radius);
-        }
-        let c = (lo + hi) * 0.5;
-        let r = self.parts.iter().map(|p| (p.center() - c).length() + p.bounding_radius()).fold(0.0, f64::max);
-        (c, r)
-    }
 }

@@ -113,7 +113,6 @@ pub struct SummaryBuilder {
     state_steps: [u64; TaskState::ALL.len()],
     last_velocity: Option<DVec3>,
     last_tcp: DVec3,
-    last_time: f64,
 }
 
 impl SummaryBuilder {
@@ -138,7 +137,6 @@ impl SummaryBuilder {
             state_steps: [0; TaskState::ALL.len()],
             last_velocity: None,
             last_tcp: DVec3::ZERO,
-            last_time: 0.0,
         }
     }
 
@@ -217,7 +215,6 @@ impl FrameSink for SummaryBuilder {
         self.state_steps[f.state.index()] += 1;
         self.cycles = f.cycles;
         self.last_tcp = f.tcp;
-        self.last_time = f.time;
         Ok(())
     }
 }
