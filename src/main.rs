@@ -83,6 +83,10 @@ struct Overrides {
     /// Override a scenario key, e.g. --set sim.dt=0.005 (VALUE in TOML syntax; repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Resolve package://NAME/ in the robot's URDF to DIR (repeatable; wins over
+    /// robot.package_paths and ROS_PACKAGE_PATH).
+    #[arg(long = "package-path", value_name = "NAME=DIR")]
+    package_path: Vec<String>,
 }
 
 #[derive(Args, Debug)]
@@ -142,8 +146,18 @@ fn default_out(scenario: &Path) -> PathBuf {
     PathBuf::from("out").join(stem)
 }
 
-fn load(path: &Path, overrides: &Overrides) -> Result<Scenario> {
-    Ok(Scenario::load(path, &overrides.set)?)
+fn package_entries(args: &[String]) -> Result<Vec<(String, PathBuf)>> {
+    args.iter().map(|a| PackageMap::parse_entry(a).map_err(|e| anyhow::anyhow!("--package-path: {e}"))).collect()
+}
+
+/// Load a scenario with the command line's overrides and package paths.
+fn load(path: &Path, overrides: &Overrides) -> Result<Scenario, Vec<String>> {
+    let packages = package_entries(&overrides.package_path).map_err(|e| vec![e.to_string()])?;
+    let mut scenario = Scenario::load(path, &overrides.set).map_err(|e| e.messages())?;
+    for (name, dir) in packages {
+        scenario.robot.source.packages.insert(name, dir);
+    }
+    Ok(scenario)
 }
 
 struct Progress {
@@ -180,7 +194,15 @@ impl Progress {
 }
 
 fn cmd_run(args: RunArgs) -> Result<ExitCode> {
-    let scenario = load(&args.scenario, &args.overrides)?;
+    let scenario = match load(&args.scenario, &args.overrides) {
+        Ok(s) => s,
+        Err(messages) => {
+            for m in messages {
+                eprintln!("error: {m}");
+            }
+            return Ok(ExitCode::from(1));
+        }
+    };
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.scenario));
     let interactive = std::io::stdout().is_terminal() && std::io::stderr().is_terminal() && !args.quiet;
     let mut progress = Progress::new(scenario.steps, interactive);
@@ -209,10 +231,10 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
 }
 
 fn cmd_check(args: CheckArgs) -> Result<ExitCode> {
-    let scenario = match Scenario::load(&args.scenario, &args.overrides.set) {
+    let scenario = match load(&args.scenario, &args.overrides) {
         Ok(s) => s,
-        Err(e) => {
-            for m in e.messages() {
+        Err(messages) => {
+            for m in messages {
                 eprintln!("{m}");
             }
             return Ok(ExitCode::from(1));
@@ -251,14 +273,16 @@ fn parse_list(what: &str, text: &str) -> Result<Vec<f64>> {
 
 fn cmd_kin(args: KinArgs) -> Result<ExitCode> {
     let mut packages = PackageMap::from_env();
-    for entry in &args.package_path {
-        let (name, dir) = PackageMap::parse_entry(entry).map_err(|e| anyhow::anyhow!("--package-path: {e}"))?;
+    for (name, dir) in package_entries(&args.package_path)? {
         packages.insert(name, dir);
     }
     let source = RobotSource { model: args.robot.clone(), base_link: args.base, tip_link: args.tip, packages };
     let model = robot::load(&source, Path::new(""))?;
     let mut q = parse_list("--q", &args.q)?;
     if args.deg {
+        if let Some(i) = (0..model.dof()).find(|&i| model.joint(model.dofs()[i]).kind == robot::JointKind::Prismatic) {
+            bail!("--deg: joint \"{}\" is prismatic (metres); give --q in rad and m instead", model.dof_name(i));
+        }
         q.iter_mut().for_each(|v| *v = v.to_radians());
     }
     if q.len() != model.dof() {

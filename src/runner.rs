@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::output::{OutputError, TraceWriter, write_atomic};
+use crate::output::{AtomicFile, OutputError, TraceWriter};
 use crate::scenario::Scenario;
 use crate::sim::{self, FrameSink, SimError, Summary, SummaryBuilder, World};
 
@@ -60,13 +60,22 @@ pub fn run_to_dir(
         done += chunk;
         progress(done, total);
     }
-    let trace_path = trace.commit()?;
+    let trace_file = trace.finish()?;
     let summary = summary.finish(start.elapsed().as_secs_f64());
     let summary_path = out_dir.join("summary.json");
     let mut json = serde_json::to_vec_pretty(&summary)
         .map_err(|source| OutputError::Json { path: summary_path.clone(), source })?;
     json.push(b'\n');
-    write_atomic(&summary_path, &json)?;
+    let mut summary_file = AtomicFile::create(&summary_path)?;
+    summary_file.write_all(&json)?;
+    // Both files are complete; publish them. Should the second rename fail,
+    // withdraw the first, so the directory never pairs a new trace with an
+    // old summary.
+    let trace_path = trace_file.commit()?;
+    if let Err(e) = summary_file.commit() {
+        let _ = std::fs::remove_file(&trace_path);
+        return Err(e.into());
+    }
     Ok(RunOutcome { summary, trace_path, summary_path })
 }
 

@@ -81,17 +81,43 @@ fn run_writes_trace_and_summary_and_nothing_else() {
     }
 }
 
+fn names_in(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
 #[test]
-fn a_failed_run_leaves_no_file_under_the_final_name() {
+fn a_run_rejected_up_front_leaves_the_old_files_alone() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("bad");
+    std::fs::write(dir.path().join("trace.csv"), "old").unwrap();
     let st = safecell()
-        .args(["run", "scenarios/test1.toml", "--out", out.to_str().unwrap(), "--set", "task.home_q_deg=[0,0]"])
+        .args(["run", "scenarios/test1.toml", "--out", dir.path().to_str().unwrap(), "--set", "task.home_q_deg=[0,0]"])
         .output()
         .unwrap();
     assert_eq!(st.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&st.stderr).contains("task.home_q_deg: has 2 values"));
-    assert!(!out.join("trace.csv").exists() && !out.join("summary.json").exists());
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(err.contains("task.home_q_deg: has 2 values, the robot has 6 actuated joints (set by --set)"), "{err}");
+    assert_eq!(std::fs::read_to_string(dir.path().join("trace.csv")).unwrap(), "old");
+    assert_eq!(names_in(dir.path()), ["trace.csv"]);
+}
+
+#[test]
+fn a_run_that_fails_while_publishing_leaves_no_partial_or_mismatched_files() {
+    let dir = tempfile::tempdir().unwrap();
+    // summary.json is a non-empty directory: the trace is written in full,
+    // then the summary cannot be renamed into place.
+    std::fs::create_dir_all(dir.path().join("summary.json/blocker")).unwrap();
+    let st = safecell()
+        .args(["run", "scenarios/test1.toml", "--out", dir.path().to_str().unwrap(), "--set", "sim.duration=2"])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(err.contains("summary.json"), "{err}");
+    // No new trace without its summary, and no temporary files left over.
+    assert_eq!(names_in(dir.path()), ["summary.json"]);
 }
 
 #[test]

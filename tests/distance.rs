@@ -282,6 +282,33 @@ fn mesh_distances_use_the_triangles_and_match_brute_force() {
 }
 
 #[test]
+fn concave_meshes_are_not_convex_hulls() {
+    let model = safecell::robot::load(
+        &RobotSource { model: fixture("urdf/gate/gate.urdf").display().to_string(), ..Default::default() },
+        std::path::Path::new(""),
+    )
+    .expect("gate loads");
+    let mut scene = Scene::new(model);
+    let mut rng = Rng(5);
+    for i in 0..6 {
+        // Standing (or slowly walking) inside the gate, facing along ±X.
+        let mut body = Body::empty();
+        let sample = MotionSample {
+            position: DVec2::new(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05)),
+            heading: if i % 2 == 0 { 0.0 } else { PI },
+            speed: rng.uniform(0.0, 0.2),
+            velocity: DVec2::ZERO,
+            distance: rng.uniform(0.0, 2.0),
+        };
+        pose_body(&Mannequin::new(1.75), &sample, &mut body);
+        let d = check_scene(&mut scene, &[0.0], &body, &format!("gate scene {i}"));
+        // Shoulders and hands reach about 0.3 m to each side: the posts (inner
+        // faces at |y| = 0.6) are well clear, the hull would not be.
+        assert!(d > 0.15, "gate scene {i}: {d}");
+    }
+}
+
+#[test]
 fn penetration_gives_a_negative_distance_never_nan() {
     let mut scene = Scene::new(fanuc());
     let q = [0.0, 0.0, 0.0, 0.0, -FRAC_PI_2, 0.0];

@@ -76,3 +76,32 @@ fn collisions_are_counted_when_avoidance_is_off() {
         simulate(&scenario("test1.toml", &["human.to=[1.9, 0.0]", "human.cycles=1", "sim.duration=20"])).unwrap();
     assert_eq!(avoided.collision_steps, 0);
 }
+
+#[test]
+fn test3_picks_and_places_only_at_the_grasp_and_place_points() {
+    use safecell::control::{ObjectState, TaskState};
+    let scenario = scenario("test3.toml", &[]);
+    let mut world = safecell::sim::World::from_scenario(&scenario).unwrap();
+    let cfg = world.task().pick_place_config().unwrap().clone();
+    let (grasp, place) = (cfg.grasp_point(), cfg.place_point());
+    let mut prev = TaskState::Home;
+    let mut picks = 0;
+    let mut places = 0;
+    for _ in 0..scenario.steps {
+        world.step();
+        let f = world.frame();
+        // The object attaches at the end of Pick and lets go at the end of
+        // Place: the TCP must be at the point then, within the tolerance.
+        if prev == TaskState::Pick && f.state == TaskState::ToGoal {
+            assert!((f.tcp - grasp).length() < cfg.tolerance + 1e-3, "picked at {:?}", f.tcp);
+            assert!(f.objects.iter().flatten().any(|o| o.state == ObjectState::Carried));
+            picks += 1;
+        }
+        if prev == TaskState::Place && f.state == TaskState::ToHome {
+            assert!((f.tcp - place).length() < cfg.tolerance + 1e-3, "placed at {:?}", f.tcp);
+            places += 1;
+        }
+        prev = f.state;
+    }
+    assert!(picks >= 3 && places >= 3, "picks {picks}, places {places}");
+}

@@ -176,11 +176,11 @@ fn kinematic_loop_and_malformed_urdf() {
 fn home_pose_must_fit_the_robot() {
     assert_eq!(
         world_err("[task]\nhome_q_deg = [0, 0, 0]\n"),
-        "x.toml: task.home_q_deg: has 3 values, the robot has 6 actuated joints"
+        "x.toml: task.home_q_deg: has 3 values, the robot has 6 actuated joints (line 2)"
     );
     assert_eq!(
         world_err("[task]\nhome_q_deg = [0, 150, 0, 0, 0, 0]\n"),
-        "x.toml: task.home_q_deg[1] = 150.0: outside joint \"joint_2\" limits [-90.0, 135.0]"
+        "x.toml: task.home_q_deg[1] = 150.0: outside joint \"joint_2\" limits [-90.0, 135.0] (line 2)"
     );
 }
 

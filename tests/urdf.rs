@@ -62,7 +62,7 @@ fn chain_selection_base_and_tip() {
         ),
     );
     let err = load(&urdf, None, None).unwrap_err();
-    assert!(err.ends_with("robot \"tree\": has several leaf links (\"mast\", \"hand\"): choose the tool with robot.tip_link (or --link)"), "{err}");
+    assert!(err.ends_with("robot \"tree\": has several leaf links (\"mast\", \"hand\"): choose the tool with robot.tip_link (kin: --tip)"), "{err}");
     let m = load(&urdf, None, Some("hand")).unwrap();
     assert_eq!(m.dof(), 2);
     assert_eq!(m.dof_name(0), "j1");

@@ -4,9 +4,12 @@
 //! whole vector is scaled by one factor so that every joint respects its
 //! speed limit (the direction of motion is kept); (3) the change from the
 //! previous step's velocity is scaled as a whole so that every joint
-//! respects its acceleration limit (a drive cannot jump speed). Step (3)
-//! keeps the result inside the speed limits, since it blends two vectors
-//! that both respect them.
+//! respects its acceleration limit (a drive cannot jump speed); (4) the
+//! position limits once more, since (3) blends in the previous velocity,
+//! which may point into a limit the joint has reached. Steps (3) and (4)
+//! keep the result inside the speed limits: (3) blends two vectors that both
+//! respect them, (4) only shrinks components. At a position limit (4) wins
+//! over (3): a joint that reaches its end stop stops.
 
 use crate::robot::RobotModel;
 
@@ -41,11 +44,14 @@ impl<'a> Limits<'a> {
 /// its speed limit).
 pub fn limit_joint_velocity(limits: &Limits<'_>, q: &[f64], qd: &mut [f64], qd_prev: &[f64], dt: f64) -> f64 {
     let Limits { lower, upper, velocity, acceleration } = *limits;
-    for i in 0..qd.len() {
-        let hi = (upper[i] - q[i]) / dt;
-        let lo = (lower[i] - q[i]) / dt;
-        qd[i] = qd[i].min(hi.max(0.0)).max(lo.min(0.0));
-    }
+    let clip_to_positions = |qd: &mut [f64]| {
+        for i in 0..qd.len() {
+            let hi = (upper[i] - q[i]) / dt;
+            let lo = (lower[i] - q[i]) / dt;
+            qd[i] = qd[i].min(hi.max(0.0)).max(lo.min(0.0));
+        }
+    };
+    clip_to_positions(qd);
     let mut scale: f64 = 1.0;
     for (v, lim) in qd.iter().zip(velocity) {
         if v.abs() > *lim {
@@ -67,6 +73,7 @@ pub fn limit_joint_velocity(limits: &Limits<'_>, q: &[f64], qd: &mut [f64], qd_p
         for (v, p) in qd.iter_mut().zip(qd_prev) {
             *v = p + (*v - p) * blend;
         }
+        clip_to_positions(qd);
     }
     scale
 }
@@ -100,6 +107,20 @@ mod tests {
         let mut qd = [10.0];
         limit_joint_velocity(&lim(&[-1.0], &[1.0], &[100.0], &[INF]), &[0.995], &mut qd, &[0.0], 0.001);
         assert!((0.995 + qd[0] * 0.001 - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_joint_at_its_limit_stops_even_when_it_was_moving() {
+        // At the upper limit, moving up at 1 rad/s; the command is to keep going.
+        let mut qd = [1.0, 0.0];
+        limit_joint_velocity(
+            &lim(&[-1.0; 2], &[1.0; 2], &[10.0; 2], &[2.0; 2]),
+            &[1.0, 0.0],
+            &mut qd,
+            &[1.0, 0.0],
+            0.01,
+        );
+        assert_eq!(qd[0], 0.0);
     }
 
     #[test]

@@ -52,9 +52,10 @@ pub struct FieldParams {
 
 impl FieldParams {
     /// Repulsion magnitude f_rep for a signed distance `d` (m): eq. 5,
-    /// saturated.
+    /// saturated at `f_rep_max` (also at and below contact); `k_rep = 0`
+    /// turns repulsion off entirely.
     pub fn repulsion(&self, d: f64) -> f64 {
-        if d >= self.d0 {
+        if d >= self.d0 || self.k_rep == 0.0 {
             0.0
         } else if d <= 0.0 {
             self.f_rep_max

@@ -526,7 +526,10 @@ impl PickAndPlace {
                 self.dwell = 0.0;
             }
             TaskState::Pick => {
-                self.dwell += input.dt;
+                // The gripper only works at the grasp point: the dwell counts
+                // while the TCP is there and restarts otherwise (e.g. when an
+                // avoidance pushed it away).
+                self.dwell = if reached { self.dwell + input.dt } else { 0.0 };
                 if self.dwell >= cfg.pick_time {
                     // grasp, lift, via points, place approach, place (the
                     // scenario allows at most MAX_PATH_POINTS - 4 via points).
@@ -552,7 +555,7 @@ impl PickAndPlace {
                 self.dwell = 0.0;
             }
             TaskState::Place => {
-                self.dwell += input.dt;
+                self.dwell = if reached { self.dwell + input.dt } else { 0.0 };
                 if self.dwell >= cfg.place_time {
                     let (home, after) = (cfg.home, cfg.place_after_start);
                     self.path = Path::new(&[place, place + up, home]);

@@ -210,24 +210,32 @@ impl DistanceQuery {
                 }
             }
             ClosestPoints::Intersecting => {
-                if let Ok(Some(c)) = query::contact(&pose, e.exact.as_ref(), &identity, &capsule, 0.0) {
-                    let d = c.dist.min(0.0);
-                    if d < best.distance {
+                let (d, pr, po, dir) = match query::contact(&pose, e.exact.as_ref(), &identity, &capsule, 0.0) {
+                    Ok(Some(c)) if c.dist.is_finite() => {
                         let dir = -c.normal1;
                         let dir = if dir.is_finite() && dir.length() > 0.5 {
                             dir.normalize()
                         } else {
                             fallback_direction(&self.world[i], part)
                         };
-                        *best = Best {
-                            distance: d,
-                            element: i,
-                            part: j,
-                            axis_robot: c.point1,
-                            axis_human: c.point2,
-                            exact: Some(dir),
-                        };
+                        (c.dist.min(0.0), c.point1, c.point2, dir)
                     }
+                    // The shapes overlap but parry cannot say by how much
+                    // (e.g. deep inside a triangle mesh): still a contact.
+                    // Use the enclosing capsules' axes for the points and
+                    // the direction.
+                    _ => {
+                        let (_, p, q) = distance_capsule_capsule(&self.world[i], part);
+                        let dir = if (p - q).length() > 1e-12 {
+                            (p - q).normalize()
+                        } else {
+                            fallback_direction(&self.world[i], part)
+                        };
+                        (0.0, p, q, dir)
+                    }
+                };
+                if d < best.distance {
+                    *best = Best { distance: d, element: i, part: j, axis_robot: pr, axis_human: po, exact: Some(dir) };
                 }
             }
             ClosestPoints::Disjoint => {}

@@ -268,11 +268,14 @@ impl Trajectory {
                 let first = points.first().map_or(*start, |p| p.at);
                 let mut b = Builder::new(gait, *start, heading_towards(*start, first));
                 loop {
+                    let before = b.t;
                     for p in points {
                         b.walk_to(p.at, p.speed);
                         b.pause(p.pause);
                     }
-                    if !*repeat || b.t > horizon || points.is_empty() {
+                    // A pass that takes no time (one point, no pause) would
+                    // repeat forever: stand there instead.
+                    if !*repeat || b.t > horizon || b.t == before {
                         break;
                     }
                 }
@@ -393,6 +396,25 @@ mod tests {
         assert!((min_x - 1.5).abs() < 1e-9);
         assert!((prev.position - DVec2::new(3.0, 0.0)).length() < 1e-9);
         assert!((prev.distance - 6.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn repeating_a_motionless_waypoint_list_terminates() {
+        let spec = MotionSpec::Waypoints {
+            start: DVec2::ZERO,
+            points: vec![Waypoint { at: DVec2::ZERO, speed: 0.5, pause: 0.0 }],
+            repeat: true,
+        };
+        let traj = Trajectory::compile(&spec, GAIT, 100.0);
+        assert_eq!(traj.sample(50.0).position, DVec2::ZERO);
+        let spec = MotionSpec::Waypoints {
+            start: DVec2::ZERO,
+            points: vec![Waypoint { at: DVec2::X, speed: 0.5, pause: 1.0 }],
+            repeat: true,
+        };
+        // Later passes only pause at the point; the timeline still ends at the horizon.
+        let traj = Trajectory::compile(&spec, GAIT, 100.0);
+        assert_eq!(traj.sample(99.0).position, DVec2::X);
     }
 
     #[test]

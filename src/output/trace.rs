@@ -156,17 +156,22 @@ impl TraceWriter {
         }
     }
 
-    /// Write what is left and publish the file under its final name.
-    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+    /// Write what is left and stop the writer thread; the file is complete
+    /// but not yet published (see [`AtomicFile::commit`]).
+    pub fn finish(mut self) -> Result<AtomicFile, OutputError> {
         if !self.batch.tags.is_empty() {
             self.flush_batch()?;
         }
         self.full = None;
         match self.worker.take().map(JoinHandle::join) {
-            Some(Ok(Ok(file))) => file.commit(),
-            Some(Ok(Err(e))) => Err(e),
+            Some(Ok(result)) => result,
             _ => Err(self.worker_failure()),
         }
+    }
+
+    /// Write what is left and publish the file under its final name.
+    pub fn commit(self) -> Result<PathBuf, OutputError> {
+        self.finish()?.commit()
     }
 }
 

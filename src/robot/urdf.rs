@@ -282,7 +282,7 @@ impl Ctx<'_> {
                         return Err(self.invalid(
                             format!("robot \"{}\"", robot.name),
                             format!(
-                                "has several leaf links ({}): choose the tool with robot.tip_link (or --link)",
+                                "has several leaf links ({}): choose the tool with robot.tip_link (kin: --tip)",
                                 names.join(", ")
                             ),
                         ));
@@ -480,7 +480,8 @@ impl Ctx<'_> {
                     element,
                     format!(
                         "mesh \"{uri}\": package \"{package}\" is unknown: pass --package-path {package}=DIR \
-                         (or robot.package_paths in the scenario), or add its parent directory to ROS_PACKAGE_PATH"
+                         (or set robot.package_paths in the scenario), or add its parent directory to \
+                         ROS_PACKAGE_PATH"
                     ),
                 )),
             };

@@ -52,6 +52,29 @@ pub struct Scenario {
     pub trace_every: u32,
     /// The file as read, after overrides and defaults.
     pub file: ScenarioFile,
+    /// The file's text and the keys `--set` overrode, to locate later
+    /// problems (those that need the robot) the same way as parse errors.
+    origin: Origin,
+}
+
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Origin {
+    text: String,
+    overridden: Vec<String>,
+}
+
+impl Origin {
+    fn locate(&self, path: &Path, mut issues: Vec<Issue>) -> ScenarioError {
+        for issue in &mut issues {
+            issue.from_override = self.overridden.iter().any(|k| source::same_or_inside(&issue.key, k));
+            if !issue.from_override {
+                issue.line = source::line_of_key_or_parent(&self.text, &issue.key);
+            }
+        }
+        // Report in file order; keys not written in the file last.
+        issues.sort_by_key(|i| i.line.unwrap_or(usize::MAX));
+        ScenarioError::Invalid { path: path.into(), issues }
+    }
 }
 
 /// One problem with a scenario.
@@ -163,17 +186,8 @@ impl Scenario {
         for arg in overrides {
             overridden.push(source::apply_override(&mut table, arg)?);
         }
-        let locate = |mut issues: Vec<Issue>| {
-            for issue in &mut issues {
-                issue.from_override = overridden.iter().any(|k| source::same_or_inside(&issue.key, k));
-                if !issue.from_override {
-                    issue.line = source::line_of_key_or_parent(text, &issue.key);
-                }
-            }
-            // Report in file order; keys not written in the file last.
-            issues.sort_by_key(|i| i.line.unwrap_or(usize::MAX));
-            ScenarioError::Invalid { path: path.into(), issues }
-        };
+        let origin = Origin { text: text.to_string(), overridden };
+        let locate = |issues: Vec<Issue>| origin.locate(path, issues);
         let file: ScenarioFile = match serde_path_to_error::deserialize(toml::Value::Table(table.clone())) {
             Ok(f) => f,
             Err(e) => {
@@ -183,6 +197,16 @@ impl Scenario {
                 return Err(locate(vec![Issue { key, value, reason, line: None, from_override: false }]));
             }
         };
-        validate::validate(file, path).map_err(locate)
+        let mut scenario = validate::validate(file, path).map_err(locate)?;
+        scenario.origin = origin;
+        Ok(scenario)
+    }
+
+    /// A problem with one key found after loading (e.g. one that needs the
+    /// robot), reported like the loader's own: with its line, or marked as
+    /// coming from `--set`.
+    pub fn invalid(&self, key: &str, value: Option<String>, reason: impl Into<String>) -> ScenarioError {
+        let issue = Issue { key: key.to_string(), value, reason: reason.into(), line: None, from_override: false };
+        self.origin.locate(&self.path, vec![issue])
     }
 }

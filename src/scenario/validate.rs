@@ -399,6 +399,7 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         task,
         trace_every: file.output.trace_every,
         file,
+        origin: Default::default(),
     })
 }
 

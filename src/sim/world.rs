@@ -14,7 +14,7 @@ use crate::human::{Body, Human, MotionSample, Trajectory};
 use crate::math::{DVec3, quat_of};
 use crate::robot::{JointKind, KinematicState, LinkId, RobotModel, forward_kinematics};
 use crate::scenario::schema::OneOrMany;
-use crate::scenario::{HomePose, Issue, Scenario, ScenarioError, TaskSpec};
+use crate::scenario::{HomePose, Scenario, TaskSpec};
 
 use super::SimError;
 use super::frame::Frame;
@@ -62,10 +62,7 @@ struct Observation {
 }
 
 fn invalid(scenario: &Scenario, key: &str, value: Option<String>, reason: String) -> SimError {
-    SimError::Scenario(ScenarioError::Invalid {
-        path: scenario.path.clone(),
-        issues: vec![Issue { key: key.to_string(), value, reason, line: None, from_override: false }],
-    })
+    SimError::Scenario(scenario.invalid(key, value, reason))
 }
 
 impl World {
