@@ -115,7 +115,14 @@ fn episode(c: &mut Criterion) {
     let scenario = Scenario::load(&root().join("scenarios/test1.toml"), &[]).unwrap();
     let dir = tempfile::tempdir().unwrap();
     group.bench_function("test1_60s_trace_written", |b| {
-        b.iter(|| black_box(run_to_dir(&scenario, dir.path(), &mut |_, _| {}).unwrap().summary.min_distance_m))
+        b.iter(|| {
+            black_box(
+                run_to_dir(&scenario, dir.path(), Default::default(), &mut |_| {}, &mut |_| {})
+                    .unwrap()
+                    .summary
+                    .min_distance_m,
+            )
+        })
     });
     group.finish();
 }

@@ -46,6 +46,8 @@ pub mod geometry;
 pub mod human;
 pub mod math;
 pub mod output;
+pub mod recording;
+pub mod render;
 pub mod robot;
 pub mod runner;
 pub mod scenario;

@@ -10,6 +10,8 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use safecell::math::quat_of;
+use safecell::recording::{self, RecordingOptions};
+use safecell::render::{BackendChoice, RenderError};
 use safecell::robot::{self, PackageMap, RobotSource, forward_kinematics, frame_jacobian};
 use safecell::runner;
 use safecell::scenario::Scenario;
@@ -35,16 +37,27 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Run a scenario: writes DIR/trace.csv and DIR/summary.json.
+    /// Run a scenario: trace, summary, rendered frames and (with --video) MP4s.
     #[command(
-        long_about = "Run a scenario headless at its fixed control step and write DIR/trace.csv (one row \
-per step, or per output.trace_every steps) and DIR/summary.json (minimum distance, collisions, speeds, \
-time per task state, ...). Files appear only when complete.",
+        long_about = "Run a scenario at its fixed control step. Writes DIR/trace.csv (one row per step, \
+or per output.trace_every steps), DIR/summary.json (minimum distance, collisions, speeds, time per task \
+state, ...) and, unless --no-render, the cell rendered offscreen from each camera of [render] as \
+DIR/frames/CAMERA/NNNNNN.png, plus DIR/CAMERA.mp4 with --video when ffmpeg is installed. Files appear \
+only when complete. Rendering needs a GPU or Mesa's software drivers; the trace is the same with or \
+without it.",
         after_help = "Examples:\n  safecell run scenarios/test1.toml\n  \
-safecell run scenarios/test1.toml --set sim.dt=0.005 --out out/test1-5ms\n  \
-safecell run scenarios/test3.toml --set controller.geometry=exact --set human.seed=7"
+safecell run scenarios/test3.toml --video --set render.cameras='[\"iso\",\"top\"]'\n  \
+safecell run scenarios/test1.toml --no-render --set sim.dt=0.005 --out out/test1-5ms\n  \
+safecell run scenarios/test3.toml --set render.width=640 --set render.height=360 --backend gl"
     )]
     Run(RunArgs),
+    /// Render one frame at a given time to a PNG.
+    #[command(
+        long_about = "Simulate a scenario up to --time and render one frame from --camera to --out (PNG). \
+Cameras: iso, front, side, top, or one defined in the scenario's [render.camera.NAME].",
+        after_help = "Example:\n  safecell render-frame scenarios/test3.toml --time 30 --camera iso --out out/t3.png"
+    )]
+    RenderFrame(RenderFrameArgs),
     /// Validate a scenario (and the robot it names) without running it.
     #[command(long_about = "Validate a scenario: schema, every value, and the robot it names (URDF, meshes, \
 chain, joint counts). Exit status 0 when valid, 1 with every problem listed otherwise.")]
@@ -68,9 +81,15 @@ struct RunArgs {
     /// Output directory [default: out/<scenario file stem>].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Do not render (the only mode in this version; accepted for scripts).
-    #[arg(long)]
+    /// Do not render: trace and summary only (the same trace, bit for bit).
+    #[arg(long, conflicts_with = "video")]
     no_render: bool,
+    /// Also encode DIR/CAMERA.mp4 with ffmpeg (same as output.video = true).
+    #[arg(long)]
+    video: bool,
+    /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
+    #[arg(long, value_enum)]
+    backend: Option<BackendChoice>,
     #[command(flatten)]
     overrides: Overrides,
     /// Print nothing but errors.
@@ -87,6 +106,26 @@ struct Overrides {
     /// robot.package_paths and ROS_PACKAGE_PATH).
     #[arg(long = "package-path", value_name = "NAME=DIR")]
     package_path: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+struct RenderFrameArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Simulated time of the frame (s).
+    #[arg(long, value_name = "SECONDS")]
+    time: f64,
+    /// Camera name.
+    #[arg(long, default_value = "iso")]
+    camera: String,
+    /// Output PNG file.
+    #[arg(long, value_name = "FILE.png")]
+    out: PathBuf,
+    /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
+    #[arg(long, value_enum)]
+    backend: Option<BackendChoice>,
+    #[command(flatten)]
+    overrides: Overrides,
 }
 
 #[derive(Args, Debug)]
@@ -125,10 +164,31 @@ struct KinArgs {
     package_path: Vec<String>,
 }
 
+/// Mesa's Vulkan loader complains on stderr when XDG_RUNTIME_DIR is unset
+/// (as on a headless server). Point it at a private directory instead.
+fn quiet_vulkan_loader() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let user = std::env::var("USER").unwrap_or_else(|_| "user".into());
+    let dir = std::env::temp_dir().join(format!("safecell-runtime-{user}"));
+    if std::fs::create_dir_all(&dir).is_ok() {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+        }
+        // SAFETY: called first thing in main, before any other thread exists.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_vulkan_loader();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => cmd_run(args),
+        Command::RenderFrame(args) => cmd_render_frame(args),
         Command::Check(args) => cmd_check(args),
         Command::Kin(args) => cmd_kin(args),
     };
@@ -136,9 +196,14 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(err) => {
             eprintln!("error: {err:#}");
-            ExitCode::from(1)
+            // A missing graphics adapter is the machine's problem, not the input's.
+            if is_no_adapter(&err) { ExitCode::from(2) } else { ExitCode::from(1) }
         }
     }
+}
+
+fn is_no_adapter(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| matches!(e.downcast_ref::<RenderError>(), Some(RenderError::NoAdapter { .. })))
 }
 
 fn default_out(scenario: &Path) -> PathBuf {
@@ -165,27 +230,33 @@ struct Progress {
     start: Instant,
     shown: bool,
     enabled: bool,
+    title: String,
 }
 
 impl Progress {
-    fn new(total: u64, enabled: bool) -> Self {
+    fn new(total: u64, enabled: bool, title: String) -> Self {
         let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
         bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} {msg} [{bar:30}] {percent:>3}%  {human_pos}/{human_len} steps  ETA {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+            ProgressStyle::with_template("{spinner} [{bar:30}] {percent:>3}%  {msg}  ETA {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
         );
-        Self { bar, start: Instant::now(), shown: false, enabled }
+        Self { bar, start: Instant::now(), shown: false, enabled, title }
     }
 
-    fn update(&mut self, done: u64) {
+    fn update(&mut self, p: runner::Progress) {
         if self.enabled && !self.shown && self.start.elapsed() > Duration::from_millis(400) {
             self.bar.set_draw_target(ProgressDrawTarget::stderr());
             self.shown = true;
         }
-        self.bar.set_position(done);
+        let secs = self.start.elapsed().as_secs_f64().max(1e-9);
+        let msg = if p.total_frames > 0 {
+            format!("{}: {}/{} frames, {:.1} frames/s", self.title, p.frames, p.total_frames, p.frames as f64 / secs)
+        } else {
+            format!("{}: {}/{} steps", self.title, p.steps, p.total_steps)
+        };
+        self.bar.set_message(msg);
+        self.bar.set_position(p.steps);
     }
 
     fn finish(self) {
@@ -205,9 +276,26 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
     };
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.scenario));
     let interactive = std::io::stdout().is_terminal() && std::io::stderr().is_terminal() && !args.quiet;
-    let mut progress = Progress::new(scenario.steps, interactive);
-    progress.bar.set_message(scenario.name.clone());
-    let outcome = runner::run_to_dir(&scenario, &out, &mut |done, _| progress.update(done));
+    let mut progress = Progress::new(scenario.steps, interactive, scenario.name.clone());
+    let options = runner::RunOptions {
+        render: (!args.no_render).then(|| RecordingOptions {
+            frames: scenario.render.frames,
+            video: args.video || scenario.render.video,
+            backend: args.backend.unwrap_or(scenario.render.backend),
+        }),
+    };
+    let quiet = args.quiet;
+    let outcome = runner::run_to_dir(
+        &scenario,
+        &out,
+        options,
+        &mut |note| {
+            if !quiet {
+                eprintln!("{note}");
+            }
+        },
+        &mut |p| progress.update(p),
+    );
     progress.finish();
     let outcome = outcome?;
     if !args.quiet {
@@ -226,7 +314,40 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
         println!("  avoidance time   {:.2} s, cycles completed {}", s.avoidance_time_s, s.cycles_completed);
         println!("  final rest error {:.4} m", s.final_rest_error_m);
         println!("wrote {} and {}", outcome.trace_path.display(), outcome.summary_path.display());
+        if let Some(r) = &outcome.recording {
+            let secs = outcome.summary.wall_time_s.max(1e-9);
+            println!(
+                "rendered {} frames x {} camera(s) ({}) at {:.1} frames/s",
+                r.frames,
+                r.cameras.len(),
+                r.cameras.join(", "),
+                (r.frames * r.cameras.len() as u64) as f64 / secs
+            );
+            for d in &r.frame_dirs {
+                println!("wrote {}/", d.display());
+            }
+            for v in &r.videos {
+                println!("wrote {}", v.display());
+            }
+        }
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_render_frame(args: RenderFrameArgs) -> Result<ExitCode> {
+    let scenario = match load(&args.scenario, &args.overrides) {
+        Ok(s) => s,
+        Err(messages) => {
+            for m in messages {
+                eprintln!("error: {m}");
+            }
+            return Ok(ExitCode::from(1));
+        }
+    };
+    let backend = args.backend.unwrap_or(scenario.render.backend);
+    let adapter = recording::render_frame(&scenario, args.time, &args.camera, &args.out, backend)?;
+    eprintln!("renderer: {adapter}");
+    println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
 }
 

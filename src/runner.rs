@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::output::{AtomicFile, OutputError, TraceWriter};
+use crate::recording::{Recording, RecordingError, RecordingOptions, RecordingOutcome};
 use crate::scenario::Scenario;
 use crate::sim::{self, FrameSink, SimError, Summary, SummaryBuilder, World};
 
@@ -18,6 +19,15 @@ pub enum RunError {
     /// An output file could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Rendering failed.
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+}
+
+impl From<crate::render::RenderError> for RunError {
+    fn from(e: crate::render::RenderError) -> Self {
+        RunError::Recording(RecordingError::Render(e))
+    }
 }
 
 /// What a run produced.
@@ -29,21 +39,58 @@ pub struct RunOutcome {
     pub trace_path: PathBuf,
     /// Path of `summary.json`.
     pub summary_path: PathBuf,
+    /// What rendering produced, when it ran.
+    pub recording: Option<RecordingOutcome>,
+}
+
+/// How far a run has got.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    /// Steps done.
+    pub steps: u64,
+    /// Steps in the run.
+    pub total_steps: u64,
+    /// Frames rendered (per camera).
+    pub frames: u64,
+    /// Frames the run will render (per camera; 0 without rendering).
+    pub total_frames: u64,
+}
+
+/// What to do besides simulating.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunOptions {
+    /// Render (frames and/or video), or `None` for a headless run.
+    pub render: Option<RecordingOptions>,
 }
 
 /// How often the progress callback is called (steps).
 pub const PROGRESS_EVERY: u64 = 2000;
 
-/// Run a scenario and write `out_dir/trace.csv` and `out_dir/summary.json`.
-/// `progress(done, total)` is called every [`PROGRESS_EVERY`] steps and at
-/// the end.
+/// Run a scenario and write `out_dir/trace.csv` and `out_dir/summary.json`
+/// (and, when rendering, the frames and videos). `notes` receives messages
+/// for the user as they arise (the adapter in use, ffmpeg missing, …);
+/// `progress` is called every [`PROGRESS_EVERY`] steps and at the end.
 pub fn run_to_dir(
     scenario: &Scenario,
     out_dir: &Path,
-    progress: &mut dyn FnMut(u64, u64),
+    options: RunOptions,
+    notes: &mut dyn FnMut(&str),
+    progress: &mut dyn FnMut(Progress),
 ) -> Result<RunOutcome, RunError> {
     let mut world = World::from_scenario(scenario)?;
     std::fs::create_dir_all(out_dir).map_err(|source| OutputError::Io { path: out_dir.to_path_buf(), source })?;
+    let mut recording = match options.render {
+        Some(opts) => {
+            let (rec, messages) = Recording::new(scenario, &world, out_dir, opts)?;
+            notes(&format!("renderer: {}", rec.adapter()));
+            for m in &messages {
+                notes(m);
+            }
+            Some(rec)
+        }
+        None => None,
+    };
+    let total_frames = recording.as_ref().map_or(0, |r| r.frames_for(scenario.steps));
     let link_names = world.model().links().iter().map(|l| l.name.clone()).collect();
     let mut trace =
         TraceWriter::create(&out_dir.join("trace.csv"), world.model().dof(), link_names, scenario.trace_every)?;
@@ -53,13 +100,19 @@ pub fn run_to_dir(
     let mut done = 0;
     while done < total {
         let chunk = PROGRESS_EVERY.min(total - done);
-        sim::run(&mut world, chunk, |frame| {
+        sim::run(&mut world, chunk, |frame| -> Result<(), RunError> {
             let Ok(()) = summary.record(frame);
-            trace.record(frame)
+            trace.record(frame)?;
+            if let Some(r) = recording.as_mut() {
+                r.record(frame)?;
+            }
+            Ok(())
         })?;
         done += chunk;
-        progress(done, total);
+        let frames = recording.as_ref().map_or(0, Recording::frames);
+        progress(Progress { steps: done, total_steps: total, frames, total_frames });
     }
+    let recording = recording.map(Recording::finish).transpose()?;
     let trace_file = trace.finish()?;
     let summary = summary.finish(start.elapsed().as_secs_f64());
     let summary_path = out_dir.join("summary.json");
@@ -76,7 +129,7 @@ pub fn run_to_dir(
         let _ = std::fs::remove_file(&trace_path);
         return Err(e.into());
     }
-    Ok(RunOutcome { summary, trace_path, summary_path })
+    Ok(RunOutcome { summary, trace_path, summary_path, recording })
 }
 
 /// Run a scenario headless without writing anything; returns the summary.

@@ -11,7 +11,7 @@ fn trace_bytes(overrides: &[&str]) -> Vec<u8> {
     let dir = tempfile::tempdir().unwrap();
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let scenario = Scenario::load(&root().join("scenarios/test3.toml"), &overrides).unwrap();
-    run_to_dir(&scenario, dir.path(), &mut |_, _| {}).unwrap();
+    run_to_dir(&scenario, dir.path(), Default::default(), &mut |_| {}, &mut |_| {}).unwrap();
     std::fs::read(dir.path().join("trace.csv")).unwrap()
 }
 

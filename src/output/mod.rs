@@ -1,7 +1,9 @@
 //! What the program writes: atomic files and the trace.
 
 pub mod atomic;
+pub mod frames;
 pub mod trace;
+pub mod video;
 
 use std::path::PathBuf;
 
@@ -19,6 +21,22 @@ pub enum OutputError {
         path: PathBuf,
         /// Cause.
         source: std::io::Error,
+    },
+    /// Encoding an image failed.
+    #[error("{path}: {message}", path = path.display())]
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// ffmpeg failed.
+    #[error("{path}: ffmpeg failed: {message}", path = path.display())]
+    Ffmpeg {
+        /// The video file.
+        path: PathBuf,
+        /// ffmpeg's error output.
+        message: String,
     },
     /// Serialising JSON failed.
     #[error("{path}: {source}", path = path.display())]

@@ -16,7 +16,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 pub use schema::ScenarioFile;
-pub use validate::{HomePose, HumanSpec, LayoutSpec, RobotSpec, SwitchSpec, TaskSpec};
+pub use validate::{HomePose, HumanSpec, LayoutSpec, RenderSpec, RobotSpec, SwitchSpec, TaskSpec};
 
 use crate::control::FieldParams;
 use crate::geometry::GeometryLevel;
@@ -50,6 +50,8 @@ pub struct Scenario {
     pub task: TaskSpec,
     /// Trace decimation (every k-th step).
     pub trace_every: u32,
+    /// Rendering.
+    pub render: RenderSpec,
     /// The file as read, after overrides and defaults.
     pub file: ScenarioFile,
     /// The file's text and the keys `--set` overrode, to locate later

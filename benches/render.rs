@@ -1,0 +1,81 @@
+//! Rendering benchmarks: one frame of Test 3 (render + readback, HUD
+//! included) at several sizes and settings, and one frame written as PNG.
+//! See benches/README.md.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use safecell::output::frames::encode_png;
+use safecell::recording::renderer_for;
+use safecell::render::{BackendChoice, HudText, OverlayState};
+use safecell::scenario::Scenario;
+use safecell::sim::World;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn bench_frames(c: &mut Criterion) {
+    let mut group = c.benchmark_group("render_frame");
+    group.sample_size(10);
+    group.measurement_time(std::time::Duration::from_secs(4));
+    let variants: &[(&str, &[&str])] = &[
+        ("test3_1280x720_msaa4_shadows", &[]),
+        ("test3_640x480_msaa4_shadows", &["render.width=640", "render.height=480"]),
+        ("test3_1280x720_msaa1_shadows", &["render.msaa=1"]),
+        ("test3_1280x720_msaa4_noshadows", &["render.shadows=false"]),
+        ("test3_1280x720_msaa4_no_envelope", &["render.overlays.envelope=false"]),
+        ("test3_1280x720_msaa4_no_hud", &["render.overlays.hud=false"]),
+    ];
+    for (label, overrides) in variants {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let scenario = Scenario::load(&root().join("scenarios/test3.toml"), &overrides).unwrap();
+        let mut world = World::from_scenario(&scenario).unwrap();
+        for _ in 0..30_000 {
+            world.step();
+        }
+        let mut renderer = renderer_for(&scenario, &world, BackendChoice::Auto).expect("a graphics adapter");
+        let camera = scenario.render.cameras[0].1;
+        let frame = world.frame();
+        let mut overlays = OverlayState::default();
+        overlays.push(frame.time, frame.tcp, 6.0);
+        let hud = HudText {
+            title: scenario.name.clone(),
+            time: frame.time,
+            state: frame.state.name(),
+            avoiding: false,
+            d_min: frame.proximity.distance,
+            d0: 1.0,
+            f_rep: frame.terms.f_rep,
+            cycles: Some(frame.cycles),
+            camera: "iso".into(),
+        };
+        let mut pixels = Vec::new();
+        // Warm up: shader compilation happens on the first frames.
+        for _ in 0..3 {
+            renderer.render(&frame, &overlays, &camera, Some(&hud), &mut pixels).unwrap();
+        }
+        group.bench_function(*label, |b| {
+            b.iter(|| {
+                renderer.render(&frame, &overlays, &camera, Some(&hud), &mut pixels).unwrap();
+                black_box(pixels.len())
+            })
+        });
+        if *label == "test3_1280x720_msaa4_shadows" {
+            let (w, h) = (scenario.render.settings.width, scenario.render.settings.height);
+            let rgba = pixels.clone();
+            group.bench_function("png_encode_1280x720", |b| {
+                b.iter(|| {
+                    let mut out = Vec::with_capacity(1 << 20);
+                    encode_png(w, h, &rgba, &mut out).unwrap();
+                    black_box(out.len())
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_frames);
+criterion_main!(benches);

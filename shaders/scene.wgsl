@@ -1,0 +1,163 @@
+// safecell scene shader: lit meshes with a shadowed key light, a procedural
+// floor grid, moving conveyor belts, unlit overlays and a translucent
+// safety shell. Colours are linear; the render target is sRGB.
+
+struct Globals {
+    view_proj: mat4x4<f32>,
+    light_view_proj: mat4x4<f32>,
+    // xyz: camera position (world, m)
+    camera_pos: vec4<f32>,
+    // xyz: unit direction towards the key light; w: 1 when shadows are on
+    light_dir: vec4<f32>,
+    // rgb: key light radiance; w: shadow-map texel size in uv
+    key_color: vec4<f32>,
+    // xyz: unit direction towards the fill light; w unused
+    fill_dir: vec4<f32>,
+    fill_color: vec4<f32>,
+    ambient_sky: vec4<f32>,
+    ambient_ground: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> globals: Globals;
+@group(0) @binding(1) var shadow_map: texture_depth_2d;
+@group(0) @binding(2) var shadow_sampler: sampler_comparison;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+};
+
+struct InstanceIn {
+    @location(2) m0: vec4<f32>,
+    @location(3) m1: vec4<f32>,
+    @location(4) m2: vec4<f32>,
+    @location(5) m3: vec4<f32>,
+    @location(6) n0: vec4<f32>,
+    @location(7) n1: vec4<f32>,
+    @location(8) n2: vec4<f32>,
+    @location(9) color: vec4<f32>,
+    // x: kind (0 lit, 1 belt, 2 floor, 3 unlit, 4 shell); y, z, w: per kind
+    @location(10) material: vec4<f32>,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world_pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+    @location(3) material: vec4<f32>,
+    @location(4) local_pos: vec3<f32>,
+};
+
+@vertex
+fn vs_main(v: VertexIn, i: InstanceIn) -> VertexOut {
+    let model = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
+    let normal_matrix = mat3x3<f32>(i.n0.xyz, i.n1.xyz, i.n2.xyz);
+    let world = model * vec4<f32>(v.position, 1.0);
+    var out: VertexOut;
+    out.clip = globals.view_proj * world;
+    out.world_pos = world.xyz;
+    out.normal = normalize(normal_matrix * v.normal);
+    out.color = i.color;
+    out.material = i.material;
+    out.local_pos = v.position;
+    return out;
+}
+
+@vertex
+fn vs_shadow(v: VertexIn, i: InstanceIn) -> @builtin(position) vec4<f32> {
+    let model = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
+    return globals.light_view_proj * model * vec4<f32>(v.position, 1.0);
+}
+
+// Fraction of the key light reaching `p` (1 = lit), 3x3 PCF.
+fn shadow_factor(p: vec3<f32>, n: vec3<f32>) -> f32 {
+    if (globals.light_dir.w < 0.5) {
+        return 1.0;
+    }
+    // Normal offset against acne on surfaces facing away from the light.
+    let offset = p + n * 0.01;
+    let lp = globals.light_view_proj * vec4<f32>(offset, 1.0);
+    let ndc = lp.xyz / lp.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || ndc.z > 1.0) {
+        return 1.0;
+    }
+    // Four bilinear comparison taps (each one is a 2x2 PCF in hardware):
+    // a soft 3x3-texel footprint for a quarter of the cost of nine taps.
+    let texel = globals.key_color.w;
+    let z = ndc.z - 0.0015;
+    var sum = 0.0;
+    sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-0.5, -0.5) * texel, z);
+    sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(0.5, -0.5) * texel, z);
+    sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-0.5, 0.5) * texel, z);
+    sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(0.5, 0.5) * texel, z);
+    return sum * 0.25;
+}
+
+fn shade(base: vec3<f32>, p: vec3<f32>, n_in: vec3<f32>, shininess: f32, specular: f32) -> vec3<f32> {
+    let v = normalize(globals.camera_pos.xyz - p);
+    // Light two-sided surfaces (open meshes) from the side the camera sees.
+    var n = n_in;
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    let l = globals.light_dir.xyz;
+    let h = normalize(l + v);
+    let lit = shadow_factor(p, n);
+    let key = max(dot(n, l), 0.0) * lit;
+    let spec = pow(max(dot(n, h), 0.0), shininess) * specular * lit * step(0.0, dot(n, l));
+    let fill = max(dot(n, globals.fill_dir.xyz), 0.0);
+    let ambient = mix(globals.ambient_ground.rgb, globals.ambient_sky.rgb, n.z * 0.5 + 0.5);
+    return base * (ambient + globals.key_color.rgb * key + globals.fill_color.rgb * fill)
+        + globals.key_color.rgb * spec;
+}
+
+// Anti-aliased grid line intensity for coordinate `x` with spacing `s`.
+fn grid_line(x: vec2<f32>, s: f32, width: f32) -> f32 {
+    let c = x / s;
+    let d = abs(fract(c - 0.5) - 0.5) / max(fwidth(c), vec2<f32>(1e-5));
+    return 1.0 - clamp(min(d.x, d.y) - width + 0.5, 0.0, 1.0);
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    let kind = i32(in.material.x + 0.5);
+    var base = in.color.rgb;
+    if (kind == 3) {
+        return vec4<f32>(base, 1.0);
+    }
+    if (kind == 1) {
+        // Conveyor belt: ribs across the local X axis, moving with the belt.
+        let rib = fract(in.local_pos.x * in.material.y - in.material.z);
+        let groove = smoothstep(0.0, 0.08, rib) * (1.0 - smoothstep(0.72, 0.8, rib));
+        base = base * (0.55 + 0.45 * groove);
+    }
+    if (kind == 2) {
+        // Floor: 0.1 m minor and 1 m major lines, fading with distance.
+        let xy = in.world_pos.xy;
+        let minor = grid_line(xy, in.material.y, 0.8);
+        let major = grid_line(xy, in.material.z, 1.3);
+        let dist = length(globals.camera_pos.xyz - in.world_pos);
+        let fade = clamp(1.6 - dist / 12.0, 0.0, 1.0);
+        base = mix(base, base * 0.62, max(minor * 0.35, major * 0.8) * fade);
+    }
+    let shininess = select(24.0, 8.0, kind == 2);
+    let specular = select(0.25, 0.05, kind == 2);
+    return vec4<f32>(shade(base, in.world_pos, in.normal, shininess, specular), 1.0);
+}
+
+// Translucent shell (the d0 envelope): brighter at grazing angles so the
+// outline reads, faint where it faces the camera.
+@fragment
+fn fs_shell(in: VertexOut) -> @location(0) vec4<f32> {
+    let v = normalize(globals.camera_pos.xyz - in.world_pos);
+    let facing = abs(dot(normalize(in.normal), v));
+    let rim = pow(1.0 - facing, 3.0);
+    let alpha = in.color.a * (0.25 + 1.75 * rim);
+    return vec4<f32>(in.color.rgb * alpha, alpha);
+}
+
+// Depth-only pre-pass of the shell: no colour output.
+@fragment
+fn fs_depth_only() {}

@@ -1,0 +1,360 @@
+//! Rendering a run: frames chosen by integer step counts, drawn from every
+//! camera, written as PNG sequences by worker threads and, where ffmpeg
+//! exists, streamed into one MP4 per camera.
+//!
+//! A [`Recording`] is a frame sink: it reads frames and never feeds back
+//! into the simulation, so a rendered run and a `--no-render` run produce
+//! the same trace.
+
+use std::path::{Path, PathBuf};
+
+use crate::control::TaskState;
+use crate::output::OutputError;
+use crate::output::frames::{PngPool, write_png};
+use crate::output::video::{VideoWriter, ffmpeg_available};
+use crate::render::{self, Camera, Gpu, HudText, OverlayState, RenderError, Renderer, SceneStatic};
+use crate::scenario::Scenario;
+use crate::sim::{Frame, World};
+
+/// Why a recording failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RecordingError {
+    /// The GPU side.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// Files.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// Which simulation steps become frames: frame `n` is step
+/// `round(n / (fps · dt))`, integer arithmetic on step counts, so frames
+/// are evenly spaced to within one step whatever fps and dt are.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameSchedule {
+    steps_per_frame: f64,
+    next: u64,
+}
+
+impl FrameSchedule {
+    /// A schedule for `fps` frames per simulated second at step `dt`.
+    pub fn new(fps: f64, dt: f64) -> Self {
+        Self { steps_per_frame: 1.0 / (fps * dt), next: 0 }
+    }
+
+    /// The step of frame `n`.
+    pub fn step_of(&self, n: u64) -> u64 {
+        (n as f64 * self.steps_per_frame).round() as u64
+    }
+
+    /// Frames among steps `0..steps`.
+    pub fn frames_in(&self, steps: u64) -> u64 {
+        let mut n = (steps as f64 / self.steps_per_frame).floor() as u64;
+        while self.step_of(n) < steps {
+            n += 1;
+        }
+        while n > 0 && self.step_of(n - 1) >= steps {
+            n -= 1;
+        }
+        n
+    }
+
+    /// Whether `step` is the next frame; advances when it is.
+    pub fn take(&mut self, step: u64) -> bool {
+        if step == self.step_of(self.next) {
+            self.next += 1;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+/// One camera's outputs.
+#[derive(Debug)]
+struct CameraOutput {
+    name: String,
+    camera: Camera,
+    frames_dir: Option<PathBuf>,
+    video: Option<VideoWriter>,
+}
+
+/// What the caller asked for beyond the scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RecordingOptions {
+    /// Write PNG frames.
+    pub frames: bool,
+    /// Encode videos.
+    pub video: bool,
+    /// Backend override.
+    pub backend: render::BackendChoice,
+}
+
+/// What a recording produced.
+#[derive(Debug, Clone)]
+pub struct RecordingOutcome {
+    /// Frames rendered (per camera).
+    pub frames: u64,
+    /// Cameras, in order.
+    pub cameras: Vec<String>,
+    /// Frame folders written.
+    pub frame_dirs: Vec<PathBuf>,
+    /// Videos written.
+    pub videos: Vec<PathBuf>,
+    /// The adapter that rendered.
+    pub adapter: String,
+}
+
+/// A frame sink that renders.
+#[derive(Debug)]
+pub struct Recording {
+    renderer: Renderer,
+    outputs: Vec<CameraOutput>,
+    pngs: Option<PngPool>,
+    overlays: OverlayState,
+    schedule: FrameSchedule,
+    frames: u64,
+    title: String,
+    d0: f64,
+    trail_seconds: f64,
+    pick_and_place: bool,
+    scratch: Vec<u8>,
+}
+
+/// Open the GPU and build the renderer for a world.
+pub fn renderer_for(
+    scenario: &Scenario,
+    world: &World,
+    backend: render::BackendChoice,
+) -> Result<Renderer, RenderError> {
+    let gpu = Gpu::new(backend)?;
+    let (scene, meshes) = SceneStatic::new(world.model(), world.task().pick_place_config(), world.params.d0);
+    Ok(Renderer::new(gpu, scene, &meshes, scenario.render.settings.clone()))
+}
+
+fn hud_text(title: &str, camera: &str, frame: &Frame<'_>, d0: f64, pick_and_place: bool) -> HudText {
+    HudText {
+        title: title.to_string(),
+        time: frame.time,
+        state: frame.state.name(),
+        avoiding: frame.state == TaskState::Avoid,
+        d_min: frame.proximity.distance,
+        d0,
+        f_rep: frame.terms.f_rep,
+        cycles: pick_and_place.then_some(frame.cycles),
+        camera: camera.to_string(),
+    }
+}
+
+impl Recording {
+    /// Set up the renderer, the frame folders and the videos. Returns the
+    /// recording and any notes for the user (e.g. ffmpeg missing).
+    pub fn new(
+        scenario: &Scenario,
+        world: &World,
+        out_dir: &Path,
+        options: RecordingOptions,
+    ) -> Result<(Self, Vec<String>), RecordingError> {
+        let renderer = renderer_for(scenario, world, options.backend)?;
+        let mut notes = Vec::new();
+        let spec = &scenario.render;
+        let video = options.video && {
+            let ok = ffmpeg_available();
+            if !ok {
+                notes.push(
+                    "ffmpeg not found on PATH: no video written (install it with `apt-get install ffmpeg`); \
+                     the PNG frames are still written"
+                        .to_string(),
+                );
+            }
+            ok
+        };
+        let frames = options.frames || (options.video && !video);
+        let mut outputs = Vec::new();
+        for (name, camera) in &spec.cameras {
+            let frames_dir = if frames {
+                let dir = out_dir.join("frames").join(name);
+                std::fs::create_dir_all(&dir).map_err(|source| OutputError::Io { path: dir.clone(), source })?;
+                Some(dir)
+            } else {
+                None
+            };
+            let video = if video {
+                let path = out_dir.join(format!("{name}.mp4"));
+                Some(VideoWriter::start(&path, spec.settings.width, spec.settings.height, spec.fps)?)
+            } else {
+                None
+            };
+            outputs.push(CameraOutput { name: name.clone(), camera: *camera, frames_dir, video });
+        }
+        let pngs = frames.then(|| PngPool::new(2, 4));
+        Ok((
+            Self {
+                renderer,
+                outputs,
+                pngs,
+                overlays: OverlayState::default(),
+                schedule: FrameSchedule::new(spec.fps, scenario.dt),
+                frames: 0,
+                title: scenario.name.clone(),
+                d0: world.params.d0,
+                trail_seconds: spec.settings.overlays.trail_seconds,
+                pick_and_place: world.task().pick_place_config().is_some(),
+                scratch: Vec::new(),
+            },
+            notes,
+        ))
+    }
+
+    /// Frames this recording will render for a run of `steps` steps (per camera).
+    pub fn frames_for(&self, steps: u64) -> u64 {
+        self.schedule.frames_in(steps)
+    }
+
+    /// The adapter.
+    pub fn adapter(&self) -> String {
+        render::gpu::describe(self.renderer.adapter())
+    }
+
+    /// Frames rendered so far (per camera).
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Render the frame if its step is due. Returns whether it rendered.
+    pub fn record(&mut self, frame: &Frame<'_>) -> Result<bool, RecordingError> {
+        if !self.schedule.take(frame.step) {
+            return Ok(false);
+        }
+        self.overlays.push(frame.time, frame.tcp, self.trail_seconds);
+        let (w, h) = (self.renderer.settings().width, self.renderer.settings().height);
+        for out in &mut self.outputs {
+            let text = hud_text(&self.title, &out.name, frame, self.d0, self.pick_and_place);
+            let mut pixels =
+                self.pngs.as_ref().map(PngPool::buffer).unwrap_or_else(|| std::mem::take(&mut self.scratch));
+            self.renderer.render(frame, &self.overlays, &out.camera, Some(&text), &mut pixels)?;
+            if let Some(v) = out.video.as_mut() {
+                v.push(&pixels)?;
+            }
+            match (&out.frames_dir, &self.pngs) {
+                (Some(dir), Some(pool)) => pool.submit(dir.join(format!("{:06}.png", self.frames)), w, h, pixels)?,
+                _ => self.scratch = pixels,
+            }
+        }
+        self.frames += 1;
+        Ok(true)
+    }
+
+    /// Wait for the encoders and publish the videos.
+    pub fn finish(self) -> Result<RecordingOutcome, RecordingError> {
+        let adapter = self.adapter();
+        if let Some(pool) = self.pngs {
+            pool.finish()?;
+        }
+        let mut videos = Vec::new();
+        let mut frame_dirs = Vec::new();
+        let mut cameras = Vec::new();
+        for out in self.outputs {
+            cameras.push(out.name);
+            if let Some(dir) = out.frames_dir {
+                frame_dirs.push(dir);
+            }
+            if let Some(v) = out.video {
+                videos.push(v.finish()?);
+            }
+        }
+        Ok(RecordingOutcome { frames: self.frames, cameras, frame_dirs, videos, adapter })
+    }
+}
+
+/// Simulate up to time `t` and render one frame from `camera` into `out`
+/// (PNG, written atomically). The trail shows the last seconds as sampled
+/// by the video schedule, so the image matches the video's frame.
+pub fn render_frame(
+    scenario: &Scenario,
+    t: f64,
+    camera_name: &str,
+    out: &Path,
+    backend: render::BackendChoice,
+) -> Result<String, RenderFrameError> {
+    let camera = scenario.render.camera(camera_name).ok_or_else(|| RenderFrameError::UnknownCamera {
+        name: camera_name.to_string(),
+        known: scenario.render.camera_names(),
+    })?;
+    let target_step = (t / scenario.dt).round() as u64;
+    if t.is_nan() || t < 0.0 || target_step >= scenario.steps {
+        return Err(RenderFrameError::TimeOutOfRange { time: t, duration: scenario.duration });
+    }
+    let mut world = World::from_scenario(scenario)?;
+    let mut renderer = renderer_for(scenario, &world, backend)?;
+    let mut schedule = FrameSchedule::new(scenario.render.fps, scenario.dt);
+    let mut overlays = OverlayState::default();
+    let trail = scenario.render.settings.overlays.trail_seconds;
+    for _ in 0..=target_step {
+        world.step();
+        let f = world.frame();
+        if schedule.take(f.step) && f.step != target_step {
+            overlays.push(f.time, f.tcp, trail);
+        }
+    }
+    let frame = world.frame();
+    overlays.push(frame.time, frame.tcp, trail);
+    let text =
+        hud_text(&scenario.name, camera_name, &frame, world.params.d0, world.task().pick_place_config().is_some());
+    let mut pixels = Vec::new();
+    renderer.render(&frame, &overlays, &camera, Some(&text), &mut pixels)?;
+    let (w, h) = (renderer.settings().width, renderer.settings().height);
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    }
+    write_png(out, w, h, &pixels)?;
+    Ok(render::gpu::describe(renderer.adapter()))
+}
+
+/// Why `render-frame` failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RenderFrameError {
+    /// The camera name is not a preset or a scenario camera.
+    #[error("--camera: unknown camera \"{name}\" (known: {known})")]
+    UnknownCamera {
+        /// Requested.
+        name: String,
+        /// Available.
+        known: String,
+    },
+    /// The time lies outside the run.
+    #[error("--time {time}: must be within the scenario's duration, 0 <= t < {duration} s")]
+    TimeOutOfRange {
+        /// Requested time (s).
+        time: f64,
+        /// Scenario duration (s).
+        duration: f64,
+    },
+    /// The world could not be built.
+    #[error(transparent)]
+    Sim(#[from] crate::sim::SimError),
+    /// Rendering failed.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// Writing failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thirty_fps_at_one_millisecond() {
+        let mut s = FrameSchedule::new(30.0, 0.001);
+        let frames: Vec<u64> = (0..200).filter(|k| s.take(*k)).collect();
+        assert_eq!(frames, [0, 33, 67, 100, 133, 167]);
+        let s = FrameSchedule::new(30.0, 0.001);
+        assert_eq!(s.frames_in(60_000), 1800);
+        assert_eq!(s.frames_in(1), 1);
+        assert_eq!(s.frames_in(34), 2);
+    }
+}

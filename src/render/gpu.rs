@@ -1,0 +1,85 @@
+//! The GPU context: instance, adapter choice, device. No surface: safecell
+//! renders offscreen.
+//!
+//! Adapter choice: `--backend` (or the scenario) wins, then the usual
+//! `WGPU_BACKEND` environment variable, then `auto` (Vulkan and GL). Among
+//! the adapters found, hardware ones are preferred (discrete, integrated,
+//! virtual), then software rasterisers (Mesa's lavapipe on Vulkan before
+//! llvmpipe on GL).
+
+use super::RenderError;
+
+/// Which graphics API to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum BackendChoice {
+    /// `WGPU_BACKEND` if set, else Vulkan and GL, best adapter first.
+    #[default]
+    Auto,
+    /// Vulkan only (lavapipe on a machine without a GPU).
+    Vulkan,
+    /// OpenGL/GLES through EGL only (llvmpipe on a machine without a GPU).
+    Gl,
+}
+
+/// A device ready to render.
+#[derive(Debug)]
+pub struct Gpu {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What was chosen.
+    pub info: wgpu::AdapterInfo,
+}
+
+/// One line describing an adapter, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Gl, Cpu)`.
+pub fn describe(info: &wgpu::AdapterInfo) -> String {
+    let driver = if info.driver_info.is_empty() { String::new() } else { format!(", {}", info.driver_info) };
+    format!("{} ({:?}, {:?}{driver})", info.name, info.backend, info.device_type)
+}
+
+fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
+    let device = match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    };
+    let backend = match info.backend {
+        wgpu::Backend::Vulkan => 0,
+        wgpu::Backend::Metal | wgpu::Backend::Dx12 => 1,
+        wgpu::Backend::Gl => 2,
+        _ => 3,
+    };
+    (device, backend)
+}
+
+impl Gpu {
+    /// Find an adapter and open a device.
+    pub fn new(choice: BackendChoice) -> Result<Self, RenderError> {
+        let backends = match choice {
+            BackendChoice::Vulkan => wgpu::Backends::VULKAN,
+            BackendChoice::Gl => wgpu::Backends::GL,
+            BackendChoice::Auto => wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL),
+        };
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        adapters.sort_by_key(|a| rank(&a.get_info()));
+        let Some(adapter) = adapters.into_iter().next() else {
+            return Err(RenderError::NoAdapter { backends: format!("{backends:?}") });
+        };
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("safecell device"),
+            required_features: wgpu::Features::empty(),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::Device { adapter: describe(&info), message: e.to_string() })?;
+        Ok(Self { device, queue, info })
+    }
+}

@@ -1,0 +1,283 @@
+//! The offscreen renderer: wgpu 30, no window, no display.
+//!
+//! * [`gpu`]: adapter choice and device.
+//! * [`target`]: MSAA colour + depth targets, resolve, padded readback.
+//! * [`mesh`]: unit primitives and robot meshes in shared buffers.
+//! * [`scene`]: the static cell and the per-frame draw list.
+//! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
+//! * [`camera`]: presets and custom cameras.
+//! * [`hud`]: the egui text overlay.
+//!
+//! The renderer only reads [`Frame`]s; it never touches the simulation.
+
+pub mod camera;
+pub mod gpu;
+pub mod hud;
+pub mod mesh;
+pub mod pipelines;
+pub mod scene;
+pub mod target;
+
+use glam::{Mat4, Vec3};
+
+pub use camera::Camera;
+pub use gpu::{BackendChoice, Gpu};
+pub use hud::HudText;
+pub use scene::{DrawList, OverlayState, Overlays, Pass, SceneStatic};
+
+use crate::sim::Frame;
+use mesh::MeshLibrary;
+use pipelines::{GlobalsRaw, Pipelines, SHADOW_SIZE};
+use target::Target;
+
+/// Rendering failures.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RenderError {
+    /// No graphics adapter at all.
+    #[error(
+        "no graphics adapter found (backends tried: {backends}). Without a GPU, install Mesa's software \
+         drivers: `apt-get install -y mesa-vulkan-drivers` (Vulkan/lavapipe) or `libegl-mesa0 \
+         libgl1-mesa-dri` (GL/llvmpipe); or run with --no-render"
+    )]
+    NoAdapter {
+        /// The backends that were searched.
+        backends: String,
+    },
+    /// The adapter refused a device.
+    #[error("{adapter}: cannot open a device: {message}")]
+    Device {
+        /// The adapter.
+        adapter: String,
+        /// Why.
+        message: String,
+    },
+    /// A GPU operation failed.
+    #[error("GPU error: {0}")]
+    Gpu(String),
+}
+
+/// How to render.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderSettings {
+    /// Image width (px).
+    pub width: u32,
+    /// Image height (px).
+    pub height: u32,
+    /// MSAA samples (1 or 4).
+    pub msaa: u32,
+    /// Shadow mapping of the key light.
+    pub shadows: bool,
+    /// Overlays.
+    pub overlays: Overlays,
+}
+
+/// Renders frames of one cell.
+#[derive(Debug)]
+pub struct Renderer {
+    gpu: Gpu,
+    target: Target,
+    pipelines: Pipelines,
+    meshes: MeshLibrary,
+    scene: SceneStatic,
+    settings: RenderSettings,
+    hud: Option<hud::Hud>,
+    instances: wgpu::Buffer,
+    instance_capacity: usize,
+    list: DrawList,
+}
+
+const CLEAR: wgpu::Color = wgpu::Color { r: 0.42, g: 0.48, b: 0.55, a: 1.0 };
+/// Direction towards the key light (front-left, high).
+const KEY_DIR: Vec3 = Vec3::new(0.42, -0.48, 0.77);
+/// Centre of the cell the shadow map covers (m).
+const CELL_CENTRE: Vec3 = Vec3::new(1.2, 0.0, 0.5);
+/// Half-size of the shadow map's footprint (m).
+const SHADOW_HALF: f32 = 5.0;
+
+impl Renderer {
+    /// Open the GPU and upload the static scene.
+    pub fn new(gpu: Gpu, scene: SceneStatic, meshes: &[mesh::MeshData], settings: RenderSettings) -> Self {
+        let device = &gpu.device;
+        let target = Target::new(device, settings.width, settings.height, settings.msaa);
+        let pipelines = Pipelines::new(device, settings.msaa);
+        let meshes = MeshLibrary::new(device, meshes);
+        let hud = settings
+            .overlays
+            .hud
+            .then(|| hud::Hud::new(device, &gpu.queue, settings.msaa, [settings.width, settings.height]));
+        let instance_capacity = 1024;
+        let instances = Self::instance_buffer(device, instance_capacity);
+        Self {
+            gpu,
+            target,
+            pipelines,
+            meshes,
+            scene,
+            settings,
+            hud,
+            instances,
+            instance_capacity,
+            list: DrawList::default(),
+        }
+    }
+
+    fn instance_buffer(device: &wgpu::Device, n: usize) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("instances"),
+            size: (n * std::mem::size_of::<scene::InstanceRaw>()) as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// The adapter in use.
+    pub fn adapter(&self) -> &wgpu::AdapterInfo {
+        &self.gpu.info
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    /// Triangles in the uploaded meshes.
+    pub fn mesh_triangles(&self) -> usize {
+        self.meshes.triangles
+    }
+
+    /// The static scene (e.g. to change d0 live).
+    pub fn scene_mut(&mut self) -> &mut SceneStatic {
+        &mut self.scene
+    }
+
+    fn globals(&self, camera: &Camera) -> GlobalsRaw {
+        let aspect = self.settings.width as f32 / self.settings.height as f32;
+        let dir = KEY_DIR.normalize();
+        let light_view = glam::camera::rh::view::look_at_mat4(CELL_CENTRE + dir * 12.0, CELL_CENTRE, Vec3::Z);
+        let light_proj = glam::camera::rh::proj::directx::orthographic(
+            -SHADOW_HALF,
+            SHADOW_HALF,
+            -SHADOW_HALF,
+            SHADOW_HALF,
+            1.0,
+            25.0,
+        );
+        let fill = Vec3::new(-0.6, 0.55, 0.35).normalize();
+        let v4 = |v: Vec3, w: f32| [v.x, v.y, v.z, w];
+        GlobalsRaw {
+            view_proj: camera.view_projection(aspect).to_cols_array_2d(),
+            light_view_proj: (light_proj * light_view).to_cols_array_2d(),
+            camera_pos: v4(camera.eye, 1.0),
+            light_dir: v4(dir, if self.settings.shadows { 1.0 } else { 0.0 }),
+            key_color: [1.75, 1.68, 1.55, 1.0 / SHADOW_SIZE as f32],
+            fill_dir: v4(fill, 0.0),
+            fill_color: [0.32, 0.36, 0.42, 0.0],
+            ambient_sky: [0.34, 0.37, 0.42, 0.0],
+            ambient_ground: [0.16, 0.15, 0.14, 0.0],
+        }
+    }
+
+    /// Render one frame from `camera` and return its pixels as tightly
+    /// packed sRGB RGBA8 rows, top first, in `out`.
+    pub fn render(
+        &mut self,
+        frame: &Frame<'_>,
+        overlays: &OverlayState,
+        camera: &Camera,
+        hud: Option<&HudText>,
+        out: &mut Vec<u8>,
+    ) -> Result<(), RenderError> {
+        scene::build(&self.scene, frame, &self.settings.overlays, overlays, &mut self.list);
+        self.list.items.sort_by_key(|(pass, mesh, _)| (*pass, *mesh));
+        let n = self.list.items.len();
+        if n > self.instance_capacity {
+            self.instance_capacity = n.next_power_of_two();
+            self.instances = Self::instance_buffer(&self.gpu.device, self.instance_capacity);
+        }
+        let raw: Vec<scene::InstanceRaw> = self.list.items.iter().map(|(_, _, i)| *i).collect();
+        let queue = &self.gpu.queue;
+        queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&raw));
+        queue.write_buffer(&self.pipelines.globals, 0, bytemuck::bytes_of(&self.globals(camera)));
+
+        // Contiguous runs of (pass, mesh) become instanced draws.
+        let mut groups: Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)> = Vec::new();
+        for (i, (pass, mesh, _)) in self.list.items.iter().enumerate() {
+            match groups.last_mut() {
+                Some((p, m, r)) if p == pass && m == mesh => r.end = i as u32 + 1,
+                _ => groups.push((*pass, *mesh, i as u32..i as u32 + 1)),
+            }
+        }
+        let device = &self.gpu.device;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let draw = |pass: &mut wgpu::RenderPass<'_>, which: &dyn Fn(Pass) -> bool| {
+            for (p, mesh, range) in &groups {
+                if which(*p) {
+                    let r = self.meshes.ranges[mesh.0];
+                    pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, range.clone());
+                }
+            }
+        };
+        let bind = |pass: &mut wgpu::RenderPass<'_>, group: &wgpu::BindGroup| {
+            pass.set_bind_group(0, group, &[]);
+            pass.set_vertex_buffer(0, self.meshes.vertices.slice(..));
+            pass.set_vertex_buffer(1, self.instances.slice(..));
+            pass.set_index_buffer(self.meshes.indices.slice(..), wgpu::IndexFormat::Uint32);
+        };
+        if self.settings.shadows {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.pipelines.shadow_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipelines.shadow);
+            bind(&mut pass, &self.pipelines.shadow_bind_group);
+            draw(&mut pass, &|p| p == Pass::Caster);
+        }
+        let size = [self.settings.width, self.settings.height];
+        let prepared = match (self.hud.as_mut(), hud) {
+            (Some(h), Some(text)) => Some(h.prepare(device, queue, &mut encoder, size, text)),
+            _ => None,
+        };
+        {
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("scene"),
+                    color_attachments: &[Some(self.target.color_attachment(CLEAR))],
+                    depth_stencil_attachment: Some(self.target.depth_attachment()),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                })
+                .forget_lifetime();
+            pass.set_pipeline(&self.pipelines.lit);
+            bind(&mut pass, &self.pipelines.bind_group);
+            draw(&mut pass, &|p| matches!(p, Pass::Caster | Pass::Receiver | Pass::Overlay));
+            pass.set_pipeline(&self.pipelines.shell_depth);
+            draw(&mut pass, &|p| p == Pass::Shell);
+            pass.set_pipeline(&self.pipelines.shell_color);
+            draw(&mut pass, &|p| p == Pass::Shell);
+            if let (Some(h), Some(p)) = (self.hud.as_mut(), prepared.as_ref()) {
+                h.paint(&mut pass, p);
+            }
+        }
+        if let (Some(h), Some(p)) = (self.hud.as_mut(), prepared) {
+            h.release(p);
+        }
+        self.target.copy_out(&mut encoder);
+        queue.submit([encoder.finish()]);
+        self.target.read(device, out)
+    }
+}
+
+/// A placement of the camera's view for tests and tools: world → clip.
+pub fn view_projection(camera: &Camera, width: u32, height: u32) -> Mat4 {
+    camera.view_projection(width as f32 / height as f32)
+}

@@ -1,0 +1,221 @@
+//! Render pipelines and the globals bind group (group 0: per-frame uniforms
+//! and the shadow map).
+
+use bytemuck::{Pod, Zeroable};
+
+use super::mesh::Vertex;
+use super::scene::InstanceRaw;
+use super::target::{COLOR_FORMAT, DEPTH_FORMAT};
+
+/// Shadow map resolution (texels per side).
+pub const SHADOW_SIZE: u32 = 1536;
+
+/// The uniform block of `shaders/scene.wgsl`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GlobalsRaw {
+    /// World → clip of the camera.
+    pub view_proj: [[f32; 4]; 4],
+    /// World → clip of the key light.
+    pub light_view_proj: [[f32; 4]; 4],
+    /// Camera position.
+    pub camera_pos: [f32; 4],
+    /// Direction towards the key light; w = shadows on.
+    pub light_dir: [f32; 4],
+    /// Key light radiance; w = shadow texel size.
+    pub key_color: [f32; 4],
+    /// Direction towards the fill light.
+    pub fill_dir: [f32; 4],
+    /// Fill light radiance.
+    pub fill_color: [f32; 4],
+    /// Ambient from above.
+    pub ambient_sky: [f32; 4],
+    /// Ambient from below.
+    pub ambient_ground: [f32; 4],
+}
+
+/// All pipelines and the resources they share.
+#[derive(Debug)]
+pub struct Pipelines {
+    /// Lit opaque meshes.
+    pub lit: wgpu::RenderPipeline,
+    /// Depth-only shadow casters.
+    pub shadow: wgpu::RenderPipeline,
+    /// Shell depth pre-pass (no colour).
+    pub shell_depth: wgpu::RenderPipeline,
+    /// Shell colour pass (depth equal, blended).
+    pub shell_color: wgpu::RenderPipeline,
+    /// Group 0 of the scene passes (uniforms, shadow map, sampler).
+    pub bind_group: wgpu::BindGroup,
+    /// Group 0 of the shadow pass (uniforms only: the map is being written).
+    pub shadow_bind_group: wgpu::BindGroup,
+    /// The uniform buffer behind group 0.
+    pub globals: wgpu::Buffer,
+    /// The shadow map's view for rendering into it.
+    pub shadow_view: wgpu::TextureView,
+}
+
+impl Pipelines {
+    /// Compile the shaders and build every pipeline for `samples`-sample
+    /// targets.
+    pub fn new(device: &wgpu::Device, samples: u32) -> Self {
+        let shader = device.create_shader_module(wgpu::include_wgsl!("../../shaders/scene.wgsl"));
+        let layout_entries = [
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                count: None,
+            },
+        ];
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("globals layout"),
+            entries: &layout_entries,
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene layout"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("globals"),
+            size: std::mem::size_of::<GlobalsRaw>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let shadow_tex = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow map"),
+            size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let shadow_view = shadow_tex.create_view(&Default::default());
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow sampler"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("globals"),
+            layout: &bgl,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&shadow_view) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&sampler) },
+            ],
+        });
+        let shadow_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow globals layout"),
+            entries: &layout_entries[..1],
+        });
+        let shadow_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow layout"),
+            bind_group_layouts: &[Some(&shadow_bgl)],
+            immediate_size: 0,
+        });
+        let shadow_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow globals"),
+            layout: &shadow_bgl,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() }],
+        });
+        let buffers = [Some(Vertex::LAYOUT), Some(InstanceRaw::LAYOUT)];
+        let multisample = wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
+        let primitive = wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() };
+        let make = |label: &str,
+                    fs: &str,
+                    blend: Option<wgpu::BlendState>,
+                    writes: wgpu::ColorWrites,
+                    depth_write: bool,
+                    compare: wgpu::CompareFunction| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &buffers,
+                },
+                primitive,
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(compare),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample,
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask: writes })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let lit = make("lit", "fs_main", None, wgpu::ColorWrites::ALL, true, wgpu::CompareFunction::Less);
+        let shell_depth =
+            make("shell depth", "fs_depth_only", None, wgpu::ColorWrites::empty(), true, wgpu::CompareFunction::Less);
+        let shell_color = make(
+            "shell colour",
+            "fs_shell",
+            Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+            wgpu::ColorWrites::ALL,
+            false,
+            wgpu::CompareFunction::Equal,
+        );
+        let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow"),
+            layout: Some(&shadow_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_shadow"),
+                compilation_options: Default::default(),
+                buffers: &buffers,
+            },
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
+            }),
+            multisample: Default::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        Self { lit, shadow, shell_depth, shell_color, bind_group, shadow_bind_group, globals, shadow_view }
+    }
+}

@@ -1,0 +1,585 @@
+//! From a [`Frame`] to a draw list: the instances of every mesh, with their
+//! colours and materials, grouped by pass.
+//!
+//! The static part of the cell (robot visuals, conveyor layout, nominal
+//! trajectory, colours) is prepared once in [`SceneStatic`]; each frame
+//! only places it. Positions arrive in f64 world coordinates and leave as
+//! f32 matrices.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat3, Mat4, Quat, Vec3};
+
+use super::mesh::{self, MeshData, MeshId};
+use crate::control::{Conveyor, ObjectState, PickPlaceConfig};
+use crate::human::{Body, BodyPart};
+use crate::math::{DAffine3, DVec3};
+use crate::robot::{Geometry, LinkId, RobotModel};
+use crate::sim::Frame;
+
+/// Per-instance data (locations 2–10).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct InstanceRaw {
+    model: [[f32; 4]; 4],
+    normal: [[f32; 4]; 3],
+    color: [f32; 4],
+    material: [f32; 4],
+}
+
+impl InstanceRaw {
+    /// The instance buffer layout.
+    pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<InstanceRaw>() as wgpu::BufferAddress,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &wgpu::vertex_attr_array![
+            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
+            6 => Float32x4, 7 => Float32x4, 8 => Float32x4,
+            9 => Float32x4, 10 => Float32x4
+        ],
+    };
+
+    fn new(model: Mat4, color: [f32; 4], material: Material) -> Self {
+        let n = Mat3::from_mat4(model).inverse().transpose();
+        let col = |v: Vec3| [v.x, v.y, v.z, 0.0];
+        Self {
+            model: model.to_cols_array_2d(),
+            normal: [col(n.x_axis), col(n.y_axis), col(n.z_axis)],
+            color,
+            material: material.raw(),
+        }
+    }
+}
+
+/// How a surface is shaded (see `shaders/scene.wgsl`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Material {
+    /// Lit, shadowed.
+    Lit,
+    /// A conveyor belt: `ribs` across the unit X extent, moved by `offset` ribs.
+    Belt {
+        /// Ribs per unit of local X.
+        ribs: f32,
+        /// Travel of the belt in ribs.
+        offset: f32,
+    },
+    /// The floor with grid lines every `minor` and `major` metres.
+    Floor {
+        /// Minor spacing (m).
+        minor: f32,
+        /// Major spacing (m).
+        major: f32,
+    },
+    /// Unlit colour (overlays).
+    Unlit,
+    /// Translucent rim-lit shell.
+    Shell,
+}
+
+impl Material {
+    fn raw(self) -> [f32; 4] {
+        match self {
+            Material::Lit => [0.0; 4],
+            Material::Belt { ribs, offset } => [1.0, ribs, offset, 0.0],
+            Material::Floor { minor, major } => [2.0, minor, major, 0.0],
+            Material::Unlit => [3.0, 0.0, 0.0, 0.0],
+            Material::Shell => [4.0, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// Which pass an instance belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Pass {
+    /// Lit geometry that also casts a shadow.
+    Caster,
+    /// Lit geometry that receives but does not cast (the floor).
+    Receiver,
+    /// Unlit overlays drawn over the lit scene.
+    Overlay,
+    /// The translucent safety shell.
+    Shell,
+}
+
+/// Linear RGBA from sRGB components.
+pub fn srgb(r: f32, g: f32, b: f32, a: f32) -> [f32; 4] {
+    let lin = |c: f32| if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) };
+    [lin(r), lin(g), lin(b), a]
+}
+
+/// The fixed primitive meshes every scene has.
+#[derive(Debug, Clone, Copy)]
+pub struct Primitives {
+    /// Unit cube.
+    pub cube: MeshId,
+    /// Unit quad (floor).
+    pub quad: MeshId,
+    /// Unit cylinder, smooth.
+    pub cylinder: MeshId,
+    /// Unit cylinder, coarse (thin lines).
+    pub thin_cylinder: MeshId,
+    /// Unit sphere, smooth.
+    pub sphere: MeshId,
+    /// Unit sphere, coarse (shell, markers).
+    pub coarse_sphere: MeshId,
+}
+
+/// Which overlays to draw.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Overlays {
+    /// The P_r–P_o segment, green (d ≥ d0) to red (d → 0).
+    pub distance: bool,
+    /// The d0 envelope around the co-worker.
+    pub envelope: bool,
+    /// The TCP trail.
+    pub trail: bool,
+    /// The nominal pick-and-place trajectory.
+    pub trajectory: bool,
+    /// The text HUD.
+    pub hud: bool,
+    /// Length of the TCP trail (s).
+    pub trail_seconds: f64,
+}
+
+impl Default for Overlays {
+    fn default() -> Self {
+        Self { distance: true, envelope: true, trail: true, trajectory: true, hud: true, trail_seconds: 6.0 }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Part {
+    link: LinkId,
+    mesh: MeshId,
+    local: Mat4,
+    color: [f32; 4],
+}
+
+/// Everything about the cell that does not change during a run.
+#[derive(Debug, Clone)]
+pub struct SceneStatic {
+    prims: Primitives,
+    robot: Vec<Part>,
+    conveyors: Vec<Conveyor>,
+    object_size: Vec3,
+    object_yaw: f32,
+    trajectory: Vec<Vec3>,
+    d0: f32,
+}
+
+/// Placement of a unit cylinder (radius 1, length 1 along Z) between `a`
+/// and `b` with radius `r`.
+fn cylinder_between(a: Vec3, b: Vec3, r: f32) -> Mat4 {
+    let d = b - a;
+    let len = d.length();
+    let rot = if len > 1e-9 { Quat::from_rotation_arc(Vec3::Z, d / len) } else { Quat::IDENTITY };
+    Mat4::from_scale_rotation_translation(Vec3::new(r, r, len.max(1e-6)), rot, (a + b) * 0.5)
+}
+
+fn to_mat4(p: &DAffine3) -> Mat4 {
+    Mat4::from(p.as_affine3a())
+}
+
+fn v3(p: DVec3) -> Vec3 {
+    p.as_vec3()
+}
+
+impl SceneStatic {
+    /// Prepare the static scene; returns it with the list of meshes to
+    /// upload (`MeshId(i)` is entry `i`).
+    pub fn new(model: &RobotModel, pick_place: Option<&PickPlaceConfig>, d0: f64) -> (Self, Vec<MeshData>) {
+        let mut meshes = vec![
+            mesh::unit_box(),
+            mesh::unit_quad(),
+            mesh::unit_cylinder(24),
+            mesh::unit_cylinder(8),
+            mesh::unit_sphere(20, 12),
+            mesh::unit_sphere(14, 8),
+        ];
+        let prims = Primitives {
+            cube: MeshId(0),
+            quad: MeshId(1),
+            cylinder: MeshId(2),
+            thin_cylinder: MeshId(3),
+            sphere: MeshId(4),
+            coarse_sphere: MeshId(5),
+        };
+        let mut robot = Vec::new();
+        let mut uploaded: Vec<(*const crate::robot::model::TriangleMesh, MeshId)> = Vec::new();
+        for (li, link) in model.links().iter().enumerate() {
+            for visual in &link.visuals {
+                let color = visual
+                    .rgba
+                    .map_or(srgb(0.7, 0.7, 0.72, 1.0), |c| srgb(c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32));
+                let origin = to_mat4(&visual.shape.origin);
+                let push =
+                    |robot: &mut Vec<Part>, mesh, local| robot.push(Part { link: LinkId(li), mesh, local, color });
+                match &visual.shape.geometry {
+                    Geometry::Box { half_extents } => {
+                        push(&mut robot, prims.cube, origin * Mat4::from_scale(v3(*half_extents * 2.0)))
+                    }
+                    Geometry::Cylinder { radius, length } => push(
+                        &mut robot,
+                        prims.cylinder,
+                        origin * Mat4::from_scale(Vec3::new(*radius as f32, *radius as f32, *length as f32)),
+                    ),
+                    Geometry::Sphere { radius } => {
+                        push(&mut robot, prims.sphere, origin * Mat4::from_scale(Vec3::splat(*radius as f32)))
+                    }
+                    Geometry::Capsule { radius, length } => {
+                        let (r, l) = (*radius as f32, *length as f32);
+                        push(&mut robot, prims.cylinder, origin * Mat4::from_scale(Vec3::new(r, r, l)));
+                        for z in [-0.5 * l, 0.5 * l] {
+                            push(
+                                &mut robot,
+                                prims.sphere,
+                                origin
+                                    * Mat4::from_scale_rotation_translation(
+                                        Vec3::splat(r),
+                                        Quat::IDENTITY,
+                                        Vec3::new(0.0, 0.0, z),
+                                    ),
+                            );
+                        }
+                    }
+                    Geometry::Mesh(m) => {
+                        let key = std::sync::Arc::as_ptr(m);
+                        let id = match uploaded.iter().find(|(k, _)| *k == key) {
+                            Some((_, id)) => *id,
+                            None => {
+                                meshes.push(mesh::from_triangle_mesh(m));
+                                let id = MeshId(meshes.len() - 1);
+                                uploaded.push((key, id));
+                                id
+                            }
+                        };
+                        push(&mut robot, id, origin);
+                    }
+                }
+            }
+        }
+        let (conveyors, object_size, object_yaw, trajectory) = match pick_place {
+            Some(c) => {
+                let up = DVec3::Z * c.approach_height;
+                let (grasp, place) = (c.grasp_point(), c.place_point());
+                let mut path = vec![c.home, grasp + up, grasp, grasp + up];
+                path.extend(c.via.iter().copied());
+                path.extend([place + up, place, place + up, c.home]);
+                let dir = c.conveyor_a.direction();
+                (
+                    vec![c.conveyor_a, c.conveyor_b],
+                    v3(c.object_size),
+                    dir.y.atan2(dir.x) as f32,
+                    path.into_iter().map(v3).collect(),
+                )
+            }
+            None => (Vec::new(), Vec3::ZERO, 0.0, Vec::new()),
+        };
+        (Self { prims, robot, conveyors, object_size, object_yaw, trajectory, d0: d0 as f32 }, meshes)
+    }
+
+    /// The activation distance d0 shown by the overlays (m).
+    pub fn d0(&self) -> f32 {
+        self.d0
+    }
+
+    /// Set d0 (for live tuning).
+    pub fn set_d0(&mut self, d0: f64) {
+        self.d0 = d0 as f32;
+    }
+}
+
+/// A draw list: instances with their mesh and pass, in any order.
+#[derive(Debug, Default, Clone)]
+pub struct DrawList {
+    /// `(pass, mesh, instance)`.
+    pub items: Vec<(Pass, MeshId, InstanceRaw)>,
+}
+
+impl DrawList {
+    fn add(&mut self, pass: Pass, mesh: MeshId, model: Mat4, color: [f32; 4], material: Material) {
+        self.items.push((pass, mesh, InstanceRaw::new(model, color, material)));
+    }
+
+    /// A capsule as a cylinder and two spheres, all with the same look.
+    fn capsule(&mut self, prims: &Primitives, pass: Pass, c: (Vec3, Vec3, f32), look: ([f32; 4], Material)) {
+        let (a, b, r) = c;
+        let (color, material) = look;
+        let sph = if pass == Pass::Shell { prims.coarse_sphere } else { prims.sphere };
+        if (b - a).length() > 1e-6 {
+            self.add(pass, prims.cylinder, cylinder_between(a, b, r), color, material);
+        }
+        for c in [a, b] {
+            self.add(
+                pass,
+                sph,
+                Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::IDENTITY, c),
+                color,
+                material,
+            );
+        }
+    }
+
+    fn line(&mut self, prims: &Primitives, a: Vec3, b: Vec3, r: f32, color: [f32; 4]) {
+        if (b - a).length() > 1e-6 {
+            self.add(Pass::Overlay, prims.thin_cylinder, cylinder_between(a, b, r), color, Material::Unlit);
+        }
+    }
+}
+
+/// Colours of the co-worker: skin, hi-vis shirt, work trousers, shoes, hard hat.
+mod palette {
+    pub const SKIN: (f32, f32, f32) = (0.86, 0.64, 0.50);
+    pub const SHIRT: (f32, f32, f32) = (0.96, 0.45, 0.10);
+    pub const TROUSERS: (f32, f32, f32) = (0.20, 0.24, 0.32);
+    pub const SHOES: (f32, f32, f32) = (0.10, 0.09, 0.09);
+    pub const HELMET: (f32, f32, f32) = (0.95, 0.95, 0.92);
+}
+
+fn body_color(part: BodyPart) -> [f32; 4] {
+    use BodyPart::*;
+    let (r, g, b) = match part {
+        Head | Neck | ForearmLeft | ForearmRight | HandLeft | HandRight => palette::SKIN,
+        Torso | UpperArmLeft | UpperArmRight => palette::SHIRT,
+        Pelvis | ThighLeft | ThighRight | ShinLeft | ShinRight => palette::TROUSERS,
+        FootLeft | FootRight => palette::SHOES,
+    };
+    srgb(r, g, b, 1.0)
+}
+
+/// State the overlays keep between frames (the TCP trail).
+#[derive(Debug, Clone, Default)]
+pub struct OverlayState {
+    trail: std::collections::VecDeque<(f64, Vec3)>,
+}
+
+impl OverlayState {
+    /// Record the TCP at a rendered frame, forgetting samples older than
+    /// `seconds`.
+    pub fn push(&mut self, time: f64, tcp: DVec3, seconds: f64) {
+        self.trail.push_back((time, v3(tcp)));
+        while self.trail.front().is_some_and(|(t, _)| time - t > seconds) {
+            self.trail.pop_front();
+        }
+    }
+}
+
+/// Build the draw list of one frame.
+pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state: &OverlayState, list: &mut DrawList) {
+    list.items.clear();
+    let p = &scene.prims;
+    // Floor with its grid.
+    list.add(
+        Pass::Receiver,
+        p.quad,
+        Mat4::from_scale_rotation_translation(Vec3::new(24.0, 24.0, 1.0), Quat::IDENTITY, Vec3::new(1.0, 0.0, 0.0)),
+        srgb(0.56, 0.57, 0.58, 1.0),
+        Material::Floor { minor: 0.5, major: 1.0 },
+    );
+    // Robot.
+    for part in &scene.robot {
+        let model = to_mat4(&frame.link_poses[part.link.0]) * part.local;
+        list.add(Pass::Caster, part.mesh, model, part.color, Material::Lit);
+    }
+    // Co-worker.
+    body(list, p, frame.body);
+    // Conveyors and objects.
+    let t = frame.time as f32;
+    for c in &scene.conveyors {
+        conveyor(list, p, c, t);
+    }
+    for obj in frame.objects.iter().flatten() {
+        let model = Mat4::from_scale_rotation_translation(
+            scene.object_size,
+            Quat::from_rotation_z(scene.object_yaw),
+            v3(obj.position),
+        );
+        let shade = if obj.state == ObjectState::Carried { 0.9 } else { 1.0 };
+        list.add(Pass::Caster, p.cube, model, srgb(0.74 * shade, 0.55 * shade, 0.33 * shade, 1.0), Material::Lit);
+    }
+    let d0 = scene.d0;
+    let d = frame.proximity.distance as f32;
+    if overlays.distance {
+        let closeness = (d / d0).clamp(0.0, 1.0);
+        let red = Vec3::new(0.95, 0.08, 0.05);
+        let green = Vec3::new(0.10, 0.85, 0.25);
+        let c = red.lerp(green, closeness);
+        let color = [c.x, c.y, c.z, 1.0];
+        let (a, b) = (v3(frame.proximity.human_point), v3(frame.proximity.robot_point));
+        list.line(p, a, b, 0.007, color);
+        for e in [a, b] {
+            list.add(
+                Pass::Overlay,
+                p.coarse_sphere,
+                Mat4::from_scale_rotation_translation(Vec3::splat(0.022), Quat::IDENTITY, e),
+                color,
+                Material::Unlit,
+            );
+        }
+    }
+    if overlays.trajectory && scene.trajectory.len() > 1 {
+        let color = srgb(0.85, 0.25, 0.90, 1.0);
+        for w in scene.trajectory.windows(2) {
+            dashed(list, p, w[0], w[1], color);
+        }
+        let goal = v3(frame.goal);
+        list.add(
+            Pass::Overlay,
+            p.coarse_sphere,
+            Mat4::from_scale_rotation_translation(Vec3::splat(0.02), Quat::IDENTITY, goal),
+            srgb(0.95, 0.85, 0.20, 1.0),
+            Material::Unlit,
+        );
+    }
+    if overlays.trail {
+        let n = state.trail.len();
+        for (i, w) in state.trail.iter().collect::<Vec<_>>().windows(2).enumerate() {
+            let age = 1.0 - (i as f32 + 1.0) / n as f32;
+            let c = Vec3::new(0.10, 0.70, 0.95).lerp(Vec3::new(0.05, 0.20, 0.35), age * 0.8);
+            list.line(p, w[0].1, w[1].1, 0.006, [c.x, c.y, c.z, 1.0]);
+        }
+    }
+    if overlays.envelope {
+        let color = if d < d0 { [1.0, 0.45, 0.08, 0.22] } else { [0.30, 0.60, 1.0, 0.16] };
+        for (a, b, r) in envelope_capsules(frame.body) {
+            list.capsule(p, Pass::Shell, (a, b, r + d0), (color, Material::Shell));
+        }
+    }
+}
+
+/// Five capsules that enclose the body (trunk, arms, legs), for drawing
+/// the d0 envelope cheaply: each encloses every part of its group, so the
+/// drawn shell contains the true envelope (it is at most a few centimetres
+/// larger where a limb is bent).
+pub fn envelope_capsules(body: &Body) -> [(Vec3, Vec3, f32); 5] {
+    use BodyPart::*;
+    let group = |parts: &[BodyPart], from: Vec3, to: Vec3| {
+        let seg = to - from;
+        let dist = |p: Vec3| {
+            let t = if seg.length_squared() > 0.0 {
+                ((p - from).dot(seg) / seg.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p - (from + seg * t)).length()
+        };
+        let r = parts
+            .iter()
+            .map(|&q| {
+                let c = body.part(q);
+                dist(v3(c.a)).max(dist(v3(c.b))) + c.radius as f32
+            })
+            .fold(0.0, f32::max);
+        (from, to, r)
+    };
+    let pt = |q: BodyPart, end_b: bool| {
+        let c = body.part(q);
+        v3(if end_b { c.b } else { c.a })
+    };
+    let pelvis_mid = (pt(Pelvis, false) + pt(Pelvis, true)) * 0.5;
+    [
+        group(&[Head, Neck, Torso, Pelvis], pelvis_mid, pt(Head, false)),
+        group(&[UpperArmLeft, ForearmLeft, HandLeft], pt(UpperArmLeft, false), pt(HandLeft, false)),
+        group(&[UpperArmRight, ForearmRight, HandRight], pt(UpperArmRight, false), pt(HandRight, false)),
+        group(&[ThighLeft, ShinLeft, FootLeft], pt(ThighLeft, false), pt(ShinLeft, true)),
+        group(&[ThighRight, ShinRight, FootRight], pt(ThighRight, false), pt(ShinRight, true)),
+    ]
+}
+
+fn dashed(list: &mut DrawList, p: &Primitives, a: Vec3, b: Vec3, color: [f32; 4]) {
+    let len = (b - a).length();
+    let dash = 0.05;
+    let n = (len / dash).floor() as usize;
+    for k in (0..n).step_by(2) {
+        let s0 = k as f32 * dash / len;
+        let s1 = ((k as f32 + 1.0) * dash / len).min(1.0);
+        list.line(p, a.lerp(b, s0), a.lerp(b, s1), 0.006, color);
+    }
+}
+
+fn body(list: &mut DrawList, p: &Primitives, body: &Body) {
+    for part in BodyPart::ALL {
+        let c = body.part(part);
+        list.capsule(p, Pass::Caster, (v3(c.a), v3(c.b), c.radius as f32), (body_color(part), Material::Lit));
+    }
+    // A hard hat whose brim shows where the co-worker faces.
+    let head = body.part(BodyPart::Head);
+    let r = head.radius as f32;
+    let centre = v3(head.a);
+    let yaw = Quat::from_rotation_z(body.heading as f32);
+    let (hr, hg, hb) = palette::HELMET;
+    let helmet = srgb(hr, hg, hb, 1.0);
+    list.add(
+        Pass::Caster,
+        p.sphere,
+        Mat4::from_scale_rotation_translation(Vec3::new(1.1 * r, 1.05 * r, 0.8 * r), yaw, centre + Vec3::Z * (0.3 * r)),
+        helmet,
+        Material::Lit,
+    );
+    list.add(
+        Pass::Caster,
+        p.cylinder,
+        Mat4::from_scale_rotation_translation(
+            Vec3::new(1.25 * r, 1.1 * r, 0.08 * r),
+            yaw,
+            centre + yaw * Vec3::new(0.25 * r, 0.0, 0.3 * r),
+        ),
+        helmet,
+        Material::Lit,
+    );
+}
+
+fn conveyor(list: &mut DrawList, p: &Primitives, c: &Conveyor, t: f32) {
+    let dir = c.direction();
+    let yaw = dir.y.atan2(dir.x) as f32;
+    let rot = Quat::from_rotation_z(yaw);
+    let origin = Vec3::new(c.start.x as f32, c.start.y as f32, 0.0);
+    let (len, w, h) = (c.length() as f32, c.width as f32, c.height as f32);
+    let at = |x: f32, y: f32, z: f32| origin + rot * Vec3::new(x, y, z);
+    let frame_color = srgb(0.36, 0.38, 0.42, 1.0);
+    let rail_color = srgb(0.58, 0.60, 0.63, 1.0);
+    let belt_color = srgb(0.16, 0.16, 0.17, 1.0);
+    let rib_spacing = 0.12;
+    list.add(
+        Pass::Caster,
+        p.cube,
+        Mat4::from_scale_rotation_translation(Vec3::new(len, w, 0.04), rot, at(len * 0.5, 0.0, h - 0.02)),
+        belt_color,
+        Material::Belt { ribs: len / rib_spacing, offset: (c.speed as f32 * t / rib_spacing).fract() },
+    );
+    for side in [-1.0f32, 1.0] {
+        list.add(
+            Pass::Caster,
+            p.cube,
+            Mat4::from_scale_rotation_translation(
+                Vec3::new(len + 0.1, 0.05, 0.13),
+                rot,
+                at(len * 0.5, side * (w * 0.5 + 0.025), h - 0.035),
+            ),
+            rail_color,
+            Material::Lit,
+        );
+        for x in [0.12, len - 0.12] {
+            list.add(
+                Pass::Caster,
+                p.cube,
+                Mat4::from_scale_rotation_translation(
+                    Vec3::new(0.06, 0.06, h - 0.1),
+                    rot,
+                    at(x, side * (w * 0.5 - 0.02), (h - 0.1) * 0.5),
+                ),
+                frame_color,
+                Material::Lit,
+            );
+        }
+    }
+    for x in [0.0, len] {
+        list.add(
+            Pass::Caster,
+            p.cylinder,
+            cylinder_between(at(x, -w * 0.5, h - 0.05), at(x, w * 0.5, h - 0.05), 0.05),
+            rail_color,
+            Material::Lit,
+        );
+    }
+}

@@ -1,0 +1,148 @@
+//! Offscreen render targets and readback.
+//!
+//! Colour: an sRGB `Rgba8UnormSrgb` multisampled texture resolved into a
+//! single-sample one (the HUD draws on the resolved image), copied into a
+//! mappable buffer whose rows are padded to 256 bytes as wgpu requires and
+//! unpadded on the way out.
+
+use super::RenderError;
+
+/// Colour format of every target.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Depth format of the main pass and the shadow map.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// An offscreen target of one size and sample count.
+#[derive(Debug)]
+pub struct Target {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// MSAA sample count (1 or 4).
+    pub samples: u32,
+    msaa_view: Option<wgpu::TextureView>,
+    resolved: wgpu::Texture,
+    resolved_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+}
+
+impl Target {
+    /// Allocate the textures and the readback buffer.
+    pub fn new(device: &wgpu::Device, width: u32, height: u32, samples: u32) -> Self {
+        let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
+        let texture = |label, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let msaa_view = (samples > 1).then(|| {
+            texture("msaa colour", COLOR_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
+                .create_view(&Default::default())
+        });
+        let resolved = texture(
+            "resolved colour",
+            COLOR_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let resolved_view = resolved.create_view(&Default::default());
+        let depth_view = texture("depth", DEPTH_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
+            .create_view(&Default::default());
+        let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Self { width, height, samples, msaa_view, resolved, resolved_view, depth_view, readback, padded_row }
+    }
+
+    /// The colour attachment of the 3-D pass (MSAA resolving into the
+    /// single-sample texture, or that texture directly).
+    pub fn color_attachment(&self, clear: wgpu::Color) -> wgpu::RenderPassColorAttachment<'_> {
+        let ops = wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store };
+        match &self.msaa_view {
+            Some(msaa) => wgpu::RenderPassColorAttachment {
+                view: msaa,
+                depth_slice: None,
+                resolve_target: Some(&self.resolved_view),
+                ops: wgpu::Operations { store: wgpu::StoreOp::Discard, ..ops },
+            },
+            None => wgpu::RenderPassColorAttachment {
+                view: &self.resolved_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops,
+            },
+        }
+    }
+
+    /// The depth attachment of the 3-D pass.
+    pub fn depth_attachment(&self) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+        wgpu::RenderPassDepthStencilAttachment {
+            view: &self.depth_view,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+            stencil_ops: None,
+        }
+    }
+
+    /// The resolved image (for overlays drawn after the resolve).
+    pub fn resolved_view(&self) -> &wgpu::TextureView {
+        &self.resolved_view
+    }
+
+    /// Record the copy of the resolved image into the readback buffer.
+    pub fn copy_out(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.resolved,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+        );
+    }
+
+    /// Wait for the copy and return tightly packed RGBA8 rows (sRGB), top row
+    /// first, written into `out` (resized to `width × height × 4`).
+    pub fn read(&self, device: &wgpu::Device, out: &mut Vec<u8>) -> Result<(), RenderError> {
+        let slice = self.readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
+        rx.recv().map_err(|e| RenderError::Gpu(e.to_string()))?.map_err(|e| RenderError::Gpu(e.to_string()))?;
+        {
+            let data = slice.get_mapped_range().map_err(|e| RenderError::Gpu(e.to_string()))?;
+            let row = (self.width * 4) as usize;
+            out.clear();
+            out.reserve(row * self.height as usize);
+            for chunk in data.chunks(self.padded_row as usize).take(self.height as usize) {
+                out.extend_from_slice(&chunk[..row]);
+            }
+        }
+        self.readback.unmap();
+        Ok(())
+    }
+}
