@@ -113,7 +113,7 @@ struct RenderFrameArgs {
     /// Scenario file (TOML).
     scenario: PathBuf,
     /// Simulated time of the frame (s).
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     time: f64,
     /// Camera name.
     #[arg(long, default_value = "iso")]
@@ -203,7 +203,13 @@ fn main() -> ExitCode {
 }
 
 fn is_no_adapter(err: &anyhow::Error) -> bool {
-    err.chain().any(|e| matches!(e.downcast_ref::<RenderError>(), Some(RenderError::NoAdapter { .. })))
+    use safecell::recording::{RecordingError, RenderFrameError};
+    let render = match (err.downcast_ref::<runner::RunError>(), err.downcast_ref::<RenderFrameError>()) {
+        (Some(runner::RunError::Recording(RecordingError::Render(e))), _) => Some(e),
+        (_, Some(RenderFrameError::Render(e))) => Some(e),
+        _ => err.downcast_ref::<RenderError>(),
+    };
+    matches!(render, Some(RenderError::NoAdapter { .. }))
 }
 
 fn default_out(scenario: &Path) -> PathBuf {

@@ -110,7 +110,15 @@ fn a_run_that_fails_while_publishing_leaves_no_partial_or_mismatched_files() {
     // then the summary cannot be renamed into place.
     std::fs::create_dir_all(dir.path().join("summary.json/blocker")).unwrap();
     let st = safecell()
-        .args(["run", "scenarios/test1.toml", "--out", dir.path().to_str().unwrap(), "--set", "sim.duration=2"])
+        .args([
+            "run",
+            "scenarios/test1.toml",
+            "--no-render",
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--set",
+            "sim.duration=2",
+        ])
         .output()
         .unwrap();
     assert_eq!(st.status.code(), Some(1));

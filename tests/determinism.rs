@@ -53,3 +53,27 @@ fn trace_floats_round_trip_exactly() {
     assert_eq!(parsed("human_x"), f.body.reference.x.to_bits());
     assert_eq!(row[col("t")], "0.5");
 }
+
+#[test]
+fn rendering_does_not_change_the_trace() {
+    use safecell::recording::RecordingOptions;
+    use safecell::runner::RunOptions;
+    let overrides: Vec<String> = ["sim.duration=3", "render.width=96", "render.height=64", "render.fps=10"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let scenario = Scenario::load(&root().join("scenarios/test3.toml"), &overrides).unwrap();
+    let headless = tempfile::tempdir().unwrap();
+    let rendered = tempfile::tempdir().unwrap();
+    run_to_dir(&scenario, headless.path(), RunOptions::default(), &mut |_| {}, &mut |_| {}).unwrap();
+    let options = RunOptions {
+        render: Some(RecordingOptions { frames: true, video: false, backend: safecell::render::BackendChoice::Auto }),
+    };
+    let outcome = run_to_dir(&scenario, rendered.path(), options, &mut |_| {}, &mut |_| {}).unwrap();
+    assert_eq!(outcome.recording.as_ref().map(|r| r.frames), Some(30));
+    let a = std::fs::read(headless.path().join("trace.csv")).unwrap();
+    let b = std::fs::read(rendered.path().join("trace.csv")).unwrap();
+    assert!(a == b, "the trace changed when rendering");
+    let frames = std::fs::read_dir(rendered.path().join("frames/iso")).unwrap().count();
+    assert_eq!(frames, 30);
+}

@@ -89,7 +89,7 @@ pub struct Renderer {
 
 const CLEAR: wgpu::Color = wgpu::Color { r: 0.42, g: 0.48, b: 0.55, a: 1.0 };
 /// Direction towards the key light (front-left, high).
-const KEY_DIR: Vec3 = Vec3::new(0.42, -0.48, 0.77);
+const KEY_DIR: Vec3 = Vec3::new(0.38, -0.42, 0.82);
 /// Centre of the cell the shadow map covers (m).
 const CELL_CENTRE: Vec3 = Vec3::new(1.2, 0.0, 0.5);
 /// Half-size of the shadow map's footprint (m).
@@ -170,11 +170,11 @@ impl Renderer {
             light_view_proj: (light_proj * light_view).to_cols_array_2d(),
             camera_pos: v4(camera.eye, 1.0),
             light_dir: v4(dir, if self.settings.shadows { 1.0 } else { 0.0 }),
-            key_color: [1.75, 1.68, 1.55, 1.0 / SHADOW_SIZE as f32],
+            key_color: [1.6, 1.54, 1.42, 1.0 / SHADOW_SIZE as f32],
             fill_dir: v4(fill, 0.0),
-            fill_color: [0.32, 0.36, 0.42, 0.0],
-            ambient_sky: [0.34, 0.37, 0.42, 0.0],
-            ambient_ground: [0.16, 0.15, 0.14, 0.0],
+            fill_color: [0.30, 0.34, 0.40, 0.0],
+            ambient_sky: [0.46, 0.49, 0.55, 0.0],
+            ambient_ground: [0.22, 0.21, 0.20, 0.0],
         }
     }
 

@@ -1,0 +1,145 @@
+//! Rendering from the command line: frames, video (or the message when
+//! ffmpeg is missing), render-frame, and its bad inputs.
+
+mod common;
+
+use std::process::Command;
+
+use common::root;
+
+fn safecell() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_safecell"));
+    c.current_dir(root());
+    c
+}
+
+const SMALL: [&str; 8] =
+    ["--set", "render.width=160", "--set", "render.height=120", "--set", "sim.duration=1", "--set", "render.fps=10"];
+
+#[test]
+fn run_renders_numbered_frames_per_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = safecell()
+        .args(["run", "scenarios/test3.toml", "--out", dir.path().to_str().unwrap()])
+        .args(SMALL)
+        .args(["--set", "render.cameras=[\"iso\", \"top\"]"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("renderer: "), "the adapter is logged: {stderr}");
+    for cam in ["iso", "top"] {
+        let mut names: Vec<String> = std::fs::read_dir(dir.path().join("frames").join(cam))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names.len(), 10, "{cam}: {names:?}");
+        assert_eq!(names[0], "000000.png");
+        assert_eq!(names[9], "000009.png");
+        let img = image::open(dir.path().join("frames").join(cam).join("000005.png")).unwrap();
+        assert_eq!((img.width(), img.height()), (160, 120));
+    }
+}
+
+#[test]
+fn video_with_ffmpeg_or_a_clear_message_without() {
+    let dir = tempfile::tempdir().unwrap();
+    let have_ffmpeg = Command::new("ffmpeg").arg("-version").output().is_ok_and(|o| o.status.success());
+    let out = safecell()
+        .args(["run", "scenarios/test1.toml", "--video", "--out", dir.path().to_str().unwrap()])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    if have_ffmpeg {
+        let mp4 = std::fs::read(dir.path().join("iso.mp4")).expect("iso.mp4");
+        assert!(mp4.len() > 1000 && &mp4[4..8] == b"ftyp", "an MP4 file");
+    }
+    // Without ffmpeg on PATH: a message, and the frames are still written.
+    let no_ffmpeg = tempfile::tempdir().unwrap();
+    let out = safecell()
+        .args(["run", "scenarios/test1.toml", "--video", "--out", no_ffmpeg.path().to_str().unwrap()])
+        .args(SMALL)
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("ffmpeg not found on PATH"), "{stderr}");
+    assert!(!no_ffmpeg.path().join("iso.mp4").exists());
+    assert_eq!(std::fs::read_dir(no_ffmpeg.path().join("frames/iso")).unwrap().count(), 10);
+}
+
+#[test]
+fn render_frame_writes_one_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("sub/t3.png");
+    let out = safecell()
+        .args(["render-frame", "scenarios/test3.toml", "--time", "2.5", "--camera", "top", "--out"])
+        .arg(&png)
+        .args(["--set", "render.width=200", "--set", "render.height=100"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (200, 100));
+}
+
+#[test]
+fn render_frame_rejects_bad_input() {
+    for (args, expect) in [
+        (vec!["--time", "5", "--camera", "drone"], "--camera: unknown camera \"drone\" (known: iso, front, side, top)"),
+        (vec!["--time", "500", "--camera", "iso"], "--time 500: must be within the scenario's duration, 0 <= t < 60 s"),
+        (vec!["--time", "-1", "--camera", "iso"], "must be within the scenario's duration"),
+    ] {
+        let out = safecell()
+            .args(["render-frame", "scenarios/test1.toml", "--out", "/tmp/never-written.png"])
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn render_settings_are_validated() {
+    for (set, expect) in [
+        ("render.msaa=2", "render.msaa = 2: must be 1 or 4"),
+        ("render.width=4", "render.width = 4: must be between 16 and 8192 pixels"),
+        (
+            "render.cameras=[\"iso\", \"drone\"]",
+            "render.cameras[1] = \"drone\": unknown camera (known: iso, front, side, top)",
+        ),
+        ("render.fps=5000", "render.fps = 5000: must not exceed one frame per control step"),
+        (
+            "render.backend=metal",
+            "render.backend = \"metal\": unknown variant `metal`, expected one of `auto`, `vulkan`, `gl`",
+        ),
+    ] {
+        let out = safecell().args(["check", "scenarios/test1.toml", "--set", set]).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{set}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expect), "{set}: {err}");
+    }
+}
+
+#[test]
+fn no_adapter_exits_2_with_the_install_hint() {
+    // Ask for a backend with no driver behind it: Vulkan with a loader that
+    // finds no ICD.
+    let out = safecell()
+        .args(["render-frame", "scenarios/test1.toml", "--time", "1", "--out", "/tmp/never.png", "--backend", "vulkan"])
+        .env("VK_ICD_FILENAMES", "/nonexistent.json")
+        .env("VK_DRIVER_FILES", "/nonexistent.json")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no graphics adapter found") && err.contains("apt-get install -y mesa-vulkan-drivers"),
+        "{err}"
+    );
+}

@@ -1,0 +1,220 @@
+//! Snapshot tests: small frames of Tests 1–3 against goldens in
+//! tests/snapshots/, compared with a tolerance (see `Tolerance` below).
+//!
+//! * A missing golden fails, unless `UPDATE_SNAPSHOTS=1` (which writes it).
+//! * A failing comparison writes `out/snapshots/NAME.new.png` and
+//!   `NAME.diff.png` (and with `UPDATE_SNAPSHOTS=1` replaces the golden).
+//! * Without any graphics adapter these tests fail with the install hint;
+//!   they never skip.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::root;
+use safecell::output::compare::{Tolerance, compare, diff_image};
+use safecell::output::frames::write_png;
+use safecell::recording::renderer_for;
+use safecell::render::{BackendChoice, HudText, OverlayState};
+use safecell::scenario::Scenario;
+use safecell::sim::World;
+
+/// Goldens rendered on lavapipe (Vulkan) and checked on llvmpipe (GL):
+/// there the largest difference was 34 in one pixel of 76 800 (0 pixels
+/// beyond 24 in three of the four shots). The smallest change the tests
+/// below must catch, the missing distance segment, alters 82 pixels; the
+/// bound of 38 pixels (0.05 %) sits between.
+const TOLERANCE: Tolerance = Tolerance { per_pixel: 24, max_fraction: 0.0005 };
+const WIDTH: u32 = 320;
+const HEIGHT: u32 = 240;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Change {
+    None,
+    /// Rotate one link (and everything it carries) about Z by an angle (rad).
+    TurnArm(f64),
+    /// Pretend the co-worker is much closer (overlay colour, HUD text).
+    Distance(f64),
+}
+
+struct Shot {
+    scenario: &'static str,
+    time: f64,
+    camera: &'static str,
+    extra: &'static [&'static str],
+}
+
+fn render(shot: &Shot, change: Change) -> Vec<u8> {
+    let mut overrides: Vec<String> =
+        vec![format!("render.width={WIDTH}"), format!("render.height={HEIGHT}"), "render.cameras=[\"iso\"]".into()];
+    overrides.extend(shot.extra.iter().map(|s| s.to_string()));
+    let scenario = Scenario::load(&root().join("scenarios").join(shot.scenario), &overrides).expect("scenario");
+    let mut world = World::from_scenario(&scenario).expect("world");
+    let mut renderer = renderer_for(&scenario, &world, BackendChoice::Auto).unwrap_or_else(|e| panic!("{e}"));
+    let camera = scenario.render.camera(shot.camera).expect("camera");
+    let steps = (shot.time / scenario.dt).round() as u64;
+    let mut overlays = OverlayState::default();
+    let mut schedule = safecell::recording::FrameSchedule::new(scenario.render.fps, scenario.dt);
+    let trail = scenario.render.settings.overlays.trail_seconds;
+    for _ in 0..=steps {
+        world.step();
+        let f = world.frame();
+        if schedule.take(f.step) && f.step != steps {
+            overlays.push(f.time, f.tcp, trail);
+        }
+    }
+    let mut frame = world.frame();
+    overlays.push(frame.time, frame.tcp, trail);
+    let mut poses = frame.link_poses.to_vec();
+    match change {
+        Change::None => {}
+        Change::TurnArm(angle) => {
+            let turn = safecell::math::DAffine3::from_rotation_z(angle);
+            for p in poses.iter_mut().skip(2) {
+                *p = turn * *p;
+            }
+            frame.link_poses = &poses;
+        }
+        Change::Distance(d) => frame.proximity.distance = d,
+    }
+    let hud = HudText {
+        title: scenario.name.clone(),
+        time: frame.time,
+        state: frame.state.name(),
+        avoiding: frame.state == safecell::control::TaskState::Avoid,
+        d_min: frame.proximity.distance,
+        d0: world.params.d0,
+        f_rep: frame.terms.f_rep,
+        cycles: world.task().pick_place_config().map(|_| frame.cycles),
+        camera: shot.camera.to_string(),
+    };
+    let mut pixels = Vec::new();
+    renderer.render(&frame, &overlays, &camera, Some(&hud), &mut pixels).expect("render");
+    pixels
+}
+
+fn failures_dir() -> PathBuf {
+    let d = root().join("out/snapshots");
+    std::fs::create_dir_all(&d).expect("out/snapshots");
+    d
+}
+
+fn load_png(path: &std::path::Path) -> Option<Vec<u8>> {
+    let img = image::open(path).ok()?.to_rgba8();
+    (img.width() == WIDTH && img.height() == HEIGHT).then(|| img.into_raw())
+}
+
+fn check(name: &str, pixels: &[u8]) {
+    let update = std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| v == "1");
+    let golden = root().join("tests/snapshots").join(format!("{name}.png"));
+    let new = failures_dir().join(format!("{name}.new.png"));
+    let Some(expected) = load_png(&golden) else {
+        if update {
+            write_png(&golden, WIDTH, HEIGHT, pixels).expect("write golden");
+            eprintln!("wrote golden {}", golden.display());
+            return;
+        }
+        write_png(&new, WIDTH, HEIGHT, pixels).expect("write .new.png");
+        panic!(
+            "{name}: no golden at {} (this frame is in {}); run with UPDATE_SNAPSHOTS=1 to accept it",
+            golden.display(),
+            new.display()
+        );
+    };
+    let c = compare(&expected, pixels, &TOLERANCE).expect("same size");
+    eprintln!("{name}: {} pixels beyond tolerance, largest difference {}", c.differing, c.max_difference);
+    if !c.passes(&TOLERANCE) {
+        if update {
+            write_png(&golden, WIDTH, HEIGHT, pixels).expect("write golden");
+            eprintln!("updated golden {}", golden.display());
+            return;
+        }
+        write_png(&new, WIDTH, HEIGHT, pixels).expect("write .new.png");
+        let diff = failures_dir().join(format!("{name}.diff.png"));
+        write_png(&diff, WIDTH, HEIGHT, &diff_image(&expected, pixels, &TOLERANCE)).expect("write .diff.png");
+        panic!(
+            "{name}: {} of {} pixels ({:.3} %) differ by more than {} (max {}); allowed {:.3} %. See {} and {}",
+            c.differing,
+            c.total,
+            c.fraction() * 100.0,
+            TOLERANCE.per_pixel,
+            c.max_difference,
+            TOLERANCE.max_fraction * 100.0,
+            new.display(),
+            diff.display()
+        );
+    }
+}
+
+const TEST1_FRONT: Shot = Shot { scenario: "test1.toml", time: 36.4, camera: "front", extra: &[] };
+const TEST1_SIDE: Shot = Shot { scenario: "test1.toml", time: 36.4, camera: "side", extra: &[] };
+const TEST2_SIDE: Shot = Shot { scenario: "test2.toml", time: 17.3, camera: "side", extra: &[] };
+const TEST3_ISO: Shot = Shot { scenario: "test3.toml", time: 30.0, camera: "iso", extra: &[] };
+const TEST3_TOP: Shot = Shot { scenario: "test3.toml", time: 60.0, camera: "top", extra: &[] };
+
+#[test]
+fn test1_front_matches_golden() {
+    check("test1_front_t36", &render(&TEST1_FRONT, Change::None));
+}
+
+#[test]
+fn test1_side_matches_golden() {
+    check("test1_side_t36", &render(&TEST1_SIDE, Change::None));
+}
+
+#[test]
+fn test2_side_matches_golden() {
+    check("test2_side_t17", &render(&TEST2_SIDE, Change::None));
+}
+
+#[test]
+fn test3_iso_matches_golden() {
+    check("test3_iso_t30", &render(&TEST3_ISO, Change::None));
+}
+
+#[test]
+fn test3_top_matches_golden() {
+    check("test3_top_t60", &render(&TEST3_TOP, Change::None));
+}
+
+#[test]
+fn the_same_state_renders_bit_identically() {
+    let a = render(&TEST3_ISO, Change::None);
+    let b = render(&TEST3_ISO, Change::None);
+    assert!(a == b, "two renders of the same frame differ");
+}
+
+/// The comparison must catch what a user would notice.
+#[test]
+fn the_comparison_fails_on_visible_changes() {
+    let base = render(&TEST3_ISO, Change::None);
+    let cases: [(&str, Vec<u8>); 4] = [
+        ("arm turned by 3 degrees", render(&TEST3_ISO, Change::TurnArm(3f64.to_radians()))),
+        (
+            "distance overlay missing",
+            render(&Shot { extra: &["render.overlays.distance=false"], ..TEST3_ISO }, Change::None),
+        ),
+        (
+            "envelope overlay missing",
+            render(&Shot { extra: &["render.overlays.envelope=false"], ..TEST3_ISO }, Change::None),
+        ),
+        ("distance colour red instead of green", render(&TEST3_ISO, Change::Distance(0.05))),
+    ];
+    for (what, pixels) in cases {
+        let c = compare(&base, &pixels, &TOLERANCE).unwrap();
+        assert!(!c.passes(&TOLERANCE), "{what}: only {} pixels ({:.3} %) differ", c.differing, c.fraction() * 100.0);
+    }
+}
+
+#[test]
+fn a_missing_golden_is_a_failure() {
+    if std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| v == "1") {
+        return; // In update mode a missing golden is written instead.
+    }
+    let pixels = vec![0u8; (WIDTH * HEIGHT * 4) as usize];
+    let result = std::panic::catch_unwind(|| check("no_such_golden", &pixels));
+    let message = result.expect_err("must fail").downcast::<String>().map(|s| *s).unwrap_or_default();
+    assert!(message.contains("no golden at") && message.contains("UPDATE_SNAPSHOTS=1"), "{message}");
+    assert!(!root().join("tests/snapshots/no_such_golden.png").exists());
+    assert!(root().join("out/snapshots/no_such_golden.new.png").exists());
+}
