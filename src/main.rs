@@ -351,7 +351,8 @@ fn cmd_render_frame(args: RenderFrameArgs) -> Result<ExitCode> {
         }
     };
     let backend = args.backend.unwrap_or(scenario.render.backend);
-    let adapter = recording::render_frame(&scenario, args.time, &args.camera, &args.out, backend)?;
+    let adapter =
+        recording::render_frame(&scenario, args.time, &args.camera, &args.out, || safecell::render::Gpu::new(backend))?;
     eprintln!("renderer: {adapter}");
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)

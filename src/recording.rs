@@ -29,8 +29,9 @@ pub enum RecordingError {
 }
 
 /// Which simulation steps become frames: frame `n` is step
-/// `round(n / (fps · dt))`, integer arithmetic on step counts, so frames
-/// are evenly spaced to within one step whatever fps and dt are.
+/// `round(n / (fps · dt))`. Frames are chosen by step index, never by
+/// comparing float times, and are evenly spaced to within one step whatever
+/// fps and dt are (at 30 fps and 1 ms: steps 0, 33, 67, 100, …).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameSchedule {
     steps_per_frame: f64,
@@ -119,7 +120,6 @@ pub struct Recording {
     d0: f64,
     trail_seconds: f64,
     pick_and_place: bool,
-    scratch: Vec<u8>,
 }
 
 /// Open the GPU and build the renderer for a world.
@@ -128,9 +128,14 @@ pub fn renderer_for(
     world: &World,
     backend: render::BackendChoice,
 ) -> Result<Renderer, RenderError> {
-    let gpu = Gpu::new(backend)?;
-    let (scene, meshes) = SceneStatic::new(world.model(), world.task().pick_place_config(), world.params.d0);
-    Ok(Renderer::new(gpu, scene, &meshes, scenario.render.settings.clone()))
+    renderer_with(scenario, world, Gpu::new(backend)?)
+}
+
+/// Build the renderer for a world on an already opened GPU.
+pub fn renderer_with(scenario: &Scenario, world: &World, gpu: Gpu) -> Result<Renderer, RenderError> {
+    let (scene, meshes) =
+        SceneStatic::new(world.model(), world.task().pick_place_config(), &scenario.tables, world.params.d0);
+    Renderer::new(gpu, scene, &meshes, scenario.render.settings.clone())
 }
 
 fn hud_text(title: &str, camera: &str, frame: &Frame<'_>, d0: f64, pick_and_place: bool) -> HudText {
@@ -176,6 +181,7 @@ impl Recording {
             let frames_dir = if frames {
                 let dir = out_dir.join("frames").join(name);
                 std::fs::create_dir_all(&dir).map_err(|source| OutputError::Io { path: dir.clone(), source })?;
+                clear_frames(&dir)?;
                 Some(dir)
             } else {
                 None
@@ -201,7 +207,6 @@ impl Recording {
                 d0: world.params.d0,
                 trail_seconds: spec.settings.overlays.trail_seconds,
                 pick_and_place: world.task().pick_place_config().is_some(),
-                scratch: Vec::new(),
             },
             notes,
         ))
@@ -229,17 +234,25 @@ impl Recording {
         }
         self.overlays.push(frame.time, frame.tcp, self.trail_seconds);
         let (w, h) = (self.renderer.settings().width, self.renderer.settings().height);
-        for out in &mut self.outputs {
-            let text = hud_text(&self.title, &out.name, frame, self.d0, self.pick_and_place);
-            let mut pixels =
-                self.pngs.as_ref().map(PngPool::buffer).unwrap_or_else(|| std::mem::take(&mut self.scratch));
-            self.renderer.render(frame, &self.overlays, &out.camera, Some(&text), &mut pixels)?;
+        let texts: Vec<HudText> =
+            self.outputs.iter().map(|o| hud_text(&self.title, &o.name, frame, self.d0, self.pick_and_place)).collect();
+        let mut pixels: Vec<Vec<u8>> =
+            self.outputs.iter().map(|_| self.pngs.as_ref().map(PngPool::buffer).unwrap_or_default()).collect();
+        let mut views: Vec<render::View<'_>> = self
+            .outputs
+            .iter()
+            .zip(&texts)
+            .zip(pixels.iter_mut())
+            .map(|((o, text), out)| render::View { camera: &o.camera, hud: Some(text), out })
+            .collect();
+        self.renderer.render_views(frame, &self.overlays, &mut views)?;
+        drop(views);
+        for (out, px) in self.outputs.iter_mut().zip(pixels) {
             if let Some(v) = out.video.as_mut() {
-                v.push(&pixels)?;
+                v.push(&px)?;
             }
-            match (&out.frames_dir, &self.pngs) {
-                (Some(dir), Some(pool)) => pool.submit(dir.join(format!("{:06}.png", self.frames)), w, h, pixels)?,
-                _ => self.scratch = pixels,
+            if let (Some(dir), Some(pool)) = (&out.frames_dir, self.pngs.as_mut()) {
+                pool.submit(dir.join(format!("{:06}.png", self.frames)), w, h, px)?;
             }
         }
         self.frames += 1;
@@ -276,18 +289,20 @@ pub fn render_frame(
     t: f64,
     camera_name: &str,
     out: &Path,
-    backend: render::BackendChoice,
+    gpu: impl FnOnce() -> Result<Gpu, RenderError>,
 ) -> Result<String, RenderFrameError> {
     let camera = scenario.render.camera(camera_name).ok_or_else(|| RenderFrameError::UnknownCamera {
         name: camera_name.to_string(),
         known: scenario.render.camera_names(),
     })?;
-    let target_step = (t / scenario.dt).round() as u64;
-    if t.is_nan() || t < 0.0 || target_step >= scenario.steps {
-        return Err(RenderFrameError::TimeOutOfRange { time: t, duration: scenario.duration });
+    let last = (scenario.steps - 1) as f64 * scenario.dt;
+    let rounded = (t / scenario.dt).round();
+    if t.is_nan() || t < 0.0 || rounded > (scenario.steps - 1) as f64 {
+        return Err(RenderFrameError::TimeOutOfRange { time: t, last });
     }
+    let target_step = rounded as u64;
     let mut world = World::from_scenario(scenario)?;
-    let mut renderer = renderer_for(scenario, &world, backend)?;
+    let mut renderer = renderer_with(scenario, &world, gpu()?)?;
     let mut schedule = FrameSchedule::new(scenario.render.fps, scenario.dt);
     let mut overlays = OverlayState::default();
     let trail = scenario.render.settings.overlays.trail_seconds;
@@ -325,12 +340,12 @@ pub enum RenderFrameError {
         known: String,
     },
     /// The time lies outside the run.
-    #[error("--time {time}: must be within the scenario's duration, 0 <= t < {duration} s")]
+    #[error("--time {time}: must be within the run, 0 <= t <= {last} s (the last control step)")]
     TimeOutOfRange {
         /// Requested time (s).
         time: f64,
-        /// Scenario duration (s).
-        duration: f64,
+        /// Time of the last step (s).
+        last: f64,
     },
     /// The world could not be built.
     #[error(transparent)]
@@ -341,6 +356,23 @@ pub enum RenderFrameError {
     /// Writing failed.
     #[error(transparent)]
     Output(#[from] OutputError),
+}
+
+/// Remove the frames of an earlier run (`NNNNNN.png` and unfinished
+/// temporaries) from a frame folder, so it never mixes two runs. Other
+/// files are left alone.
+fn clear_frames(dir: &Path) -> Result<(), OutputError> {
+    let io = |source| OutputError::Io { path: dir.to_path_buf(), source };
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let entry = entry.map_err(io)?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let numbered = name.len() == 10 && name.ends_with(".png") && name[..6].bytes().all(|b| b.is_ascii_digit());
+        let partial = name.starts_with('.') && name.ends_with(".partial");
+        if numbered || partial {
+            std::fs::remove_file(entry.path()).map_err(io)?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

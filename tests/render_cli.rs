@@ -90,8 +90,8 @@ fn render_frame_writes_one_png() {
 fn render_frame_rejects_bad_input() {
     for (args, expect) in [
         (vec!["--time", "5", "--camera", "drone"], "--camera: unknown camera \"drone\" (known: iso, front, side, top)"),
-        (vec!["--time", "500", "--camera", "iso"], "--time 500: must be within the scenario's duration, 0 <= t < 60 s"),
-        (vec!["--time", "-1", "--camera", "iso"], "must be within the scenario's duration"),
+        (vec!["--time", "500", "--camera", "iso"], "--time 500: must be within the run, 0 <= t <= 59.999 s"),
+        (vec!["--time", "-1", "--camera", "iso"], "must be within the run"),
     ] {
         let out = safecell()
             .args(["render-frame", "scenarios/test1.toml", "--out", "/tmp/never-written.png"])

@@ -6,6 +6,10 @@
 //!   `NAME.diff.png` (and with `UPDATE_SNAPSHOTS=1` replaces the golden).
 //! * Without any graphics adapter these tests fail with the install hint;
 //!   they never skip.
+//! * They ask for a software rasteriser (lavapipe or llvmpipe) even on a
+//!   machine with a GPU: the goldens and tolerances are set for those.
+//! * Goldens are rendered through `render_frame`, the path behind
+//!   `safecell render-frame`.
 
 mod common;
 
@@ -14,8 +18,9 @@ use std::path::PathBuf;
 use common::root;
 use safecell::output::compare::{Tolerance, compare, diff_image};
 use safecell::output::frames::write_png;
-use safecell::recording::renderer_for;
-use safecell::render::{BackendChoice, HudText, OverlayState};
+use safecell::recording::{render_frame, renderer_with};
+use safecell::render::gpu::Preference;
+use safecell::render::{BackendChoice, Gpu, HudText, OverlayState, RenderError};
 use safecell::scenario::Scenario;
 use safecell::sim::World;
 
@@ -44,13 +49,32 @@ struct Shot {
     extra: &'static [&'static str],
 }
 
-fn render(shot: &Shot, change: Change) -> Vec<u8> {
+fn software_gpu() -> Result<Gpu, RenderError> {
+    Gpu::with_preference(BackendChoice::Auto, Preference::Software)
+}
+
+fn scenario_for(shot: &Shot) -> Scenario {
     let mut overrides: Vec<String> =
         vec![format!("render.width={WIDTH}"), format!("render.height={HEIGHT}"), "render.cameras=[\"iso\"]".into()];
     overrides.extend(shot.extra.iter().map(|s| s.to_string()));
-    let scenario = Scenario::load(&root().join("scenarios").join(shot.scenario), &overrides).expect("scenario");
+    Scenario::load(&root().join("scenarios").join(shot.scenario), &overrides).expect("scenario")
+}
+
+/// A golden frame, through the `render-frame` path.
+fn render_golden(shot: &Shot) -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("frame.png");
+    render_frame(&scenario_for(shot), shot.time, shot.camera, &png, software_gpu).unwrap_or_else(|e| panic!("{e}"));
+    load_png(&png).expect("a frame of the snapshot size")
+}
+
+/// A frame rendered step by step here, optionally altered before drawing
+/// (to prove the comparison catches such changes).
+fn render(shot: &Shot, change: Change) -> Vec<u8> {
+    let scenario = scenario_for(shot);
     let mut world = World::from_scenario(&scenario).expect("world");
-    let mut renderer = renderer_for(&scenario, &world, BackendChoice::Auto).unwrap_or_else(|e| panic!("{e}"));
+    let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
     let camera = scenario.render.camera(shot.camera).expect("camera");
     let steps = (shot.time / scenario.dt).round() as u64;
     let mut overlays = OverlayState::default();
@@ -154,34 +178,72 @@ const TEST3_TOP: Shot = Shot { scenario: "test3.toml", time: 60.0, camera: "top"
 
 #[test]
 fn test1_front_matches_golden() {
-    check("test1_front_t36", &render(&TEST1_FRONT, Change::None));
+    check("test1_front_t36", &render_golden(&TEST1_FRONT));
 }
 
 #[test]
 fn test1_side_matches_golden() {
-    check("test1_side_t36", &render(&TEST1_SIDE, Change::None));
+    check("test1_side_t36", &render_golden(&TEST1_SIDE));
 }
 
 #[test]
 fn test2_side_matches_golden() {
-    check("test2_side_t17", &render(&TEST2_SIDE, Change::None));
+    check("test2_side_t17", &render_golden(&TEST2_SIDE));
 }
 
 #[test]
 fn test3_iso_matches_golden() {
-    check("test3_iso_t30", &render(&TEST3_ISO, Change::None));
+    check("test3_iso_t30", &render_golden(&TEST3_ISO));
 }
 
 #[test]
 fn test3_top_matches_golden() {
-    check("test3_top_t60", &render(&TEST3_TOP, Change::None));
+    check("test3_top_t60", &render_golden(&TEST3_TOP));
 }
 
 #[test]
 fn the_same_state_renders_bit_identically() {
+    // Two renderers, and the render-frame path against the step-by-step one.
     let a = render(&TEST3_ISO, Change::None);
     let b = render(&TEST3_ISO, Change::None);
     assert!(a == b, "two renders of the same frame differ");
+    assert!(a == render_golden(&TEST3_ISO), "render-frame differs from the step-by-step render");
+}
+
+#[test]
+fn a_reused_renderer_draws_a_frame_the_same_after_another() {
+    let scenario = scenario_for(&TEST3_ISO);
+    let mut world = World::from_scenario(&scenario).unwrap();
+    let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
+    let camera = scenario.render.camera("iso").unwrap();
+    let top = scenario.render.camera("top").unwrap();
+    let text = |t: f64, camera: &str, d: f64| HudText {
+        title: scenario.name.clone(),
+        time: t,
+        state: "to_goal",
+        avoiding: false,
+        d_min: d,
+        d0: 1.0,
+        f_rep: 0.0,
+        cycles: Some(1),
+        camera: camera.into(),
+    };
+    for _ in 0..5000 {
+        world.step();
+    }
+    let frame_a = world.frame();
+    let (ta, d) = (frame_a.time, frame_a.proximity.distance);
+    let overlays = OverlayState::default();
+    let mut first = Vec::new();
+    renderer.render(&frame_a, &overlays, &camera, Some(&text(ta, "iso", d)), &mut first).unwrap();
+    // Something else in between: another camera, another HUD text.
+    let mut other = Vec::new();
+    renderer.render(&frame_a, &overlays, &top, Some(&text(99.5, "top camera", -0.25)), &mut other).unwrap();
+    let mut again = Vec::new();
+    renderer.render(&frame_a, &overlays, &camera, Some(&text(ta, "iso", d)), &mut again).unwrap();
+    assert!(first != other);
+    assert!(first == again, "the renderer's history changed the frame");
 }
 
 /// The comparison must catch what a user would notice.
@@ -212,6 +274,7 @@ fn a_missing_golden_is_a_failure() {
         return; // In update mode a missing golden is written instead.
     }
     let pixels = vec![0u8; (WIDTH * HEIGHT * 4) as usize];
+    let _ = std::fs::remove_file(root().join("out/snapshots/no_such_golden.new.png"));
     let result = std::panic::catch_unwind(|| check("no_such_golden", &pixels));
     let message = result.expect_err("must fail").downcast::<String>().map(|s| *s).unwrap_or_default();
     assert!(message.contains("no golden at") && message.contains("UPDATE_SNAPSHOTS=1"), "{message}");

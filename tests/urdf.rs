@@ -150,4 +150,9 @@ fn visuals_stand_in_for_missing_collisions_and_colours_resolve() {
     let base = arm.link(arm.link_id("base").unwrap());
     assert_eq!(base.collisions.len(), 1);
     assert_eq!(base.collisions[0], base.visuals[0].shape);
+    // …and the forearm has only a <collision>: it is drawn as its visual.
+    let fore = arm.link(arm.link_id("fore").unwrap());
+    assert_eq!(fore.visuals.len(), 1);
+    assert_eq!(fore.visuals[0].shape, fore.collisions[0]);
+    assert_eq!(fore.visuals[0].rgba, None);
 }

@@ -26,6 +26,7 @@ pub struct PngPool {
     workers: Vec<JoinHandle<()>>,
     error: Arc<Mutex<Option<OutputError>>>,
     written: Arc<Mutex<u64>>,
+    submitted: u64,
 }
 
 impl std::fmt::Debug for PngPool {
@@ -102,7 +103,7 @@ impl PngPool {
                     .expect("spawning a PNG encoder thread")
             })
             .collect();
-        Self { jobs: Some(job_tx), spare: spare_rx, workers, error, written }
+        Self { jobs: Some(job_tx), spare: spare_rx, workers, error, written, submitted: 0 }
     }
 
     /// A pixel buffer to render into (recycled when possible).
@@ -115,13 +116,16 @@ impl PngPool {
     }
 
     /// Queue a frame (blocks while the queue is full).
-    pub fn submit(&self, path: PathBuf, width: u32, height: u32, rgba: Vec<u8>) -> Result<(), OutputError> {
+    pub fn submit(&mut self, path: PathBuf, width: u32, height: u32, rgba: Vec<u8>) -> Result<(), OutputError> {
         if let Some(e) = self.take_error() {
             return Err(e);
         }
         let job = Job { path: path.clone(), width, height, rgba };
         match self.jobs.as_ref().map(|tx| tx.send(job)) {
-            Some(Ok(())) => Ok(()),
+            Some(Ok(())) => {
+                self.submitted += 1;
+                Ok(())
+            }
             _ => Err(OutputError::Io { path, source: std::io::Error::other("the PNG encoder threads stopped") }),
         }
     }
@@ -129,12 +133,23 @@ impl PngPool {
     /// Wait for every queued frame; returns how many were written.
     pub fn finish(mut self) -> Result<u64, OutputError> {
         self.jobs = None;
+        let mut crashed = false;
         for w in self.workers.drain(..) {
-            let _ = w.join();
+            crashed |= w.join().is_err();
         }
         if let Some(e) = self.take_error() {
             return Err(e);
         }
-        Ok(self.written.lock().map(|n| *n).unwrap_or(0))
+        let written = self.written.lock().map(|n| *n).unwrap_or(0);
+        if crashed || written != self.submitted {
+            return Err(OutputError::Io {
+                path: PathBuf::from("frames"),
+                source: std::io::Error::other(format!(
+                    "a PNG encoder thread failed: {written} of {} frames written",
+                    self.submitted
+                )),
+            });
+        }
+        Ok(written)
     }
 }

@@ -31,6 +31,19 @@ pub struct Gpu {
     pub queue: wgpu::Queue,
     /// What was chosen.
     pub info: wgpu::AdapterInfo,
+    /// The adapter's limits (what the device was opened with).
+    pub limits: wgpu::Limits,
+    errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+}
+
+/// Which kind of adapter to prefer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Preference {
+    /// Hardware first (discrete, integrated, virtual), then software.
+    #[default]
+    Hardware,
+    /// Software rasterisers first (reproducible images, e.g. for goldens).
+    Software,
 }
 
 /// One line describing an adapter, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Gl, Cpu)`.
@@ -57,8 +70,15 @@ fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
 }
 
 impl Gpu {
-    /// Find an adapter and open a device.
+    /// Find an adapter (hardware first) and open a device.
     pub fn new(choice: BackendChoice) -> Result<Self, RenderError> {
+        Self::with_preference(choice, Preference::Hardware)
+    }
+
+    /// Find an adapter with the given preference and open a device. GPU
+    /// errors that wgpu reports asynchronously are collected and returned
+    /// by [`Gpu::take_error`] instead of aborting the process.
+    pub fn with_preference(choice: BackendChoice, preference: Preference) -> Result<Self, RenderError> {
         let backends = match choice {
             BackendChoice::Vulkan => wgpu::Backends::VULKAN,
             BackendChoice::Gl => wgpu::Backends::GL,
@@ -68,18 +88,35 @@ impl Gpu {
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
         let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
-        adapters.sort_by_key(|a| rank(&a.get_info()));
+        adapters.sort_by_key(|a| {
+            let (device, backend) = rank(&a.get_info());
+            let device = if preference == Preference::Software && device == 3 { 0 } else { device + 1 };
+            (device, backend)
+        });
         let Some(adapter) = adapters.into_iter().next() else {
             return Err(RenderError::NoAdapter { backends: format!("{backends:?}") });
         };
         let info = adapter.get_info();
+        let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("safecell device"),
             required_features: wgpu::Features::empty(),
-            required_limits: adapter.limits(),
+            required_limits: limits.clone(),
             ..Default::default()
         }))
         .map_err(|e| RenderError::Device { adapter: describe(&info), message: e.to_string() })?;
-        Ok(Self { device, queue, info })
+        let errors = std::sync::Arc::new(std::sync::Mutex::new(None::<String>));
+        let sink = std::sync::Arc::clone(&errors);
+        device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut slot) = sink.lock() {
+                slot.get_or_insert_with(|| e.to_string());
+            }
+        }));
+        Ok(Self { device, queue, info, limits, errors })
+    }
+
+    /// The first GPU error reported since the last call, if any.
+    pub fn take_error(&self) -> Option<String> {
+        self.errors.lock().ok().and_then(|mut e| e.take())
     }
 }

@@ -147,10 +147,11 @@ pub fn unit_sphere(segments: u32, rings: u32) -> MeshData {
     m
 }
 
-/// A robot mesh with flat (per-triangle) normals.
-pub fn from_triangle_mesh(mesh: &TriangleMesh) -> MeshData {
+/// A robot mesh (or the triangles `range` of it) with flat (per-triangle)
+/// normals.
+pub fn from_triangle_mesh(mesh: &TriangleMesh, range: std::ops::Range<usize>) -> MeshData {
     let mut m = MeshData::default();
-    for t in &mesh.triangles {
+    for t in &mesh.triangles[range] {
         let p = t.map(|i| mesh.vertices[i as usize].as_vec3());
         let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero().to_array();
         for v in p {

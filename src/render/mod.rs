@@ -55,6 +55,16 @@ pub enum RenderError {
     /// A GPU operation failed.
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// The image is larger than the adapter allows.
+    #[error("render.width × render.height = {width}×{height}: the adapter allows at most {max}×{max} pixels")]
+    TooLarge {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// The adapter's largest 2-D texture side.
+        max: u32,
+    },
 }
 
 /// How to render.
@@ -96,8 +106,17 @@ const CELL_CENTRE: Vec3 = Vec3::new(1.2, 0.0, 0.5);
 const SHADOW_HALF: f32 = 5.0;
 
 impl Renderer {
-    /// Open the GPU and upload the static scene.
-    pub fn new(gpu: Gpu, scene: SceneStatic, meshes: &[mesh::MeshData], settings: RenderSettings) -> Self {
+    /// Upload the static scene to an opened GPU.
+    pub fn new(
+        gpu: Gpu,
+        scene: SceneStatic,
+        meshes: &[mesh::MeshData],
+        settings: RenderSettings,
+    ) -> Result<Self, RenderError> {
+        let max = gpu.limits.max_texture_dimension_2d;
+        if settings.width > max || settings.height > max {
+            return Err(RenderError::TooLarge { width: settings.width, height: settings.height, max });
+        }
         let device = &gpu.device;
         let target = Target::new(device, settings.width, settings.height, settings.msaa);
         let pipelines = Pipelines::new(device, settings.msaa);
@@ -108,7 +127,7 @@ impl Renderer {
             .then(|| hud::Hud::new(device, &gpu.queue, settings.msaa, [settings.width, settings.height]));
         let instance_capacity = 1024;
         let instances = Self::instance_buffer(device, instance_capacity);
-        Self {
+        let renderer = Self {
             gpu,
             target,
             pipelines,
@@ -119,6 +138,10 @@ impl Renderer {
             instances,
             instance_capacity,
             list: DrawList::default(),
+        };
+        match renderer.gpu.take_error() {
+            Some(e) => Err(RenderError::Gpu(e)),
+            None => Ok(renderer),
         }
     }
 
@@ -188,6 +211,17 @@ impl Renderer {
         hud: Option<&HudText>,
         out: &mut Vec<u8>,
     ) -> Result<(), RenderError> {
+        self.render_views(frame, overlays, &mut [View { camera, hud, out }])
+    }
+
+    /// Render one frame from several cameras: the draw list, its upload and
+    /// the shadow map are made once and shared by every view.
+    pub fn render_views(
+        &mut self,
+        frame: &Frame<'_>,
+        overlays: &OverlayState,
+        views: &mut [View<'_>],
+    ) -> Result<(), RenderError> {
         scene::build(&self.scene, frame, &self.settings.overlays, overlays, &mut self.list);
         self.list.items.sort_by_key(|(pass, mesh, _)| (*pass, *mesh));
         let n = self.list.items.len();
@@ -196,10 +230,7 @@ impl Renderer {
             self.instances = Self::instance_buffer(&self.gpu.device, self.instance_capacity);
         }
         let raw: Vec<scene::InstanceRaw> = self.list.items.iter().map(|(_, _, i)| *i).collect();
-        let queue = &self.gpu.queue;
-        queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&raw));
-        queue.write_buffer(&self.pipelines.globals, 0, bytemuck::bytes_of(&self.globals(camera)));
-
+        self.gpu.queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&raw));
         // Contiguous runs of (pass, mesh) become instanced draws.
         let mut groups: Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)> = Vec::new();
         for (i, (pass, mesh, _)) in self.list.items.iter().enumerate() {
@@ -208,10 +239,25 @@ impl Renderer {
                 _ => groups.push((*pass, *mesh, i as u32..i as u32 + 1)),
             }
         }
+        for (k, view) in views.iter_mut().enumerate() {
+            self.render_view(&groups, k == 0, view)?;
+        }
+        Ok(())
+    }
+
+    fn render_view(
+        &mut self,
+        groups: &[(Pass, mesh::MeshId, std::ops::Range<u32>)],
+        with_shadow_pass: bool,
+        view: &mut View<'_>,
+    ) -> Result<(), RenderError> {
+        let (camera, hud) = (view.camera, view.hud);
+        let queue = &self.gpu.queue;
+        queue.write_buffer(&self.pipelines.globals, 0, bytemuck::bytes_of(&self.globals(camera)));
         let device = &self.gpu.device;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let draw = |pass: &mut wgpu::RenderPass<'_>, which: &dyn Fn(Pass) -> bool| {
-            for (p, mesh, range) in &groups {
+            for (p, mesh, range) in groups {
                 if which(*p) {
                     let r = self.meshes.ranges[mesh.0];
                     pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, range.clone());
@@ -224,7 +270,7 @@ impl Renderer {
             pass.set_vertex_buffer(1, self.instances.slice(..));
             pass.set_index_buffer(self.meshes.indices.slice(..), wgpu::IndexFormat::Uint32);
         };
-        if self.settings.shadows {
+        if self.settings.shadows && with_shadow_pass {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow"),
                 color_attachments: &[],
@@ -239,7 +285,7 @@ impl Renderer {
             });
             pass.set_pipeline(&self.pipelines.shadow);
             bind(&mut pass, &self.pipelines.shadow_bind_group);
-            draw(&mut pass, &|p| p == Pass::Caster);
+            draw(&mut pass, &|p| matches!(p, Pass::Caster | Pass::MeshCaster));
         }
         let size = [self.settings.width, self.settings.height];
         let prepared = match (self.hud.as_mut(), hud) {
@@ -260,6 +306,8 @@ impl Renderer {
             pass.set_pipeline(&self.pipelines.lit);
             bind(&mut pass, &self.pipelines.bind_group);
             draw(&mut pass, &|p| matches!(p, Pass::Caster | Pass::Receiver | Pass::Overlay));
+            pass.set_pipeline(&self.pipelines.lit_two_sided);
+            draw(&mut pass, &|p| p == Pass::MeshCaster);
             pass.set_pipeline(&self.pipelines.shell_depth);
             draw(&mut pass, &|p| p == Pass::Shell);
             pass.set_pipeline(&self.pipelines.shell_color);
@@ -273,8 +321,24 @@ impl Renderer {
         }
         self.target.copy_out(&mut encoder);
         queue.submit([encoder.finish()]);
-        self.target.read(device, out)
+        self.target.read(device, view.out)?;
+        match self.gpu.take_error() {
+            Some(e) => Err(RenderError::Gpu(e)),
+            None => Ok(()),
+        }
     }
+}
+
+/// One camera's view of a frame: where to look from, the HUD to draw and
+/// where the pixels go.
+#[derive(Debug)]
+pub struct View<'a> {
+    /// The camera.
+    pub camera: &'a Camera,
+    /// The HUD text, when the HUD is drawn.
+    pub hud: Option<&'a HudText>,
+    /// The pixels (tightly packed sRGB RGBA8 rows, top first).
+    pub out: &'a mut Vec<u8>,
 }
 
 /// A placement of the camera's view for tests and tools: world → clip.

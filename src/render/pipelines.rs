@@ -39,6 +39,8 @@ pub struct GlobalsRaw {
 pub struct Pipelines {
     /// Lit opaque meshes.
     pub lit: wgpu::RenderPipeline,
+    /// Lit opaque meshes without back-face culling (robot meshes).
+    pub lit_two_sided: wgpu::RenderPipeline,
     /// Depth-only shadow casters.
     pub shadow: wgpu::RenderPipeline,
     /// Shell depth pre-pass (no colour).
@@ -148,8 +150,8 @@ impl Pipelines {
         });
         let buffers = [Some(Vertex::LAYOUT), Some(InstanceRaw::LAYOUT)];
         let multisample = wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
-        let primitive = wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() };
         let make = |label: &str,
+                    cull: Option<wgpu::Face>,
                     fs: &str,
                     blend: Option<wgpu::BlendState>,
                     writes: wgpu::ColorWrites,
@@ -164,7 +166,7 @@ impl Pipelines {
                     compilation_options: Default::default(),
                     buffers: &buffers,
                 },
-                primitive,
+                primitive: wgpu::PrimitiveState { cull_mode: cull, ..Default::default() },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
                     depth_write_enabled: Some(depth_write),
@@ -183,11 +185,14 @@ impl Pipelines {
                 cache: None,
             })
         };
-        let lit = make("lit", "fs_main", None, wgpu::ColorWrites::ALL, true, wgpu::CompareFunction::Less);
-        let shell_depth =
-            make("shell depth", "fs_depth_only", None, wgpu::ColorWrites::empty(), true, wgpu::CompareFunction::Less);
+        let back = Some(wgpu::Face::Back);
+        let (all, less) = (wgpu::ColorWrites::ALL, wgpu::CompareFunction::Less);
+        let lit = make("lit", back, "fs_main", None, all, true, less);
+        let lit_two_sided = make("lit two-sided", None, "fs_main", None, all, true, less);
+        let shell_depth = make("shell depth", back, "fs_depth_only", None, wgpu::ColorWrites::empty(), true, less);
         let shell_color = make(
             "shell colour",
+            back,
             "fs_shell",
             Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
             wgpu::ColorWrites::ALL,
@@ -216,6 +221,16 @@ impl Pipelines {
             multiview_mask: None,
             cache: None,
         });
-        Self { lit, shadow, shell_depth, shell_color, bind_group, shadow_bind_group, globals, shadow_view }
+        Self {
+            lit,
+            lit_two_sided,
+            shadow,
+            shell_depth,
+            shell_color,
+            bind_group,
+            shadow_bind_group,
+            globals,
+            shadow_view,
+        }
     }
 }

@@ -92,6 +92,9 @@ impl Material {
 pub enum Pass {
     /// Lit geometry that also casts a shadow.
     Caster,
+    /// Lit robot meshes: drawn without back-face culling, since URDF meshes
+    /// are often open or inconsistently wound.
+    MeshCaster,
     /// Lit geometry that receives but does not cast (the floor).
     Receiver,
     /// Unlit overlays drawn over the lit scene.
@@ -147,12 +150,25 @@ impl Default for Overlays {
     }
 }
 
+/// A table or stand: a top of `size` (length, width, height above the
+/// floor) centred over `position`, rotated by `yaw` (rad) about Z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Table {
+    /// Centre on the floor (m).
+    pub position: glam::Vec2,
+    /// Length, width, height (m).
+    pub size: Vec3,
+    /// Rotation about Z (rad).
+    pub yaw: f32,
+}
+
 #[derive(Debug, Clone)]
 struct Part {
     link: LinkId,
     mesh: MeshId,
     local: Mat4,
     color: [f32; 4],
+    pass: Pass,
 }
 
 /// Everything about the cell that does not change during a run.
@@ -164,6 +180,7 @@ pub struct SceneStatic {
     object_size: Vec3,
     object_yaw: f32,
     trajectory: Vec<Vec3>,
+    tables: Vec<Table>,
     d0: f32,
 }
 
@@ -187,7 +204,12 @@ fn v3(p: DVec3) -> Vec3 {
 impl SceneStatic {
     /// Prepare the static scene; returns it with the list of meshes to
     /// upload (`MeshId(i)` is entry `i`).
-    pub fn new(model: &RobotModel, pick_place: Option<&PickPlaceConfig>, d0: f64) -> (Self, Vec<MeshData>) {
+    pub fn new(
+        model: &RobotModel,
+        pick_place: Option<&PickPlaceConfig>,
+        tables: &[Table],
+        d0: f64,
+    ) -> (Self, Vec<MeshData>) {
         let mut meshes = vec![
             mesh::unit_box(),
             mesh::unit_quad(),
@@ -205,15 +227,16 @@ impl SceneStatic {
             coarse_sphere: MeshId(5),
         };
         let mut robot = Vec::new();
-        let mut uploaded: Vec<(*const crate::robot::model::TriangleMesh, MeshId)> = Vec::new();
+        let mut uploaded: Vec<((*const crate::robot::model::TriangleMesh, usize), MeshId)> = Vec::new();
         for (li, link) in model.links().iter().enumerate() {
             for visual in &link.visuals {
                 let color = visual
                     .rgba
                     .map_or(srgb(0.7, 0.7, 0.72, 1.0), |c| srgb(c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32));
                 let origin = to_mat4(&visual.shape.origin);
-                let push =
-                    |robot: &mut Vec<Part>, mesh, local| robot.push(Part { link: LinkId(li), mesh, local, color });
+                let push = |robot: &mut Vec<Part>, mesh, local| {
+                    robot.push(Part { link: LinkId(li), mesh, local, color, pass: Pass::Caster })
+                };
                 match &visual.shape.geometry {
                     Geometry::Box { half_extents } => {
                         push(&mut robot, prims.cube, origin * Mat4::from_scale(v3(*half_extents * 2.0)))
@@ -243,17 +266,37 @@ impl SceneStatic {
                         }
                     }
                     Geometry::Mesh(m) => {
-                        let key = std::sync::Arc::as_ptr(m);
-                        let id = match uploaded.iter().find(|(k, _)| *k == key) {
-                            Some((_, id)) => *id,
-                            None => {
-                                meshes.push(mesh::from_triangle_mesh(m));
-                                let id = MeshId(meshes.len() - 1);
-                                uploaded.push((key, id));
-                                id
-                            }
+                        // The URDF colour wins; otherwise each of the file's
+                        // material groups keeps its own colour.
+                        let whole = [(0, m.triangles.len(), None)];
+                        let groups: Vec<(usize, usize, Option<[f64; 4]>)> = if visual.rgba.is_some() {
+                            whole.to_vec()
+                        } else {
+                            m.groups.iter().map(|g| (g.first, g.count, g.rgba)).collect()
                         };
-                        push(&mut robot, id, origin);
+                        for (gi, (first, count, rgba)) in groups.into_iter().enumerate() {
+                            let key = (std::sync::Arc::as_ptr(m), if visual.rgba.is_some() { usize::MAX } else { gi });
+                            let id = match uploaded.iter().find(|(k, _)| *k == key) {
+                                Some((_, id)) => *id,
+                                None => {
+                                    meshes.push(mesh::from_triangle_mesh(m, first..first + count));
+                                    let id = MeshId(meshes.len() - 1);
+                                    uploaded.push((key, id));
+                                    id
+                                }
+                            };
+                            let color = match (visual.rgba, rgba) {
+                                (None, Some(c)) => srgb(c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32),
+                                _ => color,
+                            };
+                            robot.push(Part {
+                                link: LinkId(li),
+                                mesh: id,
+                                local: origin,
+                                color,
+                                pass: Pass::MeshCaster,
+                            });
+                        }
                     }
                 }
             }
@@ -275,7 +318,19 @@ impl SceneStatic {
             }
             None => (Vec::new(), Vec3::ZERO, 0.0, Vec::new()),
         };
-        (Self { prims, robot, conveyors, object_size, object_yaw, trajectory, d0: d0 as f32 }, meshes)
+        (
+            Self {
+                prims,
+                robot,
+                conveyors,
+                object_size,
+                object_yaw,
+                trajectory,
+                tables: tables.to_vec(),
+                d0: d0 as f32,
+            },
+            meshes,
+        )
     }
 
     /// The activation distance d0 shown by the overlays (m).
@@ -379,7 +434,7 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
     // Robot.
     for part in &scene.robot {
         let model = to_mat4(&frame.link_poses[part.link.0]) * part.local;
-        list.add(Pass::Caster, part.mesh, model, part.color, Material::Lit);
+        list.add(part.pass, part.mesh, model, part.color, Material::Lit);
     }
     // Co-worker.
     body(list, p, frame.body);
@@ -387,6 +442,9 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
     let t = frame.time as f32;
     for c in &scene.conveyors {
         conveyor(list, p, c, t);
+    }
+    for table in &scene.tables {
+        furniture(list, p, table);
     }
     for obj in frame.objects.iter().flatten() {
         let model = Mat4::from_scale_rotation_translation(
@@ -527,6 +585,31 @@ fn body(list: &mut DrawList, p: &Primitives, body: &Body) {
         helmet,
         Material::Lit,
     );
+}
+
+fn furniture(list: &mut DrawList, p: &Primitives, t: &Table) {
+    let rot = Quat::from_rotation_z(t.yaw);
+    let centre = Vec3::new(t.position.x, t.position.y, 0.0);
+    let (l, w, h) = (t.size.x, t.size.y, t.size.z);
+    let top = 0.04f32.min(h * 0.5);
+    list.add(
+        Pass::Caster,
+        p.cube,
+        Mat4::from_scale_rotation_translation(Vec3::new(l, w, top), rot, centre + Vec3::Z * (h - top * 0.5)),
+        srgb(0.62, 0.55, 0.46, 1.0),
+        Material::Lit,
+    );
+    let leg = 0.05f32.min(l * 0.25).min(w * 0.25);
+    for (sx, sy) in [(-1.0f32, -1.0f32), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+        let offset = rot * Vec3::new(sx * (l * 0.5 - leg), sy * (w * 0.5 - leg), (h - top) * 0.5);
+        list.add(
+            Pass::Caster,
+            p.cube,
+            Mat4::from_scale_rotation_translation(Vec3::new(leg, leg, h - top), rot, centre + offset),
+            srgb(0.30, 0.31, 0.33, 1.0),
+            Material::Lit,
+        );
+    }
 }
 
 fn conveyor(list: &mut DrawList, p: &Primitives, c: &Conveyor, t: f32) {

@@ -1,9 +1,9 @@
 //! Offscreen render targets and readback.
 //!
-//! Colour: an sRGB `Rgba8UnormSrgb` multisampled texture resolved into a
-//! single-sample one (the HUD draws on the resolved image), copied into a
-//! mappable buffer whose rows are padded to 256 bytes as wgpu requires and
-//! unpadded on the way out.
+//! Colour: an sRGB `Rgba8UnormSrgb` multisampled texture (the scene and the
+//! HUD draw into it) resolved at the end of the pass into a single-sample
+//! one, copied into a mappable buffer whose rows are padded to 256 bytes as
+//! wgpu requires and unpadded on the way out.
 
 use super::RenderError;
 
@@ -95,11 +95,6 @@ impl Target {
             depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
             stencil_ops: None,
         }
-    }
-
-    /// The resolved image (for overlays drawn after the resolve).
-    pub fn resolved_view(&self) -> &wgpu::TextureView {
-        &self.resolved_view
     }
 
     /// Record the copy of the resolved image into the readback buffer.

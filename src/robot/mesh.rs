@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::model::TriangleMesh;
+use super::model::{MeshGroup, TriangleMesh};
 use crate::math::DVec3;
 
 /// Load every mesh of a file, merged into one triangle mesh, with `scale`
@@ -16,7 +16,9 @@ pub fn load(file: &Path, uri: &str, scale: DVec3) -> Result<TriangleMesh, String
     let scene = mesh_loader::Loader::default().load(file).map_err(|e| e.to_string())?;
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
-    for mesh in &scene.meshes {
+    let mut groups = Vec::new();
+    for (i, mesh) in scene.meshes.iter().enumerate() {
+        let first = triangles.len();
         let offset = u32::try_from(vertices.len()).map_err(|_| "mesh has too many vertices".to_string())?;
         let n = u32::try_from(mesh.vertices.len()).map_err(|_| "mesh has too many vertices".to_string())?;
         for f in &mesh.faces {
@@ -26,6 +28,9 @@ pub fn load(file: &Path, uri: &str, scale: DVec3) -> Result<TriangleMesh, String
             triangles.push([f[0] + offset, f[1] + offset, f[2] + offset]);
         }
         vertices.extend(mesh.vertices.iter().map(|v| DVec3::new(v[0].into(), v[1].into(), v[2].into()) * scale));
+        // mesh-loader lists one material per mesh, in order.
+        let rgba = scene.materials.get(i).and_then(|m| m.color.diffuse).map(|c| c.map(f64::from));
+        groups.push(MeshGroup { first, count: triangles.len() - first, rgba });
     }
     if triangles.is_empty() {
         return Err("the file contains no triangles".to_string());
@@ -33,5 +38,5 @@ pub fn load(file: &Path, uri: &str, scale: DVec3) -> Result<TriangleMesh, String
     if !vertices.iter().all(|v| v.is_finite()) {
         return Err("the file contains non-finite vertex coordinates".to_string());
     }
-    Ok(TriangleMesh { source: uri.to_string(), vertices, triangles })
+    Ok(TriangleMesh { source: uri.to_string(), vertices, triangles, groups })
 }

@@ -88,6 +88,20 @@ pub struct TriangleMesh {
     pub vertices: Vec<DVec3>,
     /// Counter-clockwise triangles, indices into `vertices`.
     pub triangles: Vec<[u32; 3]>,
+    /// The file's sub-meshes: consecutive runs of `triangles` with the
+    /// diffuse colour of their material (DAE, OBJ), when the file has one.
+    pub groups: Vec<MeshGroup>,
+}
+
+/// A run of triangles of one material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshGroup {
+    /// First triangle (index into [`TriangleMesh::triangles`]).
+    pub first: usize,
+    /// Number of triangles.
+    pub count: usize,
+    /// Linear-or-not RGBA as the file gives it (treated like URDF colours).
+    pub rgba: Option<[f64; 4]>,
 }
 
 /// A geometric primitive in its own frame. Cylinders and capsules run along
@@ -149,7 +163,8 @@ pub struct Link {
     pub name: String,
     /// The joint whose child this link is (`None` for the root).
     pub parent_joint: Option<JointId>,
-    /// Visual elements.
+    /// Visual elements (the collision elements, uncoloured, when the
+    /// description has no visual for this link).
     pub visuals: Vec<Visual>,
     /// Collision elements (the visuals, when the description has no
     /// collision element for this link).

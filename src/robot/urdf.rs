@@ -403,6 +403,9 @@ impl Ctx<'_> {
         }
         if collisions.is_empty() {
             collisions = visuals.iter().map(|v| v.shape.clone()).collect();
+        } else if visuals.is_empty() {
+            // Draw what collides, so no part of the robot is invisible.
+            visuals = collisions.iter().map(|s| Visual { shape: s.clone(), rgba: None, material: None }).collect();
         }
         Ok(Link { name: ul.name.clone(), parent_joint, visuals, collisions })
     }

@@ -52,6 +52,8 @@ pub struct Scenario {
     pub trace_every: u32,
     /// Rendering.
     pub render: RenderSpec,
+    /// Tables and stands to draw (`[[cell.tables]]`).
+    pub tables: Vec<crate::render::scene::Table>,
     /// The file as read, after overrides and defaults.
     pub file: ScenarioFile,
     /// The file's text and the keys `--set` overrode, to locate later

@@ -35,6 +35,9 @@ pub struct ScenarioFile {
     /// `[task]`.
     #[serde(default)]
     pub task: TaskSection,
+    /// `[cell]`: furniture drawn in the scene.
+    #[serde(default)]
+    pub cell: CellSection,
     /// `[render]`.
     #[serde(default)]
     pub render: RenderSection,
@@ -397,6 +400,28 @@ impl Default for TaskSection {
             tolerance: 0.01,
         }
     }
+}
+
+/// `[cell]`: static furniture. It is drawn, but it is not an obstacle:
+/// distances are between the robot and the co-worker only.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct CellSection {
+    /// Tables and stands, `[[cell.tables]]`.
+    pub tables: Vec<TableEntry>,
+}
+
+/// One table or stand.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableEntry {
+    /// Centre of the table on the floor (m).
+    pub position: [f64; 2],
+    /// Length (along its yaw), width and height of the top (m).
+    pub size: [f64; 3],
+    /// Rotation about Z (deg). Default 0.
+    #[serde(default)]
+    pub yaw_deg: f64,
 }
 
 /// A custom camera in `[render.camera.NAME]`.

@@ -396,6 +396,26 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         c.issue("output.trace_every", Some("0".into()), "must be >= 1");
     }
     let render = render(&mut c, &file, dt);
+    let tables = file
+        .cell
+        .tables
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let key = format!("cell.tables[{i}]");
+            let position = c.point2(&format!("{key}.position"), t.position);
+            for (j, v) in t.size.iter().enumerate() {
+                if !(v.is_finite() && (0.05..=10.0).contains(v)) {
+                    c.issue(&format!("{key}.size[{j}]"), Some(fmt_value(*v)), "must be between 0.05 and 10 m");
+                }
+            }
+            crate::render::scene::Table {
+                position: position.as_vec2(),
+                size: DVec3::from_array(t.size).as_vec3(),
+                yaw: (c.finite(&format!("{key}.yaw_deg"), t.yaw_deg) as f32).to_radians(),
+            }
+        })
+        .collect();
 
     if !c.issues.is_empty() {
         return Err(c.issues);
@@ -419,6 +439,7 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         task,
         trace_every: file.output.trace_every,
         render,
+        tables,
         file,
         origin: Default::default(),
     })
@@ -429,16 +450,16 @@ const DEFAULT_CONVEYOR: Conveyor = Conveyor { start: DVec2::ZERO, end: DVec2::X,
 fn conveyor(c: &mut Checker, key: &str, e: &ConveyorEntry) -> Conveyor {
     let start = c.point2(&format!("{key}.start"), e.start);
     let end = c.point2(&format!("{key}.end"), e.end);
-    if (end - start).length() < 0.1 {
-        c.issue(&format!("{key}.end"), None, "must be at least 0.1 m from start");
+    if (end - start).length() < 0.5 {
+        c.issue(&format!("{key}.end"), None, "must be at least 0.5 m from start");
     }
-    Conveyor {
-        start,
-        end,
-        height: c.positive(&format!("{key}.height"), e.height),
-        width: c.positive(&format!("{key}.width"), e.width),
-        speed: c.nonneg(&format!("{key}.speed"), e.speed),
+    if !(0.3..=2.0).contains(&e.height) {
+        c.issue(&format!("{key}.height"), Some(fmt_value(e.height)), "must be between 0.3 and 2 m");
     }
+    if !(0.1..=2.0).contains(&e.width) {
+        c.issue(&format!("{key}.width"), Some(fmt_value(e.width)), "must be between 0.1 and 2 m");
+    }
+    Conveyor { start, end, height: e.height, width: e.width, speed: c.nonneg(&format!("{key}.speed"), e.speed) }
 }
 
 fn human(c: &mut Checker, h: &HumanSection) -> HumanSpec {
@@ -603,8 +624,12 @@ fn render(c: &mut Checker, file: &ScenarioFile, dt: f64) -> RenderSpec {
             format!("must not exceed one frame per control step (1/sim.dt = {})", 1.0 / dt),
         );
     }
-    if r.overlays.trail_seconds.is_nan() || r.overlays.trail_seconds < 0.0 {
-        c.issue("render.overlays.trail_seconds", Some(fmt_value(r.overlays.trail_seconds)), "must be >= 0");
+    if !(0.0..=600.0).contains(&r.overlays.trail_seconds) {
+        c.issue(
+            "render.overlays.trail_seconds",
+            Some(fmt_value(r.overlays.trail_seconds)),
+            "must be between 0 and 600",
+        );
     }
     // Custom cameras first (all of them, listed or not, so render-frame can use them).
     let mut custom = Vec::new();
