@@ -3,6 +3,7 @@
 
 pub mod dls;
 pub mod limits;
+pub mod path;
 pub mod potential_field;
 pub mod task;
 

@@ -4,6 +4,7 @@
 //! * [`target`]: MSAA colour + depth targets, resolve, padded readback.
 //! * [`mesh`]: unit primitives and robot meshes in shared buffers.
 //! * [`scene`]: the static cell and the per-frame draw list.
+//! * [`props`]: the co-worker, conveyors and furniture as instances.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
 //! * [`camera`]: presets and custom cameras.
 //! * [`hud`]: the egui text overlay.
@@ -15,6 +16,7 @@ pub mod gpu;
 pub mod hud;
 pub mod mesh;
 pub mod pipelines;
+pub mod props;
 pub mod scene;
 pub mod target;
 

@@ -8,6 +8,7 @@
 //! — and TOML syntax errors give line and column. All problems found are
 //! reported together.
 
+pub mod render_spec;
 pub mod schema;
 mod source;
 pub mod validate;
@@ -15,8 +16,9 @@ pub mod validate;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+pub use render_spec::RenderSpec;
 pub use schema::ScenarioFile;
-pub use validate::{HomePose, HumanSpec, LayoutSpec, RenderSpec, RobotSpec, SwitchSpec, TaskSpec};
+pub use validate::{HomePose, HumanSpec, LayoutSpec, RobotSpec, SwitchSpec, TaskSpec};
 
 use crate::control::FieldParams;
 use crate::geometry::GeometryLevel;
