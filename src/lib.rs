@@ -46,6 +46,7 @@ pub mod geometry;
 pub mod human;
 pub mod math;
 pub mod output;
+pub mod plots;
 pub mod recording;
 pub mod render;
 pub mod robot;

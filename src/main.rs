@@ -51,6 +51,14 @@ safecell run scenarios/test1.toml --no-render --set sim.dt=0.005 --out out/test1
 safecell run scenarios/test3.toml --set render.width=640 --set render.height=360 --backend gl"
     )]
     Run(RunArgs),
+    /// Redraw the plots of an existing trace (no simulation).
+    #[command(
+        long_about = "Draw the plots of a trace.csv into DIR (PNG and SVG): TCP and co-worker along X and Y, \
+minimum distance with d0, TCP velocity, top view, task states, joint speeds. summary.json beside the trace, \
+when present, supplies the title, joint limits and conveyor outlines.",
+        after_help = "Example:\n  safecell plot out/test1/trace.csv --out out/test1/plots"
+    )]
+    Plot(PlotArgs),
     /// Render one frame at a given time to a PNG.
     #[command(
         long_about = "Simulate a scenario up to --time and render one frame from --camera to --out (PNG). \
@@ -84,6 +92,9 @@ struct RunArgs {
     /// Do not render: trace and summary only (the same trace, bit for bit).
     #[arg(long, conflicts_with = "video")]
     no_render: bool,
+    /// Do not draw DIR/plots/.
+    #[arg(long)]
+    no_plots: bool,
     /// Also encode DIR/CAMERA.mp4 with ffmpeg (same as output.video = true).
     #[arg(long)]
     video: bool,
@@ -106,6 +117,15 @@ struct Overrides {
     /// robot.package_paths and ROS_PACKAGE_PATH).
     #[arg(long = "package-path", value_name = "NAME=DIR")]
     package_path: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+struct PlotArgs {
+    /// A trace.csv written by `safecell run`.
+    trace: PathBuf,
+    /// Output directory [default: plots/ beside the trace].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -189,6 +209,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => cmd_run(args),
         Command::RenderFrame(args) => cmd_render_frame(args),
+        Command::Plot(args) => cmd_plot(args),
         Command::Check(args) => cmd_check(args),
         Command::Kin(args) => cmd_kin(args),
     };
@@ -284,6 +305,7 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
     let interactive = std::io::stdout().is_terminal() && std::io::stderr().is_terminal() && !args.quiet;
     let mut progress = Progress::new(scenario.steps, interactive, scenario.name.clone());
     let options = runner::RunOptions {
+        plots: !args.no_plots,
         render: (!args.no_render).then(|| RecordingOptions {
             frames: scenario.render.frames,
             video: args.video || scenario.render.video,
@@ -336,6 +358,18 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
                 println!("wrote {}", v.display());
             }
         }
+        if let Some(first) = outcome.plots.first().and_then(|p| p.parent()) {
+            println!("wrote {} plots to {}/", outcome.plots.len() / 2, first.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_plot(args: PlotArgs) -> Result<ExitCode> {
+    let out = args.out.unwrap_or_else(|| args.trace.with_file_name("plots"));
+    let files = safecell::plots::plot_trace(&args.trace, &out)?;
+    for f in &files {
+        println!("wrote {}", f.display());
     }
     Ok(ExitCode::SUCCESS)
 }

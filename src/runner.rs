@@ -22,6 +22,9 @@ pub enum RunError {
     /// Rendering failed.
     #[error(transparent)]
     Recording(#[from] RecordingError),
+    /// Plotting failed.
+    #[error(transparent)]
+    Plot(#[from] crate::plots::PlotError),
 }
 
 impl From<crate::render::RenderError> for RunError {
@@ -41,6 +44,8 @@ pub struct RunOutcome {
     pub summary_path: PathBuf,
     /// What rendering produced, when it ran.
     pub recording: Option<RecordingOutcome>,
+    /// Plots written (PNG and SVG).
+    pub plots: Vec<PathBuf>,
 }
 
 /// How far a run has got.
@@ -61,6 +66,8 @@ pub struct Progress {
 pub struct RunOptions {
     /// Render (frames and/or video), or `None` for a headless run.
     pub render: Option<RecordingOptions>,
+    /// Draw the plots into `DIR/plots/` after the run.
+    pub plots: bool,
 }
 
 /// How often the progress callback is called (steps).
@@ -129,7 +136,13 @@ pub fn run_to_dir(
         let _ = std::fs::remove_file(&trace_path);
         return Err(e.into());
     }
-    Ok(RunOutcome { summary, trace_path, summary_path, recording })
+    let plots = if options.plots {
+        let table = crate::plots::TraceTable::read(&trace_path)?;
+        crate::plots::write_plots(&table, &crate::plots::PlotContext::from_summary(&summary), &out_dir.join("plots"))?
+    } else {
+        Vec::new()
+    };
+    Ok(RunOutcome { summary, trace_path, summary_path, recording, plots })
 }
 
 /// Run a scenario headless without writing anything; returns the summary.

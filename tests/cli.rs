@@ -37,7 +37,29 @@ fn run_writes_trace_and_summary_and_nothing_else() {
     let mut names: Vec<String> =
         std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
-    assert_eq!(names, ["summary.json", "trace.csv"], "no temporary files left behind");
+    assert_eq!(names, ["plots", "summary.json", "trace.csv"], "no temporary files left behind");
+    let mut plots: Vec<String> = std::fs::read_dir(out.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    plots.sort();
+    assert_eq!(
+        plots,
+        [
+            "joint_speeds.png",
+            "joint_speeds.svg",
+            "min_distance.png",
+            "min_distance.svg",
+            "states.png",
+            "states.svg",
+            "tcp_human_x.png",
+            "tcp_human_x.svg",
+            "tcp_velocity.png",
+            "tcp_velocity.svg",
+            "top_view.png",
+            "top_view.svg"
+        ]
+    );
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     let mut lines = trace.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

@@ -46,6 +46,7 @@ pub fn columns(dof: usize) -> Vec<String> {
         "human_heading",
         "human_speed",
         "d_min",
+        "d0",
         "pr_x",
         "pr_y",
         "pr_z",
@@ -72,9 +73,9 @@ const BATCH_ROWS: usize = 1024;
 const BATCHES: usize = 4;
 
 /// Numbers before the `link` column: t, q, qd, tcp, tcp_v, goal, human xyz,
-/// heading, speed, d_min, P_r, P_o.
+/// heading, speed, d_min, d0, P_r, P_o.
 fn head_width(dof: usize) -> usize {
-    1 + 2 * dof + 3 * 4 + 2 + 1 + 6
+    1 + 2 * dof + 3 * 4 + 2 + 2 + 6
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -190,7 +191,7 @@ impl FrameSink for TraceWriter {
         for p in [fr.tcp, fr.tcp_velocity, fr.goal, fr.body.reference] {
             v.extend_from_slice(&p.to_array());
         }
-        v.extend_from_slice(&[fr.motion.heading, fr.motion.speed, fr.proximity.distance]);
+        v.extend_from_slice(&[fr.motion.heading, fr.motion.speed, fr.proximity.distance, fr.d0]);
         v.extend_from_slice(&fr.proximity.robot_point.to_array());
         v.extend_from_slice(&fr.proximity.human_point.to_array());
         debug_assert_eq!(v.len() - start, self.width);

@@ -44,6 +44,8 @@ pub struct Frame<'a> {
     pub objects: &'a [Option<Object>],
     /// Speed-limit scale factor applied to q̇ (1 = unscaled).
     pub speed_scale: f64,
+    /// The repulsion activation distance d0 in effect (m).
+    pub d0: f64,
 }
 
 /// Something that consumes frames (a trace file, a summary, a renderer).

@@ -8,7 +8,7 @@ pub mod world;
 use std::path::PathBuf;
 
 pub use frame::{Frame, FrameSink};
-pub use summary::{Separation, Summary, SummaryBuilder, SummaryContext};
+pub use summary::{ConveyorOutline, Separation, Summary, SummaryBuilder, SummaryContext};
 pub use world::World;
 
 use crate::control::TaskState;
@@ -70,5 +70,17 @@ pub fn summary_context(scenario: &Scenario, world: &World) -> SummaryContext {
         link_names: model.links().iter().map(|l| l.name.clone()).collect(),
         rest: world.task().rest_position(),
         states,
+        d0: world.params.d0,
+        joint_names: (0..model.dof()).map(|i| model.dof_name(i).to_string()).collect(),
+        conveyors: world
+            .task()
+            .pick_place_config()
+            .map(|c| {
+                [c.conveyor_a, c.conveyor_b]
+                    .iter()
+                    .map(|k| ConveyorOutline { start: k.start.to_array(), end: k.end.to_array(), width: k.width })
+                    .collect()
+            })
+            .unwrap_or_default(),
     }
 }

@@ -20,6 +20,17 @@ pub struct Separation {
     pub xy: f64,
 }
 
+/// A conveyor's outline on the floor, for plots.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConveyorOutline {
+    /// Upstream end of the centre line (m).
+    pub start: [f64; 2],
+    /// Downstream end (m).
+    pub end: [f64; 2],
+    /// Belt width (m).
+    pub width: f64,
+}
+
 /// `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -68,6 +79,14 @@ pub struct Summary {
     /// Wall-clock time of the run (s); the only field that is not
     /// deterministic.
     pub wall_time_s: f64,
+    /// Repulsion activation distance d0 (m).
+    pub d0_m: f64,
+    /// Actuated joints, in `q1..qn` order.
+    pub joint_names: Vec<String>,
+    /// Their speed limits (rad/s or m/s).
+    pub joint_speed_limits: Vec<f64>,
+    /// Conveyor outlines (pick-and-place cells), for the top-view plot.
+    pub conveyors: Vec<ConveyorOutline>,
 }
 
 /// Static facts the summary reports alongside the accumulated figures.
@@ -91,6 +110,12 @@ pub struct SummaryContext {
     pub rest: DVec3,
     /// States the task can report, listed in the summary even at 0 s.
     pub states: Vec<TaskState>,
+    /// d0 (m).
+    pub d0: f64,
+    /// Actuated joint names.
+    pub joint_names: Vec<String>,
+    /// Conveyor outlines.
+    pub conveyors: Vec<ConveyorOutline>,
 }
 
 /// Accumulates a [`Summary`] frame by frame.
@@ -175,6 +200,10 @@ impl SummaryBuilder {
             time_in_state_s: time_in_state,
             final_rest_error_m: (self.last_tcp - self.ctx.rest).length(),
             wall_time_s,
+            d0_m: self.ctx.d0,
+            joint_names: self.ctx.joint_names.clone(),
+            joint_speed_limits: self.ctx.velocity_limits.clone(),
+            conveyors: self.ctx.conveyors.clone(),
         }
     }
 }

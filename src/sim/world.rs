@@ -59,6 +59,7 @@ struct Observation {
     goal: DVec3,
     state: TaskState,
     speed_scale: f64,
+    d0: f64,
 }
 
 fn invalid(scenario: &Scenario, key: &str, value: Option<String>, reason: String) -> SimError {
@@ -158,6 +159,7 @@ impl World {
             goal: home_tcp,
             state: task.state(),
             speed_scale: 1.0,
+            d0: scenario.controller.d0,
         };
         Ok(Self {
             field: PotentialField::new(n),
@@ -215,6 +217,7 @@ impl World {
         obs.speed_scale = limit_joint_velocity(&Limits::of(&self.model), &self.q, &mut obs.qd, &self.qd_prev, dt);
         obs.tcp_velocity = self.field.tool_jacobian_linear().iter().zip(&obs.qd).map(|(c, v)| *c * *v).sum::<DVec3>();
         obs.tcp = tcp;
+        obs.d0 = self.params.d0;
         obs.goal = goal.position;
         obs.state = self.task.state();
         // Integrate, staying inside the position limits.
@@ -246,6 +249,7 @@ impl World {
             cycles: self.task.cycles(),
             objects: self.task.objects(),
             speed_scale: o.speed_scale,
+            d0: o.d0,
         }
     }
 

@@ -1,0 +1,463 @@
+//! The figures, each drawn once for PNG and once for SVG.
+//!
+//! Every figure reads the trace only (plus, when available, the joint
+//! limits and conveyor outlines from `summary.json`).
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::PlotContext;
+use super::table::TraceTable;
+
+/// Drawing failures come from two backends; both become strings.
+pub type DrawResult = Result<(), String>;
+
+/// A figure that can draw on any backend.
+pub trait Figure {
+    /// File stem, e.g. `min_distance`.
+    fn name(&self) -> &'static str;
+    /// Draw onto `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
+}
+
+fn e<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T, String> {
+    r.map_err(|e| e.to_string())
+}
+
+/// At most this many points per series (the figures are for reading, not
+/// for every 1 ms sample).
+const MAX_POINTS: usize = 4000;
+
+fn stride(n: usize) -> usize {
+    n.div_ceil(MAX_POINTS).max(1)
+}
+
+fn series(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    let k = stride(t.len());
+    t.iter().zip(y).step_by(k).filter(|(_, y)| y.is_finite()).map(|(a, b)| (*a, *b)).collect()
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(0.05);
+    (lo - pad, hi + pad)
+}
+
+const BLUE_: RGBColor = RGBColor(31, 119, 180);
+const ORANGE_: RGBColor = RGBColor(255, 127, 14);
+const GREEN_: RGBColor = RGBColor(44, 160, 44);
+const RED_: RGBColor = RGBColor(214, 39, 40);
+const GREY_: RGBColor = RGBColor(110, 110, 110);
+const PALETTE: [RGBColor; 8] = [
+    BLUE_,
+    ORANGE_,
+    GREEN_,
+    RED_,
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+}
+
+fn title_font() -> (&'static str, u32) {
+    ("sans-serif", 26)
+}
+
+fn time_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    t: &[f64],
+    y: (f64, f64),
+    y_label: &str,
+) -> Result<
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    String,
+> {
+    e(root.fill(&WHITE))?;
+    let t1 = t.last().copied().unwrap_or(1.0).max(1e-3);
+    let mut chart = e(ChartBuilder::on(root)
+        .caption(title, title_font())
+        .margin(18)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..t1, y.0..y.1))?;
+    e(chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 17))
+        .axis_desc_style(("sans-serif", 19))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(205, 205, 205))
+        .draw())?;
+    Ok(chart)
+}
+
+fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+) -> DrawResult {
+    e(chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 17))
+        .background_style(WHITE.mix(0.85))
+        .border_style(GREY_)
+        .draw())
+}
+
+/// TCP and co-worker along one axis, and their separation (paper Fig. 2
+/// for X, Fig. 5 for Y).
+#[derive(Debug)]
+pub struct AxisSeparation<'a> {
+    /// The trace.
+    pub table: &'a TraceTable,
+    /// Titles.
+    pub ctx: &'a PlotContext,
+    /// `'x'` or `'y'`.
+    pub axis: char,
+}
+
+impl Figure for AxisSeparation<'_> {
+    fn name(&self) -> &'static str {
+        if self.axis == 'x' { "tcp_human_x" } else { "tcp_human_y" }
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let a = self.axis;
+        let t = self.table.column("t").ok_or("no t")?;
+        let tcp = self.table.column(&format!("tcp_{a}")).ok_or("no tcp column")?;
+        let hum = self.table.column(&format!("human_{a}")).ok_or("no human column")?;
+        let diff: Vec<f64> = hum.iter().zip(tcp).map(|(h, p)| h - p).collect();
+        let y = range(tcp.iter().chain(hum).chain(&diff).copied());
+        let title = format!("{}: {} of the TCP and of the co-worker", self.ctx.title, a.to_uppercase());
+        let mut chart = time_chart(root, &title, t, y, &format!("{a} (m)"))?;
+        for (data, label, color) in [
+            (tcp, format!("TCP {a}"), BLUE_),
+            (hum, format!("co-worker {a} (reference point)"), ORANGE_),
+            (diff.as_slice(), format!("co-worker {a} − TCP {a}"), GREEN_),
+        ] {
+            e(chart.draw_series(LineSeries::new(series(t, data), color.stroke_width(2))))?
+                .label(label)
+                .legend(legend_line(color));
+        }
+        legend(&mut chart)
+    }
+}
+
+/// Minimum distance with d0 and the minimum marked (paper Fig. 3).
+#[derive(Debug)]
+pub struct MinDistance<'a> {
+    /// The trace.
+    pub table: &'a TraceTable,
+    /// Titles.
+    pub ctx: &'a PlotContext,
+}
+
+impl Figure for MinDistance<'_> {
+    fn name(&self) -> &'static str {
+        "min_distance"
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let t = self.table.column("t").ok_or("no t")?;
+        let d = self.table.column("d_min").ok_or("no d_min")?;
+        let d0 = self.table.column("d0");
+        let (lo, hi) = range(d.iter().copied().chain(d0.into_iter().flatten().copied()));
+        let title = format!("{}: minimum robot–co-worker distance", self.ctx.title);
+        let mut chart = time_chart(root, &title, t, (lo.min(0.0), hi), "d_min (m)")?;
+        if lo < 0.0 {
+            e(chart.draw_series(std::iter::once(Rectangle::new(
+                [(0.0, lo), (*t.last().unwrap_or(&1.0), 0.0)],
+                RED_.mix(0.12).filled(),
+            ))))?;
+        }
+        e(chart.draw_series(LineSeries::new(series(t, d), BLUE_.stroke_width(2))))?
+            .label("d_min")
+            .legend(legend_line(BLUE_));
+        if let Some(d0) = d0 {
+            e(chart.draw_series(DashedLineSeries::new(series(t, d0), 10, 6, RED_.stroke_width(2))))?
+                .label("d0 (repulsion starts)")
+                .legend(legend_line(RED_));
+        }
+        if let Some((i, m)) = d.iter().enumerate().filter(|(_, v)| v.is_finite()).min_by(|a, b| a.1.total_cmp(b.1)) {
+            let at = (t[i], *m);
+            e(chart.draw_series(std::iter::once(Circle::new(at, 6, BLACK.filled()))))?;
+            e(chart.draw_series(std::iter::once(Text::new(
+                format!("min {:.3} m at {:.1} s", m, t[i]),
+                (t[i], m - (hi - lo) * 0.03),
+                ("sans-serif", 18).into_font().color(&BLACK).pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Center,
+                    plotters::style::text_anchor::VPos::Top,
+                )),
+            ))))?;
+        }
+        legend(&mut chart)
+    }
+}
+
+/// TCP velocity: X component and speed (paper Fig. 4).
+#[derive(Debug)]
+pub struct TcpVelocity<'a> {
+    /// The trace.
+    pub table: &'a TraceTable,
+    /// Titles.
+    pub ctx: &'a PlotContext,
+}
+
+impl Figure for TcpVelocity<'_> {
+    fn name(&self) -> &'static str {
+        "tcp_velocity"
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let t = self.table.column("t").ok_or("no t")?;
+        let c = |n: &str| self.table.column(n).ok_or(format!("no {n}"));
+        let (vx, vy, vz) = (c("tcp_vx")?, c("tcp_vy")?, c("tcp_vz")?);
+        let speed: Vec<f64> = (0..vx.len()).map(|i| (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]).sqrt()).collect();
+        let y = range(vx.iter().chain(&speed).copied());
+        let title = format!("{}: TCP velocity", self.ctx.title);
+        let mut chart = time_chart(root, &title, t, y, "velocity (m/s)")?;
+        e(chart.draw_series(LineSeries::new(series(t, vx), BLUE_.stroke_width(2))))?
+            .label("TCP v_x")
+            .legend(legend_line(BLUE_));
+        e(chart.draw_series(LineSeries::new(series(t, &speed), ORANGE_.stroke_width(2))))?
+            .label("TCP speed |v|")
+            .legend(legend_line(ORANGE_));
+        legend(&mut chart)
+    }
+}
+
+/// Top view of the TCP and co-worker paths with the conveyors (paper Fig. 6).
+#[derive(Debug)]
+pub struct TopView<'a> {
+    /// The trace.
+    pub table: &'a TraceTable,
+    /// Titles and conveyors.
+    pub ctx: &'a PlotContext,
+    /// Pixel aspect ratio (width / height) of the output.
+    pub aspect: f64,
+}
+
+impl Figure for TopView<'_> {
+    fn name(&self) -> &'static str {
+        "top_view"
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let c = |n: &str| self.table.column(n).ok_or(format!("no {n}"));
+        let (tx, ty, hx, hy) = (c("tcp_x")?, c("tcp_y")?, c("human_x")?, c("human_y")?);
+        let mut xs: Vec<f64> = tx.iter().chain(hx).copied().chain([0.0]).collect();
+        let mut ys: Vec<f64> = ty.iter().chain(hy).copied().chain([0.0]).collect();
+        for k in &self.ctx.conveyors {
+            for p in [k.start, k.end] {
+                xs.push(p[0]);
+                ys.push(p[1] + k.width);
+                ys.push(p[1] - k.width);
+            }
+        }
+        let (mut x0, mut x1) = range(xs.into_iter());
+        let (mut y0, mut y1) = range(ys.into_iter());
+        // Equal scale on both axes (the plot area is about 85 % of the figure).
+        let want = self.aspect * 0.92;
+        let (w, h) = (x1 - x0, y1 - y0);
+        if w / h < want {
+            let grow = (h * want - w) / 2.0;
+            x0 -= grow;
+            x1 += grow;
+        } else {
+            let grow = (w / want - h) / 2.0;
+            y0 -= grow;
+            y1 += grow;
+        }
+        e(root.fill(&WHITE))?;
+        let mut chart = e(ChartBuilder::on(root)
+            .caption(format!("{}: paths seen from above", self.ctx.title), title_font())
+            .margin(18)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1))?;
+        e(chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", 17))
+            .axis_desc_style(("sans-serif", 19))
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(205, 205, 205))
+            .draw())?;
+        for (i, k) in self.ctx.conveyors.iter().enumerate() {
+            let (dx, dy) = (k.end[0] - k.start[0], k.end[1] - k.start[1]);
+            let len = (dx * dx + dy * dy).sqrt().max(1e-9);
+            let (nx, ny) = (-dy / len * k.width / 2.0, dx / len * k.width / 2.0);
+            let corners = vec![
+                (k.start[0] + nx, k.start[1] + ny),
+                (k.end[0] + nx, k.end[1] + ny),
+                (k.end[0] - nx, k.end[1] - ny),
+                (k.start[0] - nx, k.start[1] - ny),
+                (k.start[0] + nx, k.start[1] + ny),
+            ];
+            let s = e(chart.draw_series(std::iter::once(Polygon::new(corners.clone(), GREY_.mix(0.15).filled()))))?;
+            if i == 0 {
+                s.label("conveyors")
+                    .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], GREY_.mix(0.3).filled()));
+            }
+            e(chart.draw_series(std::iter::once(PathElement::new(corners, GREY_.stroke_width(2)))))?;
+        }
+        let n = tx.len();
+        let k = stride(n);
+        let path = |xs: &[f64], ys: &[f64]| -> Vec<(f64, f64)> {
+            xs.iter()
+                .zip(ys)
+                .step_by(k)
+                .filter(|(a, b)| a.is_finite() && b.is_finite())
+                .map(|(a, b)| (*a, *b))
+                .collect()
+        };
+        e(chart.draw_series(LineSeries::new(path(hx, hy), ORANGE_.stroke_width(2))))?
+            .label("co-worker (reference point)")
+            .legend(legend_line(ORANGE_));
+        e(chart.draw_series(LineSeries::new(path(tx, ty), BLUE_.stroke_width(2))))?
+            .label("TCP")
+            .legend(legend_line(BLUE_));
+        e(chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), 7, BLACK.filled()))))?
+            .label("robot base")
+            .legend(|(x, y)| Circle::new((x + 12, y), 5, BLACK.filled()));
+        legend(&mut chart)
+    }
+}
+
+/// Which task state, when.
+#[derive(Debug)]
+pub struct StateTimeline<'a> {
+    /// The trace.
+    pub table: &'a TraceTable,
+    /// Titles.
+    pub ctx: &'a PlotContext,
+}
+
+/// The states in the order they are drawn, top to bottom.
+pub const STATES: [&str; 8] = ["home", "to_object", "pick", "to_goal", "place", "to_home", "hold", "avoid"];
+
+impl Figure for StateTimeline<'_> {
+    fn name(&self) -> &'static str {
+        "states"
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let t = self.table.column("t").ok_or("no t")?;
+        let state = self.table.text("state").ok_or("no state")?;
+        let used: Vec<&str> = STATES.iter().copied().filter(|s| state.iter().any(|x| x == s)).collect();
+        let rows = used.len().max(1) as f64;
+        e(root.fill(&WHITE))?;
+        let t1 = t.last().copied().unwrap_or(1.0).max(1e-3);
+        let mut chart = e(ChartBuilder::on(root)
+            .caption(format!("{}: task state over time", self.ctx.title), title_font())
+            .margin(18)
+            .x_label_area_size(48)
+            .y_label_area_size(110)
+            .build_cartesian_2d(0.0..t1, -0.5..rows - 0.5))?;
+        let labels = used.clone();
+        e(chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_labels(used.len().max(1))
+            .y_label_formatter(&|v: &f64| {
+                let i = v.round();
+                if (v - i).abs() < 1e-6 && i >= 0.0 {
+                    labels.get(i as usize).map_or(String::new(), |s| s.replace('_', " "))
+                } else {
+                    String::new()
+                }
+            })
+            .label_style(("sans-serif", 17))
+            .axis_desc_style(("sans-serif", 19))
+            .disable_y_mesh()
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(205, 205, 205))
+            .draw())?;
+        let mut start = 0;
+        for i in 1..=state.len() {
+            if i == state.len() || state[i] != state[start] {
+                if let Some(row) = used.iter().position(|s| *s == state[start]) {
+                    let color = if state[start] == "avoid" { RED_ } else { PALETTE[row % PALETTE.len()] };
+                    let end = if i < t.len() { t[i] } else { t1 };
+                    e(chart.draw_series(std::iter::once(Rectangle::new(
+                        [(t[start], row as f64 - 0.35), (end, row as f64 + 0.35)],
+                        color.mix(0.85).filled(),
+                    ))))?;
+                }
+                start = i;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Joint speeds against their limits.
+#[derive(Debug)]
+pub struct JointSpeeds<'a> {
+    /// The trace.
+    pub table: &'a TraceTable,
+    /// Titles and limits.
+    pub ctx: &'a PlotContext,
+}
+
+impl Figure for JointSpeeds<'_> {
+    fn name(&self) -> &'static str {
+        "joint_speeds"
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let t = self.table.column("t").ok_or("no t")?;
+        let n = self.table.dof();
+        let limits = self.ctx.joint_limits.as_ref().filter(|l| l.len() == n);
+        let mut all = Vec::new();
+        let mut curves = Vec::new();
+        for i in 0..n {
+            let qd = self.table.column(&format!("qd{}", i + 1)).ok_or("no qd column")?;
+            let y: Vec<f64> = match limits {
+                Some(l) => qd.iter().map(|v| 100.0 * v.abs() / l[i]).collect(),
+                None => qd.iter().map(|v| v.abs()).collect(),
+            };
+            all.extend(y.iter().copied());
+            curves.push(y);
+        }
+        let (_, hi) = range(all.into_iter());
+        // Zoom on the data; show the 100 % line when it is in reach.
+        let top = if limits.is_some() { if hi > 60.0 { hi.max(105.0).min(110.0) } else { hi.max(5.0) } } else { hi };
+        let (title, label) = match limits {
+            Some(_) => (format!("{}: joint speeds as % of their limits", self.ctx.title), "|q̇| / limit (%)"),
+            None => (format!("{}: joint speeds (limits unknown)", self.ctx.title), "|q̇| (rad/s or m/s)"),
+        };
+        let mut chart = time_chart(root, &title, t, (0.0, top), label)?;
+        if limits.is_some() && top >= 100.0 {
+            e(chart.draw_series(DashedLineSeries::new(
+                vec![(0.0, 100.0), (*t.last().unwrap_or(&1.0), 100.0)],
+                10,
+                6,
+                RED_.stroke_width(2),
+            )))?
+            .label("limit")
+            .legend(legend_line(RED_));
+        }
+        for (i, y) in curves.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            let name = self.ctx.joint_names.get(i).cloned().unwrap_or_else(|| format!("q{}", i + 1));
+            e(chart.draw_series(LineSeries::new(series(t, y), color.stroke_width(2))))?
+                .label(name)
+                .legend(legend_line(color));
+        }
+        legend(&mut chart)
+    }
+}

@@ -1,0 +1,176 @@
+//! Plots of a run, drawn from `trace.csv` alone (plus, when it sits beside
+//! the trace, `summary.json` for the joint limits and conveyor outlines):
+//! PNG and SVG, with an embedded font so no system font is needed.
+//!
+//! | file | content | paper |
+//! |---|---|---|
+//! | `tcp_human_x` | X of the TCP, of the co-worker's reference point, their difference | Fig. 2 |
+//! | `min_distance` | d_min with d0 and the minimum marked | Fig. 3 |
+//! | `tcp_velocity` | TCP v_x and speed | Fig. 4 |
+//! | `tcp_human_y` | the Y analogue of `tcp_human_x` | Fig. 5 |
+//! | `top_view` | TCP and co-worker paths from above, conveyors outlined | Fig. 6 |
+//! | `states` | task state over time | — |
+//! | `joint_speeds` | joint speeds against their limits | — |
+//!
+//! `tcp_human_x` / `_y` are drawn when the co-worker moves at least 0.3 m
+//! along that axis; the others always.
+
+pub mod figures;
+pub mod table;
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+use crate::output::OutputError;
+use crate::output::atomic::write_atomic;
+use crate::output::frames::write_png;
+use crate::sim::{ConveyorOutline, Summary};
+use figures::Figure;
+pub use table::TraceTable;
+
+/// Plotting failures.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlotError {
+    /// The trace could not be read.
+    #[error("{path}: cannot read trace: {source}", path = path.display())]
+    Read {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The trace is not in safecell's format.
+    #[error("{path}: {reason}", path = path.display())]
+    Trace {
+        /// File.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Drawing failed.
+    #[error("{figure}: cannot draw: {message}")]
+    Draw {
+        /// Figure name.
+        figure: String,
+        /// Why.
+        message: String,
+    },
+    /// Writing failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// What the figures need besides the trace.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlotContext {
+    /// Title prefix (the scenario name).
+    pub title: String,
+    /// Joint speed limits, when known.
+    pub joint_limits: Option<Vec<f64>>,
+    /// Joint names.
+    pub joint_names: Vec<String>,
+    /// Conveyor outlines.
+    pub conveyors: Vec<ConveyorOutline>,
+}
+
+impl PlotContext {
+    /// The context a summary provides.
+    pub fn from_summary(s: &Summary) -> Self {
+        Self {
+            title: s.scenario.clone(),
+            joint_limits: Some(s.joint_speed_limits.clone()),
+            joint_names: s.joint_names.clone(),
+            conveyors: s.conveyors.clone(),
+        }
+    }
+}
+
+/// Figure size (px).
+pub const SIZE: (u32, u32) = (1100, 620);
+
+fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The fonts are compiled in; registering them cannot fail for these bytes.
+        for style in [FontStyle::Normal, FontStyle::Bold, FontStyle::Italic, FontStyle::Oblique] {
+            let _ = plotters::style::register_font("sans-serif", style, epaint_default_fonts::UBUNTU_LIGHT);
+            let _ = plotters::style::register_font("monospace", style, epaint_default_fonts::HACK_REGULAR);
+        }
+    });
+}
+
+/// Draw one figure as `dir/NAME.png` and `dir/NAME.svg`.
+pub fn save<F: Figure>(figure: &F, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    register_fonts();
+    let draw_err = |message: String| PlotError::Draw { figure: figure.name().to_string(), message };
+    let (w, h) = SIZE;
+    let mut rgb = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        figure.draw(&root).map_err(draw_err)?;
+        root.present().map_err(|e| draw_err(e.to_string()))?;
+    }
+    let rgba: Vec<u8> = rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
+    let png = dir.join(format!("{}.png", figure.name()));
+    write_png(&png, w, h, &rgba)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        figure.draw(&root).map_err(draw_err)?;
+        root.present().map_err(|e| draw_err(e.to_string()))?;
+    }
+    let svg_path = dir.join(format!("{}.svg", figure.name()));
+    write_atomic(&svg_path, svg.as_bytes())?;
+    Ok(vec![png, svg_path])
+}
+
+fn spread(values: &[f64]) -> f64 {
+    let (lo, hi) = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+    if hi >= lo { hi - lo } else { 0.0 }
+}
+
+/// Draw every figure that applies to the trace into `dir` (created if
+/// needed). Returns the files written.
+pub fn write_plots(table: &TraceTable, ctx: &PlotContext, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    let mut out = Vec::new();
+    let moves = |axis: &str| table.column(&format!("human_{axis}")).is_some_and(|v| spread(v) >= 0.3);
+    if moves("x") {
+        out.extend(save(&figures::AxisSeparation { table, ctx, axis: 'x' }, dir)?);
+    }
+    out.extend(save(&figures::MinDistance { table, ctx }, dir)?);
+    out.extend(save(&figures::TcpVelocity { table, ctx }, dir)?);
+    if moves("y") {
+        out.extend(save(&figures::AxisSeparation { table, ctx, axis: 'y' }, dir)?);
+    }
+    out.extend(save(&figures::TopView { table, ctx, aspect: f64::from(SIZE.0) / f64::from(SIZE.1) }, dir)?);
+    out.extend(save(&figures::StateTimeline { table, ctx }, dir)?);
+    out.extend(save(&figures::JointSpeeds { table, ctx }, dir)?);
+    Ok(out)
+}
+
+/// Redraw the plots of a trace file. `summary.json` beside it, when there,
+/// supplies the title, joint limits and conveyors.
+pub fn plot_trace(trace: &Path, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let table = TraceTable::read(trace)?;
+    let summary_path = trace.with_file_name("summary.json");
+    let ctx = std::fs::read_to_string(&summary_path)
+        .ok()
+        .and_then(|text| serde_json::from_str::<Summary>(&text).ok())
+        .map(|s| PlotContext::from_summary(&s))
+        .unwrap_or_else(|| PlotContext {
+            title: trace
+                .parent()
+                .and_then(|p| p.file_name())
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            ..Default::default()
+        });
+    write_plots(&table, &ctx, dir)
+}
