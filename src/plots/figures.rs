@@ -435,7 +435,7 @@ impl Figure for JointSpeeds<'_> {
         }
         let (_, hi) = range(all.into_iter());
         // Zoom on the data; show the 100 % line when it is in reach.
-        let top = if limits.is_some() { if hi > 60.0 { hi.max(105.0).min(110.0) } else { hi.max(5.0) } } else { hi };
+        let top = if limits.is_some() { if hi > 60.0 { hi.clamp(105.0, 110.0) } else { hi.max(5.0) } } else { hi };
         let (title, label) = match limits {
             Some(_) => (format!("{}: joint speeds as % of their limits", self.ctx.title), "|q̇| / limit (%)"),
             None => (format!("{}: joint speeds (limits unknown)", self.ctx.title), "|q̇| (rad/s or m/s)"),
