@@ -68,6 +68,7 @@ fn rendering_does_not_change_the_trace() {
     run_to_dir(&scenario, headless.path(), RunOptions::default(), &mut |_| {}, &mut |_| {}).unwrap();
     let options = RunOptions {
         render: Some(RecordingOptions { frames: true, video: false, backend: safecell::render::BackendChoice::Auto }),
+        plots: false,
     };
     let outcome = run_to_dir(&scenario, rendered.path(), options, &mut |_| {}, &mut |_| {}).unwrap();
     assert_eq!(outcome.recording.as_ref().map(|r| r.frames), Some(30));
