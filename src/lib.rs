@@ -10,7 +10,8 @@
 //! ## Data flow
 //!
 //! ```text
-//! scenario.toml ─▶ Scenario ─▶ World ─▶ step() ─▶ Frame ─▶ sinks (trace.csv, summary.json)
+//! scenario.toml ─▶ Scenario ─▶ World ─▶ step() ─▶ Frame ─▶ sinks (trace.csv, summary.json, frames, video)
+//!                                                   trace.csv ─▶ plots ─▶ report
 //! ```
 //!
 //! * [`scenario`]: TOML schema, defaults, validation.
@@ -19,7 +20,12 @@
 //! * [`geometry`]: capsules, collision shapes, minimum distance.
 //! * [`control`]: potential field, DLS, joint limits, task state machine.
 //! * [`sim`]: the world, the fixed-step loop, frames, the summary.
-//! * [`output`]: atomic files, the trace writer.
+//! * [`output`]: atomic files, the trace writer, PNG frames, ffmpeg video,
+//!   image comparison.
+//! * [`render`]: the offscreen wgpu renderer.
+//! * [`recording`]: rendering a run (frame schedule, cameras, outputs).
+//! * [`plots`]: figures from a trace.
+//! * [`report`]: `safecell paper`, the report against the paper.
 //! * [`runner`]: one scenario end to end.
 //!
 //! ## Conventions
@@ -29,8 +35,10 @@
 //!
 //! ## Limitations
 //!
-//! * Rendering, plots and the interactive viewer are not part of this
-//!   version yet; `--no-render` is accepted and is the only mode.
+//! * The interactive viewer and the safety sweeps are not part of this
+//!   version yet.
+//! * On a machine without a GPU, rendering runs on Mesa's software
+//!   rasterisers at about 11 frames/s for 1280×720 with 4× MSAA.
 //! * Distances are between the robot and the co-worker only: the conveyors,
 //!   the carried object and the robot itself (self-collision) are not
 //!   obstacles.
@@ -49,6 +57,7 @@ pub mod output;
 pub mod plots;
 pub mod recording;
 pub mod render;
+pub mod report;
 pub mod robot;
 pub mod runner;
 pub mod scenario;

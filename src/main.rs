@@ -37,6 +37,17 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Re-run the paper's Tests 1-3 and write out/paper/report.html and report.md.
+    #[command(
+        long_about = "Run Tests 1-3 of Safeea & Neto (frames, video where ffmpeg exists, plots) and write \
+DIR/report.md and a self-contained DIR/report.html: the paper's values beside safecell's with tolerances \
+and pass/fail, the parameters, the plots (Figs. 2-6), contact sheets of frames at key moments (Fig. 8), \
+the state machine (Fig. 7), timings and the graphics adapter. Exit status 1 when a check fails. \
+The scenarios are read from scenarios/test1.toml ... (built-in copies when missing).",
+        after_help = "Examples:\n  safecell paper                 # the full report, a few minutes\n  \
+safecell paper --quick         # short runs and small frames, under a minute"
+    )]
+    Paper(PaperArgs),
     /// Run a scenario: trace, summary, rendered frames and (with --video) MP4s.
     #[command(
         long_about = "Run a scenario at its fixed control step. Writes DIR/trace.csv (one row per step, \
@@ -117,6 +128,28 @@ struct Overrides {
     /// robot.package_paths and ROS_PACKAGE_PATH).
     #[arg(long = "package-path", value_name = "NAME=DIR")]
     package_path: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+struct PaperArgs {
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "out/paper")]
+    out: PathBuf,
+    /// Short runs and small frames: a smoke check in under a minute.
+    #[arg(long)]
+    quick: bool,
+    /// Directory with test1.toml, test2.toml, test3.toml.
+    #[arg(long, value_name = "DIR", default_value = "scenarios")]
+    scenarios: PathBuf,
+    /// Do not encode videos (all PNG frames are then kept).
+    #[arg(long)]
+    no_video: bool,
+    /// Keep every PNG frame even where a video was written (over 1 GB for the full report).
+    #[arg(long)]
+    keep_frames: bool,
+    /// Graphics backend [default: WGPU_BACKEND, then auto].
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: BackendChoice,
 }
 
 #[derive(Args, Debug)]
@@ -210,6 +243,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cmd_run(args),
         Command::RenderFrame(args) => cmd_render_frame(args),
         Command::Plot(args) => cmd_plot(args),
+        Command::Paper(args) => cmd_paper(args),
         Command::Check(args) => cmd_check(args),
         Command::Kin(args) => cmd_kin(args),
     };
@@ -363,6 +397,47 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_paper(args: PaperArgs) -> Result<ExitCode> {
+    let opts = safecell::report::PaperOptions {
+        out: args.out.clone(),
+        quick: args.quick,
+        scenarios: args.scenarios,
+        backend: args.backend,
+        video: !args.no_video,
+        keep_frames: args.keep_frames,
+    };
+    let interactive = std::io::stderr().is_terminal();
+    let bar = ProgressBar::with_draw_target(Some(1), ProgressDrawTarget::hidden());
+    if interactive {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{bar:30}] {percent:>3}%  {msg}  {elapsed_precise} ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let start = Instant::now();
+    let result = safecell::report::run_paper(&opts, &mut |note| bar.suspend(|| eprintln!("{note}")), &mut |p| {
+        bar.set_length(p.total_steps);
+        bar.set_position(p.steps);
+        let fps = p.frames as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        bar.set_message(format!("{}: {} frames, {fps:.1} frames/s", p.phase, p.frames));
+    });
+    bar.finish_and_clear();
+    let html = result?;
+    let md = html.with_file_name("report.md");
+    let text = std::fs::read_to_string(&md).unwrap_or_default();
+    // Print the comparison table (the first table of the report).
+    let table: Vec<&str> =
+        text.lines().skip_while(|l| !l.starts_with("| test |")).take_while(|l| l.starts_with('|')).collect();
+    for line in &table {
+        println!("{line}");
+    }
+    println!("wrote {} and {} in {:.0} s", md.display(), html.display(), start.elapsed().as_secs_f64());
+    let failed = table.iter().any(|l| l.trim_end().ends_with("| FAIL |"));
+    Ok(if failed { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
 
 fn cmd_plot(args: PlotArgs) -> Result<ExitCode> {

@@ -91,7 +91,8 @@ impl PlotContext {
 /// Figure size (px).
 pub const SIZE: (u32, u32) = (1100, 620);
 
-fn register_fonts() {
+/// Register the embedded fonts with plotters (once).
+pub(crate) fn register_fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The fonts are compiled in; registering them cannot fail for these bytes.

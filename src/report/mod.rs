@@ -1,0 +1,601 @@
+//! `safecell paper`: run the paper's three tests (frames, video, plots) and
+//! write `report.md` and a self-contained `report.html` that hold safecell's
+//! results beside the paper's.
+//!
+//! * [`doc`]: the document model, written as Markdown and HTML.
+//! * [`figures`]: the state-machine figure (Fig. 7) and contact sheets (Fig. 8).
+
+pub mod doc;
+pub mod figures;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use doc::Block;
+
+use crate::output::OutputError;
+use crate::output::atomic::write_atomic;
+use crate::plots::{TraceTable, save};
+use crate::recording::RecordingOptions;
+use crate::render::BackendChoice;
+use crate::runner::{self, RunError, RunOptions, RunOutcome};
+use crate::scenario::{Scenario, ScenarioError, TaskSpec};
+use crate::sim::Summary;
+
+/// Why the report could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReportError {
+    /// A test scenario is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A run failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A figure failed.
+    #[error(transparent)]
+    Plot(#[from] crate::plots::PlotError),
+    /// Writing failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// The paper's tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TestDef {
+    /// Folder and key, e.g. `test1`.
+    pub key: &'static str,
+    /// Title in the report.
+    pub title: &'static str,
+    /// The scenario as shipped (used when `scenarios/KEY.toml` is absent).
+    pub embedded: &'static str,
+    /// Duration for `--quick` (s).
+    pub quick_duration: f64,
+}
+
+/// Tests 1–3.
+pub const TESTS: [TestDef; 3] = [
+    TestDef {
+        key: "test1",
+        title: "Test 1 — frontal approach along X, d0 = 1.0 m",
+        embedded: include_str!("../../scenarios/test1.toml"),
+        quick_duration: 12.0,
+    },
+    TestDef {
+        key: "test2",
+        title: "Test 2 — side approach along Y, d0 = 0.75 m",
+        embedded: include_str!("../../scenarios/test2.toml"),
+        quick_duration: 20.0,
+    },
+    TestDef {
+        key: "test3",
+        title: "Test 3 — pick and place with a random co-worker, d0 = 1.0 m",
+        embedded: include_str!("../../scenarios/test3.toml"),
+        quick_duration: 20.0,
+    },
+];
+
+/// How to make the report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Small images and short runs, for a smoke check.
+    pub quick: bool,
+    /// Where `test1.toml` … are read from (the shipped copies are used when
+    /// a file is missing).
+    pub scenarios: PathBuf,
+    /// Graphics backend.
+    pub backend: BackendChoice,
+    /// Encode videos (when ffmpeg exists).
+    pub video: bool,
+    /// Keep every PNG frame. Otherwise, for a test whose video was written,
+    /// only the frames of its contact sheet are kept (in `key_frames/`): the
+    /// full sequences of a report take over a gigabyte.
+    pub keep_frames: bool,
+}
+
+/// How far the report has got.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperProgress {
+    /// What is running.
+    pub phase: String,
+    /// Steps done over all tests.
+    pub steps: u64,
+    /// Steps of all tests.
+    pub total_steps: u64,
+    /// Frames rendered over all tests.
+    pub frames: u64,
+}
+
+/// One row of the comparison table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Which test.
+    pub test: &'static str,
+    /// What is compared.
+    pub quantity: String,
+    /// The paper's value.
+    pub paper: String,
+    /// safecell's value.
+    pub safecell: String,
+    /// The accepted range.
+    pub tolerance: String,
+    /// Pass, fail, or not evaluated (a `--quick` run too short to tell).
+    pub pass: Option<bool>,
+}
+
+impl Row {
+    fn result(&self) -> &'static str {
+        match self.pass {
+            Some(true) => "pass",
+            Some(false) => "FAIL",
+            None => "not evaluated",
+        }
+    }
+}
+
+/// What the tests measured, beyond the summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TestResult {
+    /// The summary.
+    pub summary: Summary,
+    /// d_min when the TCP first moves faster than 5 mm/s (m).
+    pub reaction_distance: Option<f64>,
+    /// Whether the run was shortened (`--quick`).
+    pub quick: bool,
+}
+
+/// d_min when the robot first reacts: the first row where the TCP moves
+/// faster than 5 mm/s.
+pub fn reaction_distance(table: &TraceTable) -> Option<f64> {
+    let (vx, vy, vz, d) =
+        (table.column("tcp_vx")?, table.column("tcp_vy")?, table.column("tcp_vz")?, table.column("d_min")?);
+    (0..vx.len()).find(|&i| (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]).sqrt() > 0.005).map(|i| d[i])
+}
+
+fn range_row(test: &'static str, quantity: &str, paper: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Row {
+    Row {
+        test,
+        quantity: quantity.into(),
+        paper: paper.into(),
+        safecell: format!("{value:.3}{unit}"),
+        tolerance: format!("{lo:.2}–{hi:.2}{unit}"),
+        pass: Some((lo..=hi).contains(&value)),
+    }
+}
+
+/// The comparison table for the three results (in `TESTS` order).
+pub fn rows(results: &[TestResult; 3]) -> Vec<Row> {
+    let [t1, t2, t3] = results;
+    let (s1, s2, s3) = (&t1.summary, &t2.summary, &t3.summary);
+    let mut rows = vec![
+        range_row("Test 1", "minimum robot–co-worker distance", "0.75 m", s1.min_distance_m, 0.70, 0.80, " m"),
+        Row {
+            test: "Test 1",
+            quantity: "collision (steps with d_min ≤ 0)".into(),
+            paper: "none".into(),
+            safecell: s1.collision_steps.to_string(),
+            tolerance: "0".into(),
+            pass: Some(s1.collision_steps == 0),
+        },
+        range_row(
+            "Test 1",
+            "smooth motion: peak TCP acceleration",
+            "smooth",
+            s1.max_tcp_accel_mps2,
+            0.0,
+            10.0,
+            " m/s²",
+        ),
+        Row {
+            test: "Test 1",
+            quantity: "back at rest after the co-worker leaves".into(),
+            paper: "returns to rest".into(),
+            safecell: format!("{:.4} m from rest", s1.final_rest_error_m),
+            tolerance: "< 0.01 m".into(),
+            pass: if t1.quick { None } else { Some(s1.final_rest_error_m < 0.01) },
+        },
+        match t2.reaction_distance {
+            Some(d) => range_row("Test 2", "d_min when the robot starts to react", "0.7 m", d, 0.65, 0.80, " m"),
+            None => Row {
+                test: "Test 2",
+                quantity: "d_min when the robot starts to react".into(),
+                paper: "0.7 m".into(),
+                safecell: "never reacted".into(),
+                tolerance: "0.65–0.80 m".into(),
+                pass: Some(false),
+            },
+        },
+        range_row(
+            "Test 2",
+            "minimum Y distance TCP – co-worker",
+            "0.52 m",
+            s2.min_tcp_separation_m.y,
+            0.47,
+            0.57,
+            " m",
+        ),
+        {
+            let t = &s2.joint_travel_rad;
+            let (j1, j2, j3) =
+                (t.first().copied().unwrap_or(0.0), t.get(1).copied().unwrap_or(0.0), t.get(2).copied().unwrap_or(0.0));
+            Row {
+                test: "Test 2",
+                quantity: "avoidance mainly with axis 1 (joint travel)".into(),
+                paper: "mainly axis 1".into(),
+                safecell: format!("J1 {j1:.2}, J2 {j2:.2}, J3 {j3:.2} rad"),
+                tolerance: "J1 > J2 and J1 > J3".into(),
+                pass: Some(j1 > j2 && j1 > j3),
+            }
+        },
+        Row {
+            test: "Test 2",
+            quantity: "collision (steps with d_min ≤ 0)".into(),
+            paper: "none".into(),
+            safecell: s2.collision_steps.to_string(),
+            tolerance: "0".into(),
+            pass: Some(s2.collision_steps == 0),
+        },
+        Row {
+            test: "Test 3",
+            quantity: "pick-and-place cycles completed".into(),
+            paper: "task completed".into(),
+            safecell: format!("{} in {:.0} s", s3.cycles_completed, s3.duration_s),
+            tolerance: "≥ 3".into(),
+            pass: if t3.quick { None } else { Some(s3.cycles_completed >= 3) },
+        },
+        Row {
+            test: "Test 3",
+            quantity: "collision (steps with d_min ≤ 0)".into(),
+            paper: "none".into(),
+            safecell: s3.collision_steps.to_string(),
+            tolerance: "0".into(),
+            pass: Some(s3.collision_steps == 0),
+        },
+    ];
+    let avoid = s3.time_in_state_s.get("avoid").copied().unwrap_or(0.0);
+    rows.push(Row {
+        test: "Test 3",
+        quantity: "the co-worker gets in the way (time in Avoid)".into(),
+        paper: "avoids the co-worker".into(),
+        safecell: format!("{avoid:.1} s"),
+        tolerance: "> 0".into(),
+        pass: if t3.quick && avoid == 0.0 { None } else { Some(avoid > 0.0) },
+    });
+    rows
+}
+
+/// The scenario of one test, from `dir/KEY.toml` or the shipped copy.
+pub fn load_test(def: &TestDef, dir: &Path, overrides: &[String]) -> Result<(Scenario, bool), ScenarioError> {
+    let file = dir.join(format!("{}.toml", def.key));
+    if file.is_file() {
+        Ok((Scenario::load(&file, overrides)?, false))
+    } else {
+        let label = PathBuf::from(format!("scenarios/{}.toml (built in)", def.key));
+        Ok((Scenario::from_str(def.embedded, &label, overrides)?, true))
+    }
+}
+
+fn overrides(def: &TestDef, quick: bool) -> Vec<String> {
+    let mut o: Vec<String> = vec!["render.cameras=[\"iso\"]".into()];
+    if quick {
+        o.extend([
+            format!("sim.duration={}", def.quick_duration),
+            "render.width=320".into(),
+            "render.height=180".into(),
+            "render.fps=8".into(),
+        ]);
+    } else {
+        o.extend(["render.width=960".into(), "render.height=540".into(), "render.fps=20".into()]);
+    }
+    o
+}
+
+/// Times of interest in a trace: approach (d_min first drops below d0),
+/// closest point, retreat (d_min back above d0 after the closest point).
+fn key_moments(table: &TraceTable) -> Vec<(f64, String)> {
+    let (Some(t), Some(d), Some(d0)) = (table.column("t"), table.column("d_min"), table.column("d0")) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    let Some(imin) = (0..d.len()).min_by(|&a, &b| d[a].total_cmp(&d[b])) else { return out };
+    if let Some(i) = (0..d.len()).find(|&i| d[i] < d0[i]) {
+        out.push((t[i], format!("approach: d_min reaches d0, t = {:.1} s", t[i])));
+    }
+    out.push((t[imin], format!("closest: d_min = {:.3} m, t = {:.1} s", d[imin], t[imin])));
+    if let Some(i) = (imin..d.len()).find(|&i| d[i] > d0[i]) {
+        out.push((t[i], format!("retreat: back outside d0, t = {:.1} s", t[i])));
+    }
+    out
+}
+
+/// The first time each task state appears (Test 3).
+fn state_moments(table: &TraceTable) -> Vec<(f64, String)> {
+    let (Some(t), Some(state)) = (table.column("t"), table.text("state")) else { return Vec::new() };
+    ["to_object", "pick", "to_goal", "place", "to_home", "avoid"]
+        .iter()
+        .filter_map(|s| {
+            // The middle of the state's first occurrence shows it best.
+            let start = state.iter().position(|x| x == s)?;
+            let end = (start..state.len()).find(|&i| state[i] != *s).unwrap_or(state.len());
+            let i = (start + end) / 2;
+            Some((t[i], format!("{}: t = {:.1} s", s.replace('_', " "), t[i])))
+        })
+        .collect()
+}
+
+fn frame_path(dir: &Path, t: f64, fps: f64, frames: u64) -> PathBuf {
+    let n = ((t * fps).round() as u64).min(frames.saturating_sub(1));
+    dir.join(format!("{n:06}.png"))
+}
+
+/// Replace a frame folder by the few frames the contact sheet used, in
+/// `DIR/key_frames/`.
+fn keep_only(test_dir: &Path, frames_dir: &Path, shots: &[figures::Shot]) -> Result<(), OutputError> {
+    let keep = test_dir.join("key_frames");
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| OutputError::Io { path, source }
+    };
+    std::fs::create_dir_all(&keep).map_err(io(&keep))?;
+    for shot in shots {
+        if let Some(name) = shot.frame.file_name().filter(|_| shot.frame.is_file()) {
+            std::fs::copy(&shot.frame, keep.join(name)).map_err(io(&shot.frame))?;
+        }
+    }
+    let frames_root = frames_dir.parent().unwrap_or(frames_dir);
+    std::fs::remove_dir_all(frames_root).map_err(io(frames_root))
+}
+
+fn parameters(s: &Scenario) -> Vec<Vec<String>> {
+    let c = &s.controller;
+    let h = &s.file.human;
+    let mut rows = vec![
+        vec!["control step `sim.dt`".into(), format!("{} ms", s.dt * 1e3)],
+        vec!["duration".into(), format!("{} s", s.duration)],
+        vec!["robot".into(), s.robot.source.model.clone()],
+        vec!["Kp, Ki".into(), format!("{:?} 1/s, {:?} 1/s²", c.kp.to_array(), c.ki.to_array())],
+        vec!["orientation gain `kp_rot`".into(), format!("{} 1/s", c.kp_rot)],
+        vec!["DLS damping λ".into(), format!("{} m", c.lambda)],
+        vec!["k_rep, d0".into(), format!("{} m/s, {} m", c.k_rep, c.d0)],
+        vec!["f_rep saturation".into(), format!("{} m/s", c.f_rep_max)],
+        vec!["distance geometry".into(), format!("{:?}", s.geometry).to_lowercase()],
+        vec!["co-worker".into(), format!("{:?}, {} m tall", h.motion, h.height).to_lowercase()],
+    ];
+    if let Some(v) = h.speed {
+        rows.push(vec!["co-worker speed".into(), format!("{v} m/s")]);
+    }
+    if let TaskSpec::PickAndPlace { layout, switch, .. } = &s.task {
+        rows.push(vec!["tool speed".into(), format!("{} m/s", layout.tool_speed)]);
+        rows.push(vec![
+            "Avoid switch".into(),
+            format!(
+                "below {} m, back above {} m for {} s",
+                switch.safety_distance,
+                switch.safety_distance + switch.hysteresis,
+                switch.clear_time
+            ),
+        ]);
+    }
+    rows
+}
+
+/// Make the report.
+pub fn run_paper(
+    opts: &PaperOptions,
+    notes: &mut dyn FnMut(&str),
+    progress: &mut dyn FnMut(&PaperProgress),
+) -> Result<PathBuf, ReportError> {
+    let start = Instant::now();
+    std::fs::create_dir_all(&opts.out).map_err(|source| OutputError::Io { path: opts.out.clone(), source })?;
+    let mut scenarios = Vec::new();
+    for def in &TESTS {
+        let (s, embedded) = load_test(def, &opts.scenarios, &overrides(def, opts.quick))?;
+        if embedded {
+            notes(&format!(
+                "{}: {} not found, using the built-in copy",
+                def.key,
+                opts.scenarios.join(format!("{}.toml", def.key)).display()
+            ));
+        }
+        scenarios.push(s);
+    }
+    let total_steps: u64 = scenarios.iter().map(|s| s.steps).sum();
+    let mut done_steps = 0;
+    let mut frames = 0;
+    let mut outcomes: Vec<(RunOutcome, f64)> = Vec::new();
+    let mut adapter = String::from("(none)");
+    for (def, scenario) in TESTS.iter().zip(&scenarios) {
+        let run_start = Instant::now();
+        let options = RunOptions {
+            render: Some(RecordingOptions { frames: true, video: opts.video, backend: opts.backend }),
+            plots: true,
+        };
+        let phase = format!("{} ({})", def.key, scenario.name);
+        let outcome = runner::run_to_dir(
+            scenario,
+            &opts.out.join(def.key),
+            options,
+            &mut |n| {
+                if !n.starts_with("renderer: ") || adapter == "(none)" {
+                    notes(n);
+                }
+                if let Some(a) = n.strip_prefix("renderer: ") {
+                    adapter = a.to_string();
+                }
+            },
+            &mut |p| {
+                progress(&PaperProgress {
+                    phase: phase.clone(),
+                    steps: done_steps + p.steps,
+                    total_steps,
+                    frames: frames + p.frames,
+                })
+            },
+        )?;
+        done_steps += scenario.steps;
+        frames += outcome.recording.as_ref().map_or(0, |r| r.frames);
+        outcomes.push((outcome, run_start.elapsed().as_secs_f64()));
+    }
+    progress(&PaperProgress { phase: "report".into(), steps: total_steps, total_steps, frames });
+    let report_start = Instant::now();
+    let mut results = Vec::new();
+    let mut sheets = Vec::new();
+    for ((def, scenario), (outcome, _)) in TESTS.iter().zip(&scenarios).zip(&outcomes) {
+        let table = TraceTable::read(&outcome.trace_path).map_err(ReportError::Plot)?;
+        let moments = if def.key == "test3" { state_moments(&table) } else { key_moments(&table) };
+        let nframes = outcome.recording.as_ref().map_or(0, |r| r.frames);
+        let frames_dir = opts.out.join(def.key).join("frames").join("iso");
+        let shots: Vec<figures::Shot> = moments
+            .iter()
+            .map(|(t, caption)| figures::Shot {
+                frame: frame_path(&frames_dir, *t, scenario.render.fps, nframes),
+                caption: caption.clone(),
+            })
+            .collect();
+        let sheet = opts.out.join(def.key).join("contact_sheet.png");
+        let thumb = if opts.quick { 320 } else { 400 };
+        let placed = figures::contact_sheet(&shots, 3, thumb, &sheet)?;
+        sheets.push(placed > 0);
+        let has_video = outcome.recording.as_ref().is_some_and(|r| !r.videos.is_empty());
+        if has_video && !opts.keep_frames {
+            keep_only(&opts.out.join(def.key), &frames_dir, &shots)?;
+        }
+        results.push(TestResult {
+            summary: outcome.summary.clone(),
+            reaction_distance: reaction_distance(&table),
+            quick: opts.quick,
+        });
+    }
+    let switch = match &scenarios[2].task {
+        TaskSpec::PickAndPlace { switch, .. } | TaskSpec::Hold { switch, .. } => *switch,
+    };
+    save(
+        &figures::StateMachine {
+            safety: switch.safety_distance,
+            hysteresis: switch.hysteresis,
+            clear_time: switch.clear_time,
+        },
+        &opts.out,
+    )?;
+    let results: [TestResult; 3] = [results[0].clone(), results[1].clone(), results[2].clone()];
+    let table = rows(&results);
+    let blocks = document(opts, &scenarios, &outcomes, &table, &sheets, &adapter, report_start, start);
+    let md = doc::markdown(&blocks);
+    write_atomic(&opts.out.join("report.md"), md.as_bytes())?;
+    let html = doc::html("safecell — Safeea & Neto reproduced", &blocks, &opts.out);
+    let html_path = opts.out.join("report.html");
+    write_atomic(&html_path, html.as_bytes())?;
+    Ok(html_path)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn document(
+    opts: &PaperOptions,
+    scenarios: &[Scenario],
+    outcomes: &[(RunOutcome, f64)],
+    table: &[Row],
+    sheets: &[bool],
+    adapter: &str,
+    report_start: Instant,
+    start: Instant,
+) -> Vec<Block> {
+    let mut b = vec![Block::Heading(1, "safecell: Safeea & Neto, reproduced".into())];
+    let passed = table.iter().filter(|r| r.pass == Some(true)).count();
+    let failed = table.iter().filter(|r| r.pass == Some(false)).count();
+    b.push(Block::Para(format!(
+        "Safeea & Neto, \"Human-Robot Collision Avoidance for Industrial Robots: A V-REP Based Solution\", Tests 1–3 \
+         re-run with safecell {}{}. {passed} of {} checks pass, {failed} fail.",
+        env!("CARGO_PKG_VERSION"),
+        if opts.quick { " in `--quick` mode (short runs, small frames: some checks are not evaluated)" } else { "" },
+        table.len()
+    )));
+    b.push(Block::Heading(2, "Results against the paper".into()));
+    b.push(Block::Table(
+        ["test", "quantity", "paper", "safecell", "tolerance", "result"].map(String::from).to_vec(),
+        table
+            .iter()
+            .map(|r| {
+                vec![
+                    r.test.into(),
+                    r.quantity.clone(),
+                    r.paper.clone(),
+                    r.safecell.clone(),
+                    r.tolerance.clone(),
+                    r.result().into(),
+                ]
+            })
+            .collect(),
+    ));
+    let figs: [&[(&str, &str)]; 3] = [
+        &[
+            ("tcp_human_x", "Fig. 2: X of the TCP and of the co-worker, and their difference"),
+            ("min_distance", "Fig. 3: minimum distance, d0 and the minimum"),
+            ("tcp_velocity", "Fig. 4: TCP velocity, X component and speed"),
+            ("states", "task state"),
+        ],
+        &[
+            ("tcp_human_y", "Fig. 5: Y of the TCP and of the co-worker, and their difference"),
+            ("min_distance", "minimum distance"),
+            ("tcp_velocity", "TCP velocity"),
+            ("joint_speeds", "joint speeds against their limits"),
+        ],
+        &[
+            ("top_view", "Fig. 6: TCP and co-worker paths from above"),
+            ("states", "task state over time"),
+            ("min_distance", "minimum distance"),
+            ("joint_speeds", "joint speeds against their limits"),
+        ],
+    ];
+    for (i, ((def, scenario), (outcome, wall))) in TESTS.iter().zip(scenarios).zip(outcomes).enumerate() {
+        b.push(Block::Heading(2, def.title.into()));
+        b.push(Block::Para(format!("Scenario `{}`. {}", scenario.path.display(), scenario.description)));
+        b.push(Block::Table(vec!["parameter".into(), "value".into()], parameters(scenario)));
+        let imgs: Vec<(String, String)> = figs[i]
+            .iter()
+            .filter(|(name, _)| outcome.plots.iter().any(|p| p.file_stem().is_some_and(|s| s == *name)))
+            .map(|(name, caption)| (format!("{}/plots/{name}.png", def.key), caption.to_string()))
+            .collect();
+        b.push(Block::Images(imgs));
+        if sheets[i] {
+            let caption = if def.key == "test3" {
+                "Fig. 8: the cell in each state (first occurrence)"
+            } else {
+                "frames at the key moments: approach, closest point, retreat"
+            };
+            b.push(Block::Image(format!("{}/contact_sheet.png", def.key), caption.into()));
+        }
+        if let Some(r) = &outcome.recording {
+            for v in &r.videos {
+                if let Some(name) = v.file_name() {
+                    b.push(Block::Link(
+                        format!("{}/{}", def.key, name.to_string_lossy()),
+                        format!("video: {} ({} frames)", name.to_string_lossy(), r.frames),
+                    ));
+                }
+            }
+        }
+        b.push(Block::Para(format!("Run time {wall:.1} s (simulation, rendering, plots).")));
+    }
+    b.push(Block::Heading(2, "Fig. 7: the state machine of Test 3".into()));
+    b.push(Block::Image("state_machine.png".into(), "states 1–6 of the paper and Avoid (7) from any state".into()));
+    b.push(Block::Heading(2, "Where the time went".into()));
+    let mut timing: Vec<Vec<String>> = TESTS
+        .iter()
+        .zip(outcomes)
+        .map(|(d, (o, wall))| {
+            let frames = o.recording.as_ref().map_or(0, |r| r.frames);
+            vec![d.key.into(), format!("{wall:.1} s"), format!("{} steps, {frames} frames", o.summary.steps)]
+        })
+        .collect();
+    timing.push(vec![
+        "report (contact sheets, Fig. 7, pages)".into(),
+        format!("{:.1} s", report_start.elapsed().as_secs_f64()),
+        String::new(),
+    ]);
+    timing.push(vec!["total".into(), format!("{:.1} s", start.elapsed().as_secs_f64()), String::new()]);
+    b.push(Block::Table(vec!["part".into(), "wall time".into(), "work".into()], timing));
+    b.push(Block::Para(format!("Rendered on: {adapter}.")));
+    b
+}
