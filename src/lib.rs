@@ -61,4 +61,5 @@ pub mod report;
 pub mod robot;
 pub mod runner;
 pub mod scenario;
+pub mod session;
 pub mod sim;

@@ -165,11 +165,47 @@ impl Builder {
         b
     }
 
+    /// Continue from a motion sample (standing there), no start delay.
+    fn from_sample(gait: Gait, from: &MotionSample) -> Self {
+        Self { gait, t: 0.0, s: from.distance, at: from.position, heading: from.heading, phases: Vec::new() }
+    }
+
     fn push(&mut self, duration: f64, segment: Segment) {
         if duration > 0.0 {
             self.phases.push(Phase { t0: self.t, duration, at: self.at, heading: self.heading, s0: self.s, segment });
             self.t += duration;
         }
+    }
+
+    /// Come to rest from `from`'s speed along its heading. The deceleration
+    /// is the second half of a triangular profile whose peak is `from`: the
+    /// phase starts half a profile before time 0, so at time 0 it is at
+    /// `from`'s position and speed.
+    fn brake(&mut self, from: &MotionSample) {
+        if from.speed <= 0.0 {
+            return;
+        }
+        let a = self.gait.accel;
+        let stop = from.speed * from.speed / (2.0 * a);
+        let half = from.speed / a;
+        let dir = DVec2::new(from.heading.cos(), from.heading.sin());
+        self.phases.push(Phase {
+            t0: self.t - half,
+            duration: 2.0 * half,
+            at: from.position - dir * stop,
+            heading: from.heading,
+            s0: self.s - stop,
+            segment: Segment::Walk {
+                from: from.position - dir * stop,
+                dir,
+                length: 2.0 * stop,
+                v: from.speed,
+                accel: a,
+            },
+        });
+        self.t += half;
+        self.at = from.position + dir * stop;
+        self.s += stop;
     }
 
     fn pause(&mut self, duration: f64) {
@@ -285,6 +321,21 @@ impl Trajectory {
         }
     }
 
+    /// A detour from `from` (the co-worker's state now; time 0 of the
+    /// result): walk to `target` at `speed`, then, when `back` is given,
+    /// walk there. The walk starts from rest, so a detour that begins
+    /// while walking brings the co-worker to a stop first (half a second
+    /// at most).
+    pub fn detour(from: &MotionSample, target: DVec2, speed: f64, back: Option<DVec2>, gait: Gait) -> Self {
+        let mut b = Builder::from_sample(gait, from);
+        b.brake(from);
+        b.walk_to(target, speed);
+        if let Some(p) = back {
+            b.walk_to(p, speed);
+        }
+        b.finish()
+    }
+
     /// The motion at time `t` (s). A pure function of `t`.
     pub fn sample(&self, t: f64) -> MotionSample {
         let i = self.phases.partition_point(|p| p.t0 <= t);
@@ -396,6 +447,27 @@ mod tests {
         assert!((min_x - 1.5).abs() < 1e-9);
         assert!((prev.position - DVec2::new(3.0, 0.0)).length() < 1e-9);
         assert!((prev.distance - 6.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_detour_brakes_smoothly_then_walks_to_the_target() {
+        let walk =
+            MotionSpec::Oscillate { from: DVec2::new(3.0, 0.0), to: DVec2::new(0.0, 0.0), speed: 0.4, cycles: None };
+        let traj = Trajectory::compile(&walk, GAIT, 100.0);
+        let now = traj.sample(4.0);
+        assert!(now.speed > 0.3, "walking at the time of the detour");
+        let d = Trajectory::detour(&now, DVec2::new(1.0, 2.0), 0.5, None, GAIT);
+        let start = d.sample(0.0);
+        assert!((start.position - now.position).length() < 1e-9 && (start.speed - now.speed).abs() < 1e-9);
+        assert!((start.distance - now.distance).abs() < 1e-9);
+        let mut prev = start;
+        for k in 1..40_000 {
+            let s = d.sample(k as f64 * 0.001);
+            assert!((s.position - prev.position).length() <= 0.5 * 0.001 + 1e-9, "jump at {k}");
+            assert!(s.distance >= prev.distance - 1e-12);
+            prev = s;
+        }
+        assert!((prev.position - DVec2::new(1.0, 2.0)).length() < 1e-9);
     }
 
     #[test]

@@ -5,6 +5,8 @@
 //! is `step_index × dt`. The same scenario gives the same sequence of
 //! frames, bit for bit.
 
+use std::sync::Arc;
+
 use crate::control::{
     AvoidSwitch, FieldInput, FieldParams, FieldTerms, Goal, Limits, PickPlaceConfig, PotentialField, Task, TaskInput,
     TaskState, Tool, limit_joint_velocity,
@@ -23,8 +25,8 @@ use super::frame::Frame;
 #[derive(Debug, Clone)]
 pub struct World {
     // ---- static ----
-    model: RobotModel,
-    geometry: RobotGeometry,
+    model: Arc<RobotModel>,
+    geometry: Arc<RobotGeometry>,
     human: Human,
     /// Potential-field gains (may be changed between steps).
     pub params: FieldParams,
@@ -105,7 +107,7 @@ impl World {
         let geometry = RobotGeometry::new(&model)
             .map_err(|source| SimError::Geometry { scenario: scenario.path.clone(), source: Box::new(source) })?;
         let trajectory = Trajectory::compile(&scenario.human.motion, scenario.human.gait, scenario.duration);
-        let human = Human::new(scenario.human.height, trajectory);
+        let human = Human::new(scenario.human.height, trajectory, scenario.human.gait);
 
         let tool_link = model.tip();
         let tcp_offset = scenario.robot.tcp_offset;
@@ -175,8 +177,8 @@ impl World {
             task,
             distance,
             last,
-            model,
-            geometry,
+            model: Arc::new(model),
+            geometry: Arc::new(geometry),
             human,
         })
     }
@@ -306,6 +308,19 @@ impl World {
     /// Change the geometry level (takes effect at the next step).
     pub fn set_geometry_level(&mut self, level: GeometryLevel) {
         self.distance.set_level(level);
+    }
+
+    /// Time of the next step (s).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    /// Send the co-worker walking to `target` (floor, m) at `speed` (m/s)
+    /// from where it is now; afterwards it stands there, or with
+    /// `resume` walks back and carries on with its scenario motion.
+    pub fn redirect_human(&mut self, target: crate::math::DVec2, speed: f64, resume: bool) {
+        let t = self.time();
+        self.human.redirect(t, target, speed, resume);
     }
 }
 
