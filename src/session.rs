@@ -193,11 +193,9 @@ impl Session {
                 self.debt = 0.0;
             }
             Command::SetSpeed(s) => self.speed = if s.is_finite() { s.clamp(0.1, 10.0) } else { 1.0 },
-            Command::Scrub(i) => {
-                if i < self.history.len() {
-                    self.cursor = Some(i);
-                    self.paused = true;
-                }
+            Command::Scrub(i) if i < self.history.len() => {
+                self.cursor = Some(i);
+                self.paused = true;
             }
             Command::SetD0(v) if v.is_finite() && v > 0.0 => self.world.params.d0 = v,
             Command::SetKRep(v) if v.is_finite() && v >= 0.0 => self.world.params.k_rep = v,
