@@ -27,6 +27,10 @@
 //! * [`plots`]: figures from a trace.
 //! * [`report`]: `safecell paper`, the report against the paper.
 //! * [`runner`]: one scenario end to end.
+//! * [`session`]: a world under interactive control (commands, pacing,
+//!   history), used by the viewer and testable without a window.
+//! * `viewer` (cargo feature `viewer`, on by default): `safecell view`, the
+//!   window with winit + egui.
 //!
 //! ## Conventions
 //!
@@ -35,8 +39,7 @@
 //!
 //! ## Limitations
 //!
-//! * The interactive viewer and the safety sweeps are not part of this
-//!   version yet.
+//! * The safety sweeps are not part of this version yet.
 //! * On a machine without a GPU, rendering runs on Mesa's software
 //!   rasterisers at about 11 frames/s for 1280×720 with 4× MSAA.
 //! * Distances are between the robot and the co-worker only: the conveyors,
@@ -63,3 +66,5 @@ pub mod runner;
 pub mod scenario;
 pub mod session;
 pub mod sim;
+#[cfg(feature = "viewer")]
+pub mod viewer;

@@ -27,6 +27,7 @@ clear with the potential-field controller of Safeea & Neto (PI attraction at the
 damped least squares, repulsion at the robot point closest to the human).\n\n\
 Start with:\n  safecell run scenarios/test1.toml      # Test 1 of the paper -> out/test1/\n  \
 safecell check scenarios/test3.toml    # validate a scenario\n  \
+safecell view scenarios/test3.toml     # watch it live, tune gains, drag the co-worker\n  \
 safecell kin --robot builtin:fanuc_m710ic50 --q 0,0,0,0,0,0 --link flange",
     after_help = "Scenario keys are documented in scenarios/README.md."
 )]
@@ -62,6 +63,20 @@ safecell run scenarios/test1.toml --no-render --set sim.dt=0.005 --out out/test1
 safecell run scenarios/test3.toml --set render.width=640 --set render.height=360 --backend gl"
     )]
     Run(RunArgs),
+    /// Watch a scenario live in a window: tune gains, drag the co-worker, scrub back in time.
+    #[command(
+        long_about = "Open a window showing the cell live, drawn by the same renderer as `run`, with panels for the controller (d0, k_rep, Kp, Ki, lambda, kp_rot, distance geometry; changes act from the next step), the co-worker (what it does after you drag it), the overlays and the cameras; a timeline to scrub back through the last 120 s; live plots of d_min with d0, TCP speed and f_rep. The simulation keeps its fixed step, paced against wall time (speed x0.1 to x10).
+
+Mouse (3-D view): drag to orbit, right or middle drag to pan, wheel to zoom, Shift+drag on the floor to make the co-worker walk there.
+Keys: Space pause/run, N or Right one step, Shift+R restart, 1-9 cameras, R reset the camera, P or F12 screenshot (DIR/view_SCENARIO_T.png with the interface and ..._3d.png without), Ctrl+Q quit.
+
+Needs a display (X11 or Wayland); without one it exits with status 2 and says so: use `safecell run` instead, or `xvfb-run -a safecell view ...`. On a machine without a GPU it draws with Mesa's software rasterisers at a few frames per second.",
+        after_help = "Examples:
+  safecell view scenarios/test3.toml
+  safecell view scenarios/test1.toml --set controller.d0=1.3
+  xvfb-run -a safecell view scenarios/test1.toml --exit-after-frames 60 --screenshot out/view.png"
+    )]
+    View(ViewArgs),
     /// Redraw the plots of an existing trace (no simulation).
     #[command(
         long_about = "Draw the plots of a trace.csv into DIR (PNG and SVG): TCP and co-worker along X and Y, \
@@ -150,6 +165,39 @@ struct PaperArgs {
     /// Graphics backend [default: WGPU_BACKEND, then auto].
     #[arg(long, value_enum, default_value = "auto")]
     backend: BackendChoice,
+}
+
+#[derive(Args, Debug)]
+struct ViewArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Close the window after this many displayed frames (for scripts and tests).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    exit_after_frames: Option<u64>,
+    /// On exit, write the window to FILE.png and the 3-D view alone to FILE_3d.png.
+    #[arg(long, value_name = "FILE.png")]
+    screenshot: Option<PathBuf>,
+    /// Where the screenshot key writes.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Window size in logical pixels.
+    #[arg(long, value_name = "WxH", default_value = "1280x800", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
+    #[arg(long, value_enum)]
+    backend: Option<BackendChoice>,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
+    let err = || format!("\"{s}\" is not a size like 1280x800");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
+    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| err())?, h.trim().parse().map_err(|_| err())?);
+    if !(320..=8192).contains(&w) || !(240..=8192).contains(&h) {
+        return Err(format!("{w}x{h}: the window must be 320x240 to 8192x8192"));
+    }
+    Ok((w, h))
 }
 
 #[derive(Args, Debug)]
@@ -243,6 +291,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cmd_run(args),
         Command::RenderFrame(args) => cmd_render_frame(args),
         Command::Plot(args) => cmd_plot(args),
+        Command::View(args) => cmd_view(args),
         Command::Paper(args) => cmd_paper(args),
         Command::Check(args) => cmd_check(args),
         Command::Kin(args) => cmd_kin(args),
@@ -426,18 +475,15 @@ fn cmd_paper(args: PaperArgs) -> Result<ExitCode> {
         bar.set_message(format!("{}: {} frames, {fps:.1} frames/s", p.phase, p.frames));
     });
     bar.finish_and_clear();
-    let html = result?;
-    let md = html.with_file_name("report.md");
-    let text = std::fs::read_to_string(&md).unwrap_or_default();
-    // Print the comparison table (the first table of the report).
-    let table: Vec<&str> =
-        text.lines().skip_while(|l| !l.starts_with("| test |")).take_while(|l| l.starts_with('|')).collect();
-    for line in &table {
-        println!("{line}");
-    }
-    println!("wrote {} and {} in {:.0} s", md.display(), html.display(), start.elapsed().as_secs_f64());
-    let failed = table.iter().any(|l| l.trim_end().ends_with("| FAIL |"));
-    Ok(if failed { ExitCode::from(1) } else { ExitCode::SUCCESS })
+    let report = result?;
+    print!("{}", safecell::report::doc::markdown(&[safecell::report::table_block(&report.rows)]));
+    println!(
+        "wrote {} and {} in {:.0} s",
+        report.markdown.display(),
+        report.html.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(if report.failed() { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
 
 fn cmd_plot(args: PlotArgs) -> Result<ExitCode> {
@@ -465,6 +511,55 @@ fn cmd_render_frame(args: RenderFrameArgs) -> Result<ExitCode> {
     eprintln!("renderer: {adapter}");
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(feature = "viewer")]
+fn cmd_view(args: ViewArgs) -> Result<ExitCode> {
+    use safecell::viewer::{self, ViewOptions, ViewerError};
+    let scenario = match load(&args.scenario, &args.overrides) {
+        Ok(s) => s,
+        Err(messages) => {
+            for m in messages {
+                eprintln!("error: {m}");
+            }
+            return Ok(ExitCode::from(1));
+        }
+    };
+    let options = ViewOptions {
+        backend: args.backend.unwrap_or(scenario.render.backend),
+        exit_after_frames: args.exit_after_frames,
+        screenshot: args.screenshot,
+        out_dir: args.out,
+        size: args.size,
+    };
+    match viewer::run(scenario, options) {
+        Ok(outcome) => {
+            eprintln!("renderer: {}", outcome.adapter);
+            for p in &outcome.screenshots {
+                println!("wrote {}", p.display());
+            }
+            eprintln!("{} frames, t = {:.2} s", outcome.frames, outcome.time);
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(e @ ViewerError::NoDisplay { .. }) => {
+            eprintln!("error: {e}");
+            Ok(ExitCode::from(2))
+        }
+        Err(ViewerError::Render(e @ RenderError::NoAdapter { .. })) => {
+            eprintln!("error: {e}");
+            Ok(ExitCode::from(2))
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
+#[cfg(not(feature = "viewer"))]
+fn cmd_view(_args: ViewArgs) -> Result<ExitCode> {
+    eprintln!(
+        "error: this safecell was built without the viewer (cargo feature `viewer`); rebuild with \
+         `cargo build --release` (the feature is on by default), or use `safecell run` for frames and video"
+    );
+    Ok(ExitCode::from(2))
 }
 
 fn cmd_check(args: CheckArgs) -> Result<ExitCode> {

@@ -46,6 +46,22 @@ pub struct RunOutcome {
     pub recording: Option<RecordingOutcome>,
     /// Plots written (PNG and SVG).
     pub plots: Vec<PathBuf>,
+    /// Where the wall time went.
+    pub timings: RunTimings,
+}
+
+/// Wall time of the parts of a run (s). Rendering is interleaved with the
+/// simulation; `render_s` is the time spent inside the recorder (drawing,
+/// read-back, PNG encoding, feeding ffmpeg) and `simulate_s` the rest of the
+/// loop (stepping, trace, summary).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunTimings {
+    /// Stepping the world and writing the trace and summary.
+    pub simulate_s: f64,
+    /// Rendering and encoding frames, including closing the videos.
+    pub render_s: f64,
+    /// Drawing the plots.
+    pub plots_s: f64,
 }
 
 /// How far a run has got.
@@ -105,13 +121,16 @@ pub fn run_to_dir(
     let start = Instant::now();
     let total = scenario.steps;
     let mut done = 0;
+    let mut render_time = std::time::Duration::ZERO;
     while done < total {
         let chunk = PROGRESS_EVERY.min(total - done);
         sim::run(&mut world, chunk, |frame| -> Result<(), RunError> {
             let Ok(()) = summary.record(frame);
             trace.record(frame)?;
             if let Some(r) = recording.as_mut() {
+                let t = Instant::now();
                 r.record(frame)?;
+                render_time += t.elapsed();
             }
             Ok(())
         })?;
@@ -119,7 +138,10 @@ pub fn run_to_dir(
         let frames = recording.as_ref().map_or(0, Recording::frames);
         progress(Progress { steps: done, total_steps: total, frames, total_frames });
     }
+    let simulate_time = start.elapsed().saturating_sub(render_time);
+    let finish_start = Instant::now();
     let recording = recording.map(Recording::finish).transpose()?;
+    render_time += finish_start.elapsed();
     let trace_file = trace.finish()?;
     let summary = summary.finish(start.elapsed().as_secs_f64());
     let summary_path = out_dir.join("summary.json");
@@ -136,13 +158,19 @@ pub fn run_to_dir(
         let _ = std::fs::remove_file(&trace_path);
         return Err(e.into());
     }
+    let plots_start = Instant::now();
     let plots = if options.plots {
         let table = crate::plots::TraceTable::read(&trace_path)?;
         crate::plots::write_plots(&table, &crate::plots::PlotContext::from_summary(&summary), &out_dir.join("plots"))?
     } else {
         Vec::new()
     };
-    Ok(RunOutcome { summary, trace_path, summary_path, recording, plots })
+    let timings = RunTimings {
+        simulate_s: simulate_time.as_secs_f64(),
+        render_s: render_time.as_secs_f64(),
+        plots_s: plots_start.elapsed().as_secs_f64(),
+    };
+    Ok(RunOutcome { summary, trace_path, summary_path, recording, plots, timings })
 }
 
 /// Run a scenario headless without writing anything; returns the summary.

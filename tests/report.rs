@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 use std::process::Command;
 
 use common::root;
-use safecell::report::{TestResult, rows};
+use safecell::plots::TraceTable;
+use safecell::report::{Reaction, Ripple, TestResult, joint_excursion, rows, velocity_ripple};
 use safecell::sim::{Separation, Summary};
 
 fn summary() -> Summary {
@@ -42,7 +43,13 @@ fn summary() -> Summary {
 }
 
 fn result(s: Summary) -> TestResult {
-    TestResult { summary: s, reaction_distance: Some(0.74), quick: false }
+    TestResult {
+        summary: s,
+        reaction: Some(Reaction { distance: 0.74, d0: 0.75 }),
+        ripple: Some(Ripple { rms: 0.002, peak_speed: 0.1 }),
+        excursion: vec![0.47, 0.36, 0.26, 0.08, 0.01, 0.13],
+        quick: false,
+    }
 }
 
 fn row<'a>(rows: &'a [safecell::report::Row], test: &str, quantity: &str) -> &'a safecell::report::Row {
@@ -59,22 +66,89 @@ fn the_table_reflects_the_summaries() {
     // Change a value, see the row change.
     let mut t1 = summary();
     t1.min_distance_m = 0.62;
+    t1.final_rest_error_m = 0.05;
+    let mut r1 = result(t1);
+    r1.ripple = Some(Ripple { rms: 0.01, peak_speed: 0.1 });
     let mut t2 = summary();
     t2.min_tcp_separation_m.y = 0.61;
-    t2.joint_travel_rad = vec![0.2, 0.5, 0.4];
+    let mut r2 = result(t2);
+    r2.excursion = vec![0.3, 0.36, 0.26];
+    r2.reaction = Some(Reaction { distance: 0.62, d0: 0.75 });
     let mut t3 = summary();
     t3.cycles_completed = 2;
     t3.collision_steps = 7;
-    let table = rows(&[result(t1), result(t2), result(t3)]);
+    t3.time_in_state_s.clear();
+    let table = rows(&[r1, r2, result(t3)]);
     let r = row(&table, "Test 1", "minimum robot");
     assert_eq!((r.safecell.as_str(), r.pass), ("0.620 m", Some(false)));
+    assert_eq!(row(&table, "Test 1", "back at rest").pass, Some(false));
+    let r = row(&table, "Test 1", "smooth motion");
+    assert_eq!((r.safecell.as_str(), r.pass), ("10.0 % (0.0100 of 0.100 m/s)", Some(false)));
     assert_eq!(row(&table, "Test 2", "minimum Y").pass, Some(false));
-    assert_eq!(row(&table, "Test 2", "avoidance mainly with axis 1").pass, Some(false));
+    assert_eq!(row(&table, "Test 2", "axis 1 moves most").pass, Some(false));
+    let r = row(&table, "Test 2", "d_min when the TCP starts");
+    assert_eq!((r.tolerance.as_str(), r.pass), ("0.70–0.75 m (d0 − 5 cm to d0)", Some(false)));
     assert_eq!(row(&table, "Test 3", "pick-and-place cycles").pass, Some(false));
     let c = row(&table, "Test 3", "collision");
     assert_eq!((c.safecell.as_str(), c.pass), ("7", Some(false)));
+    assert_eq!(row(&table, "Test 3", "the co-worker gets in the way").pass, Some(false));
     // Everything else still passes.
     assert_eq!(row(&table, "Test 1", "collision").pass, Some(true));
+    assert_eq!(row(&table, "Test 2", "smooth motion").pass, Some(true));
+
+    // A robot that never reacts fails; a trace too short to judge
+    // smoothness is not evaluated.
+    let mut r2 = result(summary());
+    r2.reaction = None;
+    r2.ripple = None;
+    let table = rows(&[result(summary()), r2, result(summary())]);
+    let r = row(&table, "Test 2", "d_min when the TCP starts");
+    assert_eq!((r.safecell.as_str(), r.pass), ("never reacted", Some(false)));
+    assert_eq!(row(&table, "Test 2", "smooth motion").pass, None);
+}
+
+fn trace(rows: impl Iterator<Item = (f64, f64, f64, f64)>) -> TraceTable {
+    let mut text = String::from("t,q1,q2,tcp_x,tcp_y,tcp_vx,tcp_vy,tcp_vz,d_min,human_x,human_y,state\n");
+    for (t, q1, q2, vx) in rows {
+        text.push_str(&format!("{t},{q1},{q2},0,0,{vx},0,0,1,0,0,hold\n"));
+    }
+    TraceTable::parse(&text).unwrap()
+}
+
+#[test]
+fn ripple_separates_smooth_motion_from_chatter() {
+    let dt = 0.001;
+    // A smooth ramp up and down at 0.5 m/s peak.
+    let smooth = trace((0..4000).map(|i| {
+        let t = i as f64 * dt;
+        (t, 0.0, 0.0, 0.5 * (std::f64::consts::PI * t / 4.0).sin())
+    }));
+    let r = velocity_ripple(&smooth).unwrap();
+    assert!((r.peak_speed - 0.5).abs() < 1e-3);
+    assert!(r.ratio() < 0.001, "{r:?}");
+    // The same with a 20 Hz, ±0.05 m/s chatter on top: RMS ≈ 0.05/√2.
+    let chatter = trace((0..4000).map(|i| {
+        let t = i as f64 * dt;
+        (
+            t,
+            0.0,
+            0.0,
+            0.5 * (std::f64::consts::PI * t / 4.0).sin() + 0.05 * (2.0 * std::f64::consts::PI * 20.0 * t).sin(),
+        )
+    }));
+    let r = velocity_ripple(&chatter).unwrap();
+    assert!((r.rms - 0.05 / 2f64.sqrt()).abs() < 0.004, "{r:?}");
+    // Too short to judge.
+    assert!(velocity_ripple(&trace((0..50).map(|i| (i as f64 * dt, 0.0, 0.0, 0.0)))).is_none());
+}
+
+#[test]
+fn excursion_is_the_largest_distance_from_the_start() {
+    let t =
+        trace([(0.0, 0.5, 0.0, 0.0), (0.1, 0.2, 0.1, 0.0), (0.2, 0.6, -0.3, 0.0), (0.3, 0.5, 0.0, 0.0)].into_iter());
+    let x = joint_excursion(&t);
+    assert_eq!(x.len(), 2);
+    assert!((x[0] - 0.3).abs() < 1e-12 && (x[1] - 0.3).abs() < 1e-12, "{x:?}");
 }
 
 #[test]

@@ -9,6 +9,10 @@ use plotters::prelude::*;
 use super::PlotContext;
 use super::table::TraceTable;
 
+/// The file stems of every figure, for clearing stale ones.
+pub const NAMES: [&str; 7] =
+    ["tcp_human_x", "tcp_human_y", "min_distance", "tcp_velocity", "top_view", "states", "joint_speeds"];
+
 /// Drawing failures come from two backends; both become strings.
 pub type DrawResult = Result<(), String>;
 
@@ -24,17 +28,58 @@ fn e<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T, String> {
     r.map_err(|e| e.to_string())
 }
 
-/// At most this many points per series (the figures are for reading, not
-/// for every 1 ms sample).
+/// At most about this many points per series (the figures are for
+/// reading, not for every 1 ms sample).
 const MAX_POINTS: usize = 4000;
 
-fn stride(n: usize) -> usize {
-    n.div_ceil(MAX_POINTS).max(1)
+fn bucket(n: usize) -> usize {
+    n.div_ceil(MAX_POINTS / 2).max(1)
 }
 
+/// The points of one curve, thinned without aliasing: each bucket of
+/// samples contributes its minimum and its maximum, in time order, so a
+/// chattering signal keeps its envelope instead of turning into a comb.
 fn series(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
-    let k = stride(t.len());
-    t.iter().zip(y).step_by(k).filter(|(_, y)| y.is_finite()).map(|(a, b)| (*a, *b)).collect()
+    let k = bucket(t.len());
+    if k == 1 {
+        return t.iter().zip(y).filter(|(_, y)| y.is_finite()).map(|(a, b)| (*a, *b)).collect();
+    }
+    let mut out = Vec::with_capacity(2 * t.len() / k + 2);
+    for (tc, yc) in t.chunks(k).zip(y.chunks(k)) {
+        let finite = || yc.iter().enumerate().filter(|(_, v)| v.is_finite());
+        let (Some(lo), Some(hi)) =
+            (finite().min_by(|a, b| a.1.total_cmp(b.1)), finite().max_by(|a, b| a.1.total_cmp(b.1)))
+        else {
+            continue;
+        };
+        let (first, second) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
+        out.push((tc[first.0], *first.1));
+        if second.0 != first.0 {
+            out.push((tc[second.0], *second.1));
+        }
+    }
+    out
+}
+
+/// Line width for a curve of `n` samples: thin when dense, so envelopes
+/// do not blot.
+fn width(n: usize) -> u32 {
+    if n > MAX_POINTS { 1 } else { 2 }
+}
+
+/// Tick labels without "-0.0" and with as many decimals as the span needs.
+fn tick_formatter(span: f64) -> impl Fn(&f64) -> String {
+    let decimals =
+        if span > 0.0 && span.is_finite() { (1.0 - (span / 2.0).log10().floor()).clamp(0.0, 6.0) } else { 1.0 };
+    let decimals = decimals as usize;
+    move |v: &f64| {
+        let s = format!("{v:.decimals$}");
+        if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            s.trim_start_matches('-').to_string()
+        } else {
+            s
+        }
+    }
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -55,16 +100,6 @@ const ORANGE_: RGBColor = RGBColor(255, 127, 14);
 const GREEN_: RGBColor = RGBColor(44, 160, 44);
 const RED_: RGBColor = RGBColor(214, 39, 40);
 const GREY_: RGBColor = RGBColor(110, 110, 110);
-const PALETTE: [RGBColor; 8] = [
-    BLUE_,
-    ORANGE_,
-    GREEN_,
-    RED_,
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-];
 
 fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
@@ -86,16 +121,22 @@ fn time_chart<'a, DB: DrawingBackend>(
 > {
     e(root.fill(&WHITE))?;
     let t1 = t.last().copied().unwrap_or(1.0).max(1e-3);
+    // Headroom at the top for the legend, so it does not cover the data.
+    let top = y.1 + (y.1 - y.0) * LEGEND_HEADROOM;
     let mut chart = e(ChartBuilder::on(root)
         .caption(title, title_font())
         .margin(18)
         .x_label_area_size(48)
         .y_label_area_size(70)
-        .build_cartesian_2d(0.0..t1, y.0..y.1))?;
+        .build_cartesian_2d(0.0..t1, y.0..top))?;
+    let x_fmt = tick_formatter(t1);
+    let y_fmt = tick_formatter(top - y.0);
     e(chart
         .configure_mesh()
         .x_desc("time (s)")
         .y_desc(y_label)
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
         .label_style(("sans-serif", 17))
         .axis_desc_style(("sans-serif", 19))
         .light_line_style(RGBColor(235, 235, 235))
@@ -103,6 +144,9 @@ fn time_chart<'a, DB: DrawingBackend>(
         .draw())?;
     Ok(chart)
 }
+
+/// Extra room above the data, as a fraction of its range, for the legend.
+const LEGEND_HEADROOM: f64 = 0.28;
 
 fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
@@ -147,7 +191,7 @@ impl Figure for AxisSeparation<'_> {
             (hum, format!("co-worker {a} (reference point)"), ORANGE_),
             (diff.as_slice(), format!("co-worker {a} − TCP {a}"), GREEN_),
         ] {
-            e(chart.draw_series(LineSeries::new(series(t, data), color.stroke_width(2))))?
+            e(chart.draw_series(LineSeries::new(series(t, data), color.stroke_width(width(t.len())))))?
                 .label(label)
                 .legend(legend_line(color));
         }
@@ -174,15 +218,17 @@ impl Figure for MinDistance<'_> {
         let d = self.table.column("d_min").ok_or("no d_min")?;
         let d0 = self.table.column("d0");
         let (lo, hi) = range(d.iter().copied().chain(d0.into_iter().flatten().copied()));
+        let raw_min = d.iter().copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
         let title = format!("{}: minimum robot–co-worker distance", self.ctx.title);
         let mut chart = time_chart(root, &title, t, (lo.min(0.0), hi), "d_min (m)")?;
-        if lo < 0.0 {
+        // Shade the contact band only when there was contact.
+        if raw_min <= 0.0 {
             e(chart.draw_series(std::iter::once(Rectangle::new(
                 [(0.0, lo), (*t.last().unwrap_or(&1.0), 0.0)],
                 RED_.mix(0.12).filled(),
             ))))?;
         }
-        e(chart.draw_series(LineSeries::new(series(t, d), BLUE_.stroke_width(2))))?
+        e(chart.draw_series(LineSeries::new(series(t, d), BLUE_.stroke_width(width(t.len())))))?
             .label("d_min")
             .legend(legend_line(BLUE_));
         if let Some(d0) = d0 {
@@ -206,13 +252,16 @@ impl Figure for MinDistance<'_> {
     }
 }
 
-/// TCP velocity: X component and speed (paper Fig. 4).
+/// TCP velocity: one component and the speed (paper Fig. 4 shows X).
 #[derive(Debug)]
 pub struct TcpVelocity<'a> {
     /// The trace.
     pub table: &'a TraceTable,
     /// Titles.
     pub ctx: &'a PlotContext,
+    /// The component drawn: `'x'`, `'y'` or `'z'` (the co-worker's main
+    /// direction of travel).
+    pub axis: char,
 }
 
 impl Figure for TcpVelocity<'_> {
@@ -225,13 +274,19 @@ impl Figure for TcpVelocity<'_> {
         let c = |n: &str| self.table.column(n).ok_or(format!("no {n}"));
         let (vx, vy, vz) = (c("tcp_vx")?, c("tcp_vy")?, c("tcp_vz")?);
         let speed: Vec<f64> = (0..vx.len()).map(|i| (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]).sqrt()).collect();
-        let y = range(vx.iter().chain(&speed).copied());
+        let component = match self.axis {
+            'y' => vy,
+            'z' => vz,
+            _ => vx,
+        };
+        let y = range(component.iter().chain(&speed).copied());
         let title = format!("{}: TCP velocity", self.ctx.title);
         let mut chart = time_chart(root, &title, t, y, "velocity (m/s)")?;
-        e(chart.draw_series(LineSeries::new(series(t, vx), BLUE_.stroke_width(2))))?
-            .label("TCP v_x")
+        let w = width(t.len());
+        e(chart.draw_series(LineSeries::new(series(t, component), BLUE_.stroke_width(w))))?
+            .label(format!("TCP v_{}", self.axis))
             .legend(legend_line(BLUE_));
-        e(chart.draw_series(LineSeries::new(series(t, &speed), ORANGE_.stroke_width(2))))?
+        e(chart.draw_series(LineSeries::new(series(t, &speed), ORANGE_.stroke_width(w))))?
             .label("TCP speed |v|")
             .legend(legend_line(ORANGE_));
         legend(&mut chart)
@@ -245,8 +300,6 @@ pub struct TopView<'a> {
     pub table: &'a TraceTable,
     /// Titles and conveyors.
     pub ctx: &'a PlotContext,
-    /// Pixel aspect ratio (width / height) of the output.
-    pub aspect: f64,
 }
 
 impl Figure for TopView<'_> {
@@ -262,35 +315,42 @@ impl Figure for TopView<'_> {
         for k in &self.ctx.conveyors {
             for p in [k.start, k.end] {
                 xs.push(p[0]);
-                ys.push(p[1] + k.width);
-                ys.push(p[1] - k.width);
+                ys.push(p[1] + k.width / 2.0);
+                ys.push(p[1] - k.width / 2.0);
             }
         }
-        let (mut x0, mut x1) = range(xs.into_iter());
-        let (mut y0, mut y1) = range(ys.into_iter());
-        // Equal scale on both axes (the plot area is about 85 % of the figure).
-        let want = self.aspect * 0.92;
+        let (x0, x1) = range(xs.into_iter());
+        let (y0, y1) = range(ys.into_iter());
+        let build = |x: (f64, f64), y: (f64, f64)| {
+            e(root.fill(&WHITE))?;
+            e(ChartBuilder::on(root)
+                .caption(format!("{}: paths seen from above", self.ctx.title), title_font())
+                .margin(18)
+                .x_label_area_size(48)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x.0..x.1, y.0..y.1))
+        };
+        // Equal scale on both axes: measure the plotting area, then widen
+        // whichever range is too short for it.
+        let (pw, ph) = build((x0, x1), (y0, y1))?.plotting_area().dim_in_pixel();
+        let want = f64::from(pw.max(1)) / f64::from(ph.max(1));
+        let (mut x, mut y) = ((x0, x1), (y0, y1));
         let (w, h) = (x1 - x0, y1 - y0);
         if w / h < want {
             let grow = (h * want - w) / 2.0;
-            x0 -= grow;
-            x1 += grow;
+            x = (x0 - grow, x1 + grow);
         } else {
             let grow = (w / want - h) / 2.0;
-            y0 -= grow;
-            y1 += grow;
+            y = (y0 - grow, y1 + grow);
         }
-        e(root.fill(&WHITE))?;
-        let mut chart = e(ChartBuilder::on(root)
-            .caption(format!("{}: paths seen from above", self.ctx.title), title_font())
-            .margin(18)
-            .x_label_area_size(48)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1))?;
+        let mut chart = build(x, y)?;
+        let (fx, fy) = (tick_formatter(x.1 - x.0), tick_formatter(y.1 - y.0));
         e(chart
             .configure_mesh()
             .x_desc("x (m)")
             .y_desc("y (m)")
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
             .label_style(("sans-serif", 17))
             .axis_desc_style(("sans-serif", 19))
             .light_line_style(RGBColor(235, 235, 235))
@@ -314,8 +374,7 @@ impl Figure for TopView<'_> {
             }
             e(chart.draw_series(std::iter::once(PathElement::new(corners, GREY_.stroke_width(2)))))?;
         }
-        let n = tx.len();
-        let k = stride(n);
+        let k = bucket(tx.len());
         let path = |xs: &[f64], ys: &[f64]| -> Vec<(f64, f64)> {
             xs.iter()
                 .zip(ys)
@@ -346,6 +405,17 @@ pub struct StateTimeline<'a> {
     pub ctx: &'a PlotContext,
 }
 
+/// Series colours: no red, which marks limits, contact and Avoid.
+const COLORS: [RGBColor; 7] = [
+    BLUE_,
+    ORANGE_,
+    GREEN_,
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
 /// The states in the order they are drawn, top to bottom.
 pub const STATES: [&str; 8] = ["home", "to_object", "pick", "to_goal", "place", "to_home", "hold", "avoid"];
 
@@ -368,14 +438,17 @@ impl Figure for StateTimeline<'_> {
             .y_label_area_size(110)
             .build_cartesian_2d(0.0..t1, -0.5..rows - 0.5))?;
         let labels = used.clone();
+        let x_fmt = tick_formatter(t1);
         e(chart
             .configure_mesh()
             .x_desc("time (s)")
+            .x_label_formatter(&x_fmt)
             .y_labels(used.len().max(1))
             .y_label_formatter(&|v: &f64| {
                 let i = v.round();
-                if (v - i).abs() < 1e-6 && i >= 0.0 {
-                    labels.get(i as usize).map_or(String::new(), |s| s.replace('_', " "))
+                if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
+                    // Row 0 is at the bottom and holds the last state.
+                    labels.get(labels.len() - 1 - i as usize).map_or(String::new(), |s| s.replace('_', " "))
                 } else {
                     String::new()
                 }
@@ -390,7 +463,10 @@ impl Figure for StateTimeline<'_> {
         for i in 1..=state.len() {
             if i == state.len() || state[i] != state[start] {
                 if let Some(row) = used.iter().position(|s| *s == state[start]) {
-                    let color = if state[start] == "avoid" { RED_ } else { PALETTE[row % PALETTE.len()] };
+                    // Red is Avoid's alone.
+                    let color = if state[start] == "avoid" { RED_ } else { COLORS[row % COLORS.len()] };
+                    // The first state on top.
+                    let row = used.len() - 1 - row;
                     let end = if i < t.len() { t[i] } else { t1 };
                     e(chart.draw_series(std::iter::once(Rectangle::new(
                         [(t[start], row as f64 - 0.35), (end, row as f64 + 0.35)],
@@ -435,10 +511,11 @@ impl Figure for JointSpeeds<'_> {
         }
         let (_, hi) = range(all.into_iter());
         // Zoom on the data; show the 100 % line when it is in reach.
-        let top = if limits.is_some() { if hi > 60.0 { hi.clamp(105.0, 110.0) } else { hi.max(5.0) } } else { hi };
+        // Never clip: a speed above its limit is what this figure is for.
+        let top = if limits.is_some() { if hi > 60.0 { hi.max(105.0) } else { hi.max(5.0) } } else { hi };
         let (title, label) = match limits {
-            Some(_) => (format!("{}: joint speeds as % of their limits", self.ctx.title), "|q̇| / limit (%)"),
-            None => (format!("{}: joint speeds (limits unknown)", self.ctx.title), "|q̇| (rad/s or m/s)"),
+            Some(_) => (format!("{}: joint speeds as % of their limits", self.ctx.title), "|dq/dt| / limit (%)"),
+            None => (format!("{}: joint speeds (limits unknown)", self.ctx.title), "|dq/dt| (rad/s or m/s)"),
         };
         let mut chart = time_chart(root, &title, t, (0.0, top), label)?;
         if limits.is_some() && top >= 100.0 {
@@ -452,9 +529,9 @@ impl Figure for JointSpeeds<'_> {
             .legend(legend_line(RED_));
         }
         for (i, y) in curves.iter().enumerate() {
-            let color = PALETTE[i % PALETTE.len()];
+            let color = COLORS[i % COLORS.len()];
             let name = self.ctx.joint_names.get(i).cloned().unwrap_or_else(|| format!("q{}", i + 1));
-            e(chart.draw_series(LineSeries::new(series(t, y), color.stroke_width(2))))?
+            e(chart.draw_series(LineSeries::new(series(t, y), color.stroke_width(width(t.len())))))?
                 .label(name)
                 .legend(legend_line(color));
         }

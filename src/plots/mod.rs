@@ -140,17 +140,33 @@ fn spread(values: &[f64]) -> f64 {
 /// needed). Returns the files written.
 pub fn write_plots(table: &TraceTable, ctx: &PlotContext, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    // A figure that does not apply this time must not survive from an
+    // earlier run; other files in the folder are left alone.
+    for name in figures::NAMES {
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{name}.{ext}"));
+            match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(OutputError::Io { path, source: e }.into());
+                }
+                _ => {}
+            }
+        }
+    }
     let mut out = Vec::new();
-    let moves = |axis: &str| table.column(&format!("human_{axis}")).is_some_and(|v| spread(v) >= 0.3);
+    let spread_of = |axis: &str| table.column(&format!("human_{axis}")).map_or(0.0, spread);
+    let moves = |axis: &str| spread_of(axis) >= 0.3;
+    // The velocity component along the co-worker's main direction of travel.
+    let axis = if spread_of("y") > spread_of("x") { 'y' } else { 'x' };
     if moves("x") {
         out.extend(save(&figures::AxisSeparation { table, ctx, axis: 'x' }, dir)?);
     }
     out.extend(save(&figures::MinDistance { table, ctx }, dir)?);
-    out.extend(save(&figures::TcpVelocity { table, ctx }, dir)?);
+    out.extend(save(&figures::TcpVelocity { table, ctx, axis }, dir)?);
     if moves("y") {
         out.extend(save(&figures::AxisSeparation { table, ctx, axis: 'y' }, dir)?);
     }
-    out.extend(save(&figures::TopView { table, ctx, aspect: f64::from(SIZE.0) / f64::from(SIZE.1) }, dir)?);
+    out.extend(save(&figures::TopView { table, ctx }, dir)?);
     out.extend(save(&figures::StateTimeline { table, ctx }, dir)?);
     out.extend(save(&figures::JointSpeeds { table, ctx }, dir)?);
     Ok(out)

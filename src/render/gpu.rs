@@ -1,5 +1,6 @@
-//! The GPU context: instance, adapter choice, device. No surface: safecell
-//! renders offscreen.
+//! The GPU context: instance, adapter choice, device. Rendering is
+//! offscreen; [`Gpu::with_surface`] additionally opens a window's surface
+//! for the interactive viewer.
 //!
 //! Adapter choice: `--backend` (or the scenario) wins, then the usual
 //! `WGPU_BACKEND` environment variable, then `auto` (Vulkan and GL). Among
@@ -33,6 +34,8 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// The adapter's limits (what the device was opened with).
     pub limits: wgpu::Limits,
+    /// The adapter.
+    pub adapter: wgpu::Adapter,
     errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
@@ -69,6 +72,14 @@ fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
     (device, backend)
 }
 
+fn backends(choice: BackendChoice) -> wgpu::Backends {
+    match choice {
+        BackendChoice::Vulkan => wgpu::Backends::VULKAN,
+        BackendChoice::Gl => wgpu::Backends::GL,
+        BackendChoice::Auto => wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL),
+    }
+}
+
 impl Gpu {
     /// Find an adapter (hardware first) and open a device.
     pub fn new(choice: BackendChoice) -> Result<Self, RenderError> {
@@ -79,15 +90,39 @@ impl Gpu {
     /// errors that wgpu reports asynchronously are collected and returned
     /// by [`Gpu::take_error`] instead of aborting the process.
     pub fn with_preference(choice: BackendChoice, preference: Preference) -> Result<Self, RenderError> {
-        let backends = match choice {
-            BackendChoice::Vulkan => wgpu::Backends::VULKAN,
-            BackendChoice::Gl => wgpu::Backends::GL,
-            BackendChoice::Auto => wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL),
-        };
+        let backends = backends(choice);
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
+        Self::open(&wgpu::Instance::new(desc), backends, preference, None)
+    }
+
+    /// Open a device that can also present to a window: `display` is the
+    /// window system connection (winit's `OwnedDisplayHandle`), `window` the
+    /// window. Only adapters that support the surface are considered.
+    pub fn with_surface(
+        choice: BackendChoice,
+        display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
+        window: impl Into<wgpu::SurfaceTarget<'static>>,
+    ) -> Result<(Self, wgpu::Surface<'static>), RenderError> {
+        let backends = backends(choice);
+        let mut desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(display);
+        desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
+        let surface = instance.create_surface(window).map_err(|e| RenderError::Surface(e.to_string()))?;
+        let gpu = Self::open(&instance, backends, Preference::Hardware, Some(&surface))?;
+        Ok((gpu, surface))
+    }
+
+    fn open(
+        instance: &wgpu::Instance,
+        backends: wgpu::Backends,
+        preference: Preference,
+        surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, RenderError> {
         let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        if let Some(surface) = surface {
+            adapters.retain(|a| a.is_surface_supported(surface));
+        }
         adapters.sort_by_key(|a| {
             let (device, backend) = rank(&a.get_info());
             let device = if preference == Preference::Software && device == 3 { 0 } else { device + 1 };
@@ -112,7 +147,7 @@ impl Gpu {
                 slot.get_or_insert_with(|| e.to_string());
             }
         }));
-        Ok(Self { device, queue, info, limits, errors })
+        Ok(Self { device, queue, info, limits, adapter, errors })
     }
 
     /// The first GPU error reported since the last call, if any.

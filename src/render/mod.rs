@@ -1,4 +1,5 @@
-//! The offscreen renderer: wgpu 30, no window, no display.
+//! The renderer: wgpu 30, offscreen (frames are read back, or copied into a
+//! texture the viewer shows); it never needs a window itself.
 //!
 //! * [`gpu`]: adapter choice and device.
 //! * [`target`]: MSAA colour + depth targets, resolve, padded readback.
@@ -7,6 +8,7 @@
 //! * [`props`]: the co-worker, conveyors and furniture as instances.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
 //! * [`camera`]: presets and custom cameras.
+//! * [`orbit`]: the interactive orbit camera and floor picking.
 //! * [`hud`]: the egui text overlay.
 //!
 //! The renderer only reads [`Frame`]s; it never touches the simulation.
@@ -15,6 +17,7 @@ pub mod camera;
 pub mod gpu;
 pub mod hud;
 pub mod mesh;
+pub mod orbit;
 pub mod pipelines;
 pub mod props;
 pub mod scene;
@@ -25,6 +28,7 @@ use glam::{Mat4, Vec3};
 pub use camera::Camera;
 pub use gpu::{BackendChoice, Gpu};
 pub use hud::HudText;
+pub use orbit::{OrbitCamera, floor_point};
 pub use scene::{DrawList, OverlayState, Overlays, Pass, SceneStatic};
 
 use crate::sim::Frame;
@@ -46,6 +50,9 @@ pub enum RenderError {
         /// The backends that were searched.
         backends: String,
     },
+    /// A window's surface could not be created.
+    #[error("cannot create a drawing surface for the window: {0}")]
+    Surface(String),
     /// The adapter refused a device.
     #[error("{adapter}: cannot open a device: {message}")]
     Device {
@@ -176,6 +183,46 @@ impl Renderer {
         &mut self.scene
     }
 
+    /// The overlays drawn from the next frame on.
+    pub fn overlays_mut(&mut self) -> &mut Overlays {
+        &mut self.settings.overlays
+    }
+
+    /// The GPU (e.g. to draw a user interface on the same device).
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// Change the image size (px) from the next frame on.
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<(), RenderError> {
+        let max = self.gpu.limits.max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(RenderError::TooLarge { width, height, max });
+        }
+        if (width, height) != (self.settings.width, self.settings.height) {
+            self.target = Target::new(&self.gpu.device, width, height, self.settings.msaa);
+            self.settings.width = width;
+            self.settings.height = height;
+        }
+        Ok(())
+    }
+
+    /// Render one frame from `camera` into `dst`, a texture of the current
+    /// size in `Rgba8Unorm` or `Rgba8UnormSrgb` with `COPY_DST` usage (the
+    /// pixels are sRGB-encoded either way), without reading it back: for
+    /// showing the view in a window.
+    pub fn render_to_texture(
+        &mut self,
+        frame: &Frame<'_>,
+        overlays: &OverlayState,
+        camera: &Camera,
+        hud: Option<&HudText>,
+        dst: &wgpu::Texture,
+    ) -> Result<(), RenderError> {
+        let groups = self.prepare(frame, overlays);
+        self.render_view(&groups, true, camera, hud, Dest::Texture(dst))
+    }
+
     fn globals(&self, camera: &Camera) -> GlobalsRaw {
         let aspect = self.settings.width as f32 / self.settings.height as f32;
         let dir = KEY_DIR.normalize();
@@ -224,6 +271,20 @@ impl Renderer {
         overlays: &OverlayState,
         views: &mut [View<'_>],
     ) -> Result<(), RenderError> {
+        let groups = self.prepare(frame, overlays);
+        for (k, view) in views.iter_mut().enumerate() {
+            self.render_view(&groups, k == 0, view.camera, view.hud, Dest::Pixels(view.out))?;
+        }
+        Ok(())
+    }
+
+    /// Build and upload the draw list of a frame; returns its instanced
+    /// draws as contiguous runs of (pass, mesh).
+    fn prepare(
+        &mut self,
+        frame: &Frame<'_>,
+        overlays: &OverlayState,
+    ) -> Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)> {
         scene::build(&self.scene, frame, &self.settings.overlays, overlays, &mut self.list);
         self.list.items.sort_by_key(|(pass, mesh, _)| (*pass, *mesh));
         let n = self.list.items.len();
@@ -233,7 +294,6 @@ impl Renderer {
         }
         let raw: Vec<scene::InstanceRaw> = self.list.items.iter().map(|(_, _, i)| *i).collect();
         self.gpu.queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&raw));
-        // Contiguous runs of (pass, mesh) become instanced draws.
         let mut groups: Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)> = Vec::new();
         for (i, (pass, mesh, _)) in self.list.items.iter().enumerate() {
             match groups.last_mut() {
@@ -241,19 +301,17 @@ impl Renderer {
                 _ => groups.push((*pass, *mesh, i as u32..i as u32 + 1)),
             }
         }
-        for (k, view) in views.iter_mut().enumerate() {
-            self.render_view(&groups, k == 0, view)?;
-        }
-        Ok(())
+        groups
     }
 
     fn render_view(
         &mut self,
         groups: &[(Pass, mesh::MeshId, std::ops::Range<u32>)],
         with_shadow_pass: bool,
-        view: &mut View<'_>,
+        camera: &Camera,
+        hud: Option<&HudText>,
+        dest: Dest<'_>,
     ) -> Result<(), RenderError> {
-        let (camera, hud) = (view.camera, view.hud);
         let queue = &self.gpu.queue;
         queue.write_buffer(&self.pipelines.globals, 0, bytemuck::bytes_of(&self.globals(camera)));
         let device = &self.gpu.device;
@@ -321,14 +379,30 @@ impl Renderer {
         if let (Some(h), Some(p)) = (self.hud.as_mut(), prepared) {
             h.release(p);
         }
-        self.target.copy_out(&mut encoder);
-        queue.submit([encoder.finish()]);
-        self.target.read(device, view.out)?;
+        match dest {
+            Dest::Pixels(out) => {
+                self.target.copy_out(&mut encoder);
+                queue.submit([encoder.finish()]);
+                self.target.read(device, out)?;
+            }
+            Dest::Texture(texture) => {
+                self.target.copy_to(&mut encoder, texture);
+                queue.submit([encoder.finish()]);
+            }
+        }
         match self.gpu.take_error() {
             Some(e) => Err(RenderError::Gpu(e)),
             None => Ok(()),
         }
     }
+}
+
+/// Where a rendered view goes.
+enum Dest<'a> {
+    /// Read back into memory.
+    Pixels(&'a mut Vec<u8>),
+    /// Copied into a texture on the GPU.
+    Texture(&'a wgpu::Texture),
 }
 
 /// One camera's view of a frame: where to look from, the HUD to draw and

@@ -118,6 +118,22 @@ impl Target {
         );
     }
 
+    /// Record a copy of the resolved image into `dst` (same size, a format
+    /// copy-compatible with sRGB RGBA8, `COPY_DST`).
+    pub fn copy_to(&self, encoder: &mut wgpu::CommandEncoder, dst: &wgpu::Texture) {
+        let whole = |texture| wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        };
+        encoder.copy_texture_to_texture(
+            whole(&self.resolved),
+            whole(dst),
+            wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+        );
+    }
+
     /// Wait for the copy and return tightly packed RGBA8 rows (sRGB), top row
     /// first, written into `out` (resized to `width × height × 4`).
     pub fn read(&self, device: &wgpu::Device, out: &mut Vec<u8>) -> Result<(), RenderError> {

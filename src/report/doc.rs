@@ -67,9 +67,8 @@ pub fn markdown(blocks: &[Block]) -> String {
             Block::Image(path, caption) => md.push_str(&format!("![{caption}]({path})\n\n*{caption}*\n\n")),
             Block::Images(list) => {
                 for (path, caption) in list {
-                    md.push_str(&format!("![{caption}]({path}) "));
+                    md.push_str(&format!("![{caption}]({path})\n\n*{caption}*\n\n"));
                 }
-                md.push_str("\n\n");
             }
             Block::Link(path, text) => md.push_str(&format!("[{text}]({path})\n\n")),
         }

@@ -140,18 +140,133 @@ impl Row {
 pub struct TestResult {
     /// The summary.
     pub summary: Summary,
-    /// d_min when the TCP first moves faster than 5 mm/s (m).
-    pub reaction_distance: Option<f64>,
+    /// When the robot first reacts: see [`reaction`].
+    pub reaction: Option<Reaction>,
+    /// How smooth the TCP moves: see [`velocity_ripple`].
+    pub ripple: Option<Ripple>,
+    /// Largest excursion of each joint from its start, max |q_i − q_i(0)|
+    /// (rad or m).
+    pub excursion: Vec<f64>,
     /// Whether the run was shortened (`--quick`).
     pub quick: bool,
 }
 
-/// d_min when the robot first reacts: the first row where the TCP moves
-/// faster than 5 mm/s.
-pub fn reaction_distance(table: &TraceTable) -> Option<f64> {
-    let (vx, vy, vz, d) =
-        (table.column("tcp_vx")?, table.column("tcp_vy")?, table.column("tcp_vz")?, table.column("d_min")?);
-    (0..vx.len()).find(|&i| (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]).sqrt() > 0.005).map(|i| d[i])
+impl TestResult {
+    /// Everything measured from a run's summary and trace.
+    pub fn measure(summary: Summary, table: &TraceTable, quick: bool) -> Self {
+        Self {
+            summary,
+            reaction: reaction(table),
+            ripple: velocity_ripple(table),
+            excursion: joint_excursion(table),
+            quick,
+        }
+    }
+}
+
+/// The moment the robot first reacts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reaction {
+    /// d_min then (m).
+    pub distance: f64,
+    /// d0 then (m).
+    pub d0: f64,
+}
+
+/// d_min (and d0) when the robot first reacts: the first row where the TCP
+/// moves faster than 5 mm/s. Whenever the robot starts at rest this follows
+/// from d0 (nothing else moves it), so it checks that repulsion starts where
+/// it should rather than measuring an independent quantity.
+pub fn reaction(table: &TraceTable) -> Option<Reaction> {
+    let (vx, vy, vz, d, d0) = (
+        table.column("tcp_vx")?,
+        table.column("tcp_vy")?,
+        table.column("tcp_vz")?,
+        table.column("d_min")?,
+        table.column("d0")?,
+    );
+    (0..vx.len())
+        .find(|&i| (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]).sqrt() > 0.005)
+        .map(|i| Reaction { distance: d[i], d0: d0[i] })
+}
+
+/// Chatter in the TCP velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ripple {
+    /// RMS over the run of |v(t) − v̄(t)|, with v̄ the mean over
+    /// t ± [`RIPPLE_WINDOW_S`] (m/s).
+    pub rms: f64,
+    /// Peak TCP speed (m/s).
+    pub peak_speed: f64,
+}
+
+impl Ripple {
+    /// `rms / peak_speed` (0 when the TCP never moves).
+    pub fn ratio(&self) -> f64 {
+        if self.peak_speed > 0.0 { self.rms / self.peak_speed } else { 0.0 }
+    }
+}
+
+/// Half-width of the moving mean that [`velocity_ripple`] subtracts (s):
+/// what varies faster than this counts as chatter.
+pub const RIPPLE_WINDOW_S: f64 = 0.1;
+
+/// The largest ripple, as a fraction of peak speed, that still reads as smooth.
+pub const RIPPLE_LIMIT: f64 = 0.05;
+
+/// The high-frequency part of the TCP velocity: what is left after the
+/// moving mean over ±[`RIPPLE_WINDOW_S`] is subtracted. A smooth avoidance
+/// leaves a few per cent of the peak speed; a robot that chatters between
+/// closest points leaves much more. `None` when the trace is too short.
+pub fn velocity_ripple(table: &TraceTable) -> Option<Ripple> {
+    let (t, vx, vy, vz) =
+        (table.column("t")?, table.column("tcp_vx")?, table.column("tcp_vy")?, table.column("tcp_vz")?);
+    let step = t.get(1)? - t.first()?;
+    if step.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    let w = ((RIPPLE_WINDOW_S / step).round() as usize).max(1);
+    let n = vx.len();
+    if n < 2 * w + 2 {
+        return None;
+    }
+    let v = [vx, vy, vz];
+    // Prefix sums for the moving mean.
+    let prefix: Vec<[f64; 3]> = std::iter::once([0.0; 3])
+        .chain((0..n).scan([0.0; 3], |acc, i| {
+            for k in 0..3 {
+                acc[k] += v[k][i];
+            }
+            Some(*acc)
+        }))
+        .collect();
+    let (mut sum_sq, mut count, mut peak) = (0.0, 0usize, 0.0f64);
+    for i in 0..n {
+        peak = peak.max((0..3).map(|k| v[k][i] * v[k][i]).sum::<f64>().sqrt());
+        if i < w || i + w >= n {
+            continue;
+        }
+        let e2: f64 = (0..3)
+            .map(|k| {
+                let mean = (prefix[i + w + 1][k] - prefix[i - w][k]) / (2 * w + 1) as f64;
+                (v[k][i] - mean).powi(2)
+            })
+            .sum();
+        sum_sq += e2;
+        count += 1;
+    }
+    Some(Ripple { rms: (sum_sq / count as f64).sqrt(), peak_speed: peak })
+}
+
+/// max |q_i − q_i(0)| of each joint over the trace.
+pub fn joint_excursion(table: &TraceTable) -> Vec<f64> {
+    (1..=table.dof())
+        .map_while(|i| table.column(&format!("q{i}")))
+        .map(|q| {
+            let q0 = q.first().copied().unwrap_or(0.0);
+            q.iter().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max((v - q0).abs()))
+        })
+        .collect()
 }
 
 fn range_row(test: &'static str, quantity: &str, paper: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Row {
@@ -162,6 +277,28 @@ fn range_row(test: &'static str, quantity: &str, paper: &str, value: f64, lo: f6
         safecell: format!("{value:.3}{unit}"),
         tolerance: format!("{lo:.2}–{hi:.2}{unit}"),
         pass: Some((lo..=hi).contains(&value)),
+    }
+}
+
+fn ripple_row(test: &'static str, r: &TestResult) -> Row {
+    let quantity = format!("smooth motion: TCP velocity ripple (RMS beyond a ±{RIPPLE_WINDOW_S} s mean / peak speed)");
+    match r.ripple {
+        Some(ripple) => Row {
+            test,
+            quantity,
+            paper: "smooth".into(),
+            safecell: format!("{:.1} % ({:.4} of {:.3} m/s)", 100.0 * ripple.ratio(), ripple.rms, ripple.peak_speed),
+            tolerance: format!("< {:.0} %", 100.0 * RIPPLE_LIMIT),
+            pass: Some(ripple.ratio() < RIPPLE_LIMIT),
+        },
+        None => Row {
+            test,
+            quantity,
+            paper: "smooth".into(),
+            safecell: "trace too short".into(),
+            tolerance: format!("< {:.0} %", 100.0 * RIPPLE_LIMIT),
+            pass: None,
+        },
     }
 }
 
@@ -179,15 +316,7 @@ pub fn rows(results: &[TestResult; 3]) -> Vec<Row> {
             tolerance: "0".into(),
             pass: Some(s1.collision_steps == 0),
         },
-        range_row(
-            "Test 1",
-            "smooth motion: peak TCP acceleration",
-            "smooth",
-            s1.max_tcp_accel_mps2,
-            0.0,
-            10.0,
-            " m/s²",
-        ),
+        ripple_row("Test 1", t1),
         Row {
             test: "Test 1",
             quantity: "back at rest after the co-worker leaves".into(),
@@ -196,14 +325,25 @@ pub fn rows(results: &[TestResult; 3]) -> Vec<Row> {
             tolerance: "< 0.01 m".into(),
             pass: if t1.quick { None } else { Some(s1.final_rest_error_m < 0.01) },
         },
-        match t2.reaction_distance {
-            Some(d) => range_row("Test 2", "d_min when the robot starts to react", "0.7 m", d, 0.65, 0.80, " m"),
+        match t2.reaction {
+            Some(r) => Row {
+                tolerance: format!("{:.2}–{:.2} m (d0 − 5 cm to d0)", r.d0 - 0.05, r.d0),
+                ..range_row(
+                    "Test 2",
+                    "d_min when the TCP starts to move (set by d0: a consistency check)",
+                    "0.7 m (text), d0 = 0.75 m",
+                    r.distance,
+                    r.d0 - 0.05,
+                    r.d0,
+                    " m",
+                )
+            },
             None => Row {
                 test: "Test 2",
-                quantity: "d_min when the robot starts to react".into(),
-                paper: "0.7 m".into(),
+                quantity: "d_min when the TCP starts to move (set by d0: a consistency check)".into(),
+                paper: "0.7 m (text), d0 = 0.75 m".into(),
                 safecell: "never reacted".into(),
-                tolerance: "0.65–0.80 m".into(),
+                tolerance: "d0 − 5 cm to d0".into(),
                 pass: Some(false),
             },
         },
@@ -217,18 +357,19 @@ pub fn rows(results: &[TestResult; 3]) -> Vec<Row> {
             " m",
         ),
         {
-            let t = &s2.joint_travel_rad;
-            let (j1, j2, j3) =
-                (t.first().copied().unwrap_or(0.0), t.get(1).copied().unwrap_or(0.0), t.get(2).copied().unwrap_or(0.0));
+            let x = &t2.excursion;
+            let j = |i: usize| x.get(i).copied().unwrap_or(0.0);
+            let others = x.iter().skip(1).copied().fold(0.0f64, f64::max);
             Row {
                 test: "Test 2",
-                quantity: "avoidance mainly with axis 1 (joint travel)".into(),
+                quantity: "axis 1 moves most (largest excursion from the start pose)".into(),
                 paper: "mainly axis 1".into(),
-                safecell: format!("J1 {j1:.2}, J2 {j2:.2}, J3 {j3:.2} rad"),
-                tolerance: "J1 > J2 and J1 > J3".into(),
-                pass: Some(j1 > j2 && j1 > j3),
+                safecell: format!("J1 {:.2}, J2 {:.2}, J3 {:.2} rad", j(0), j(1), j(2)),
+                tolerance: "J1 > every other joint".into(),
+                pass: Some(!x.is_empty() && j(0) > others),
             }
         },
+        ripple_row("Test 2", t2),
         Row {
             test: "Test 2",
             quantity: "collision (steps with d_min ≤ 0)".into(),
@@ -292,15 +433,17 @@ fn overrides(def: &TestDef, quick: bool) -> Vec<String> {
     o
 }
 
-/// Times of interest in a trace: approach (d_min first drops below d0),
-/// closest point, retreat (d_min back above d0 after the closest point).
+/// Times of interest in a trace: approach (d_min drops below d0 for the
+/// pass that holds the closest point), closest point, retreat (d_min back
+/// above d0 after the closest point).
 fn key_moments(table: &TraceTable) -> Vec<(f64, String)> {
     let (Some(t), Some(d), Some(d0)) = (table.column("t"), table.column("d_min"), table.column("d0")) else {
         return Vec::new();
     };
     let mut out = Vec::new();
     let Some(imin) = (0..d.len()).min_by(|&a, &b| d[a].total_cmp(&d[b])) else { return out };
-    if let Some(i) = (0..d.len()).find(|&i| d[i] < d0[i]) {
+    if d[imin] < d0[imin] {
+        let i = (0..imin).rev().find(|&i| d[i] >= d0[i]).map_or(0, |i| i + 1);
         out.push((t[i], format!("approach: d_min reaches d0, t = {:.1} s", t[i])));
     }
     out.push((t[imin], format!("closest: d_min = {:.3} m, t = {:.1} s", d[imin], t[imin])));
@@ -313,15 +456,16 @@ fn key_moments(table: &TraceTable) -> Vec<(f64, String)> {
 /// The first time each task state appears (Test 3).
 fn state_moments(table: &TraceTable) -> Vec<(f64, String)> {
     let (Some(t), Some(state)) = (table.column("t"), table.text("state")) else { return Vec::new() };
-    ["to_object", "pick", "to_goal", "place", "to_home", "avoid"]
-        .iter()
-        .filter_map(|s| {
+    // Home lasts about one step; the first frame shows the robot there.
+    let home = t.first().map(|&t0| (t0, format!("home: t = {t0:.1} s")));
+    home.into_iter()
+        .chain(["to_object", "pick", "to_goal", "place", "to_home", "avoid"].iter().filter_map(|s| {
             // The middle of the state's first occurrence shows it best.
             let start = state.iter().position(|x| x == s)?;
             let end = (start..state.len()).find(|&i| state[i] != *s).unwrap_or(state.len());
             let i = (start + end) / 2;
             Some((t[i], format!("{}: t = {:.1} s", s.replace('_', " "), t[i])))
-        })
+        }))
         .collect()
 }
 
@@ -386,7 +530,7 @@ pub fn run_paper(
     opts: &PaperOptions,
     notes: &mut dyn FnMut(&str),
     progress: &mut dyn FnMut(&PaperProgress),
-) -> Result<PathBuf, ReportError> {
+) -> Result<PaperReport, ReportError> {
     let start = Instant::now();
     std::fs::create_dir_all(&opts.out).map_err(|source| OutputError::Io { path: opts.out.clone(), source })?;
     let mut scenarios = Vec::new();
@@ -462,11 +606,7 @@ pub fn run_paper(
         if has_video && !opts.keep_frames {
             keep_only(&opts.out.join(def.key), &frames_dir, &shots)?;
         }
-        results.push(TestResult {
-            summary: outcome.summary.clone(),
-            reaction_distance: reaction_distance(&table),
-            quick: opts.quick,
-        });
+        results.push(TestResult::measure(outcome.summary.clone(), &table, opts.quick));
     }
     let switch = match &scenarios[2].task {
         TaskSpec::PickAndPlace { switch, .. } | TaskSpec::Hold { switch, .. } => *switch,
@@ -483,11 +623,50 @@ pub fn run_paper(
     let table = rows(&results);
     let blocks = document(opts, &scenarios, &outcomes, &table, &sheets, &adapter, report_start, start);
     let md = doc::markdown(&blocks);
-    write_atomic(&opts.out.join("report.md"), md.as_bytes())?;
+    let md_path = opts.out.join("report.md");
+    write_atomic(&md_path, md.as_bytes())?;
     let html = doc::html("safecell — Safeea & Neto reproduced", &blocks, &opts.out);
     let html_path = opts.out.join("report.html");
     write_atomic(&html_path, html.as_bytes())?;
-    Ok(html_path)
+    Ok(PaperReport { html: html_path, markdown: md_path, rows: table })
+}
+
+/// The comparison table as a document block.
+pub fn table_block(table: &[Row]) -> Block {
+    Block::Table(
+        ["test", "quantity", "paper", "safecell", "tolerance", "result"].map(String::from).to_vec(),
+        table
+            .iter()
+            .map(|r| {
+                vec![
+                    r.test.into(),
+                    r.quantity.clone(),
+                    r.paper.clone(),
+                    r.safecell.clone(),
+                    r.tolerance.clone(),
+                    r.result().into(),
+                ]
+            })
+            .collect(),
+    )
+}
+
+/// What `safecell paper` wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperReport {
+    /// `report.html`.
+    pub html: PathBuf,
+    /// `report.md`.
+    pub markdown: PathBuf,
+    /// The comparison table.
+    pub rows: Vec<Row>,
+}
+
+impl PaperReport {
+    /// Whether any evaluated check failed.
+    pub fn failed(&self) -> bool {
+        self.rows.iter().any(|r| r.pass == Some(false))
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -512,22 +691,7 @@ fn document(
         table.len()
     )));
     b.push(Block::Heading(2, "Results against the paper".into()));
-    b.push(Block::Table(
-        ["test", "quantity", "paper", "safecell", "tolerance", "result"].map(String::from).to_vec(),
-        table
-            .iter()
-            .map(|r| {
-                vec![
-                    r.test.into(),
-                    r.quantity.clone(),
-                    r.paper.clone(),
-                    r.safecell.clone(),
-                    r.tolerance.clone(),
-                    r.result().into(),
-                ]
-            })
-            .collect(),
-    ));
+    b.push(table_block(table));
     let figs: [&[(&str, &str)]; 3] = [
         &[
             ("tcp_human_x", "Fig. 2: X of the TCP and of the co-worker, and their difference"),
@@ -576,7 +740,11 @@ fn document(
                 }
             }
         }
-        b.push(Block::Para(format!("Run time {wall:.1} s (simulation, rendering, plots).")));
+        let t = &outcome.timings;
+        b.push(Block::Para(format!(
+            "Run time {wall:.1} s: simulation {:.1} s, rendering and encoding {:.1} s, plots {:.1} s.",
+            t.simulate_s, t.render_s, t.plots_s
+        )));
     }
     b.push(Block::Heading(2, "Fig. 7: the state machine of Test 3".into()));
     b.push(Block::Image("state_machine.png".into(), "states 1–6 of the paper and Avoid (7) from any state".into()));
@@ -586,16 +754,31 @@ fn document(
         .zip(outcomes)
         .map(|(d, (o, wall))| {
             let frames = o.recording.as_ref().map_or(0, |r| r.frames);
-            vec![d.key.into(), format!("{wall:.1} s"), format!("{} steps, {frames} frames", o.summary.steps)]
+            let t = &o.timings;
+            vec![
+                d.key.into(),
+                format!("{wall:.1} s"),
+                format!("{:.1} s", t.simulate_s),
+                format!("{:.1} s", t.render_s),
+                format!("{:.1} s", t.plots_s),
+                format!("{} steps, {frames} frames", o.summary.steps),
+            ]
         })
         .collect();
-    timing.push(vec![
-        "report (contact sheets, Fig. 7, pages)".into(),
-        format!("{:.1} s", report_start.elapsed().as_secs_f64()),
-        String::new(),
-    ]);
-    timing.push(vec!["total".into(), format!("{:.1} s", start.elapsed().as_secs_f64()), String::new()]);
-    b.push(Block::Table(vec!["part".into(), "wall time".into(), "work".into()], timing));
+    let blank = || vec![String::new(); 3];
+    let mut row =
+        vec!["report (contact sheets, Fig. 7, pages)".into(), format!("{:.1} s", report_start.elapsed().as_secs_f64())];
+    row.extend(blank());
+    row.push(String::new());
+    timing.push(row);
+    let mut row = vec!["total".into(), format!("{:.1} s", start.elapsed().as_secs_f64())];
+    row.extend(blank());
+    row.push(String::new());
+    timing.push(row);
+    b.push(Block::Table(
+        ["part", "wall time", "simulation", "rendering", "plots", "work"].map(String::from).to_vec(),
+        timing,
+    ));
     b.push(Block::Para(format!("Rendered on: {adapter}.")));
     b
 }
