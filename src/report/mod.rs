@@ -457,7 +457,7 @@ fn key_moments(table: &TraceTable) -> Vec<(f64, String)> {
 fn state_moments(table: &TraceTable) -> Vec<(f64, String)> {
     let (Some(t), Some(state)) = (table.column("t"), table.text("state")) else { return Vec::new() };
     // Home lasts about one step; the first frame shows the robot there.
-    let home = t.first().map(|&t0| (t0, format!("home: t = {t0:.1} s")));
+    let home = t.first().map(|&t0| (t0, format!("home pose: t = {t0:.1} s (Home lasts one step)")));
     home.into_iter()
         .chain(["to_object", "pick", "to_goal", "place", "to_home", "avoid"].iter().filter_map(|s| {
             // The middle of the state's first occurrence shows it best.
