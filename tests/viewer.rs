@@ -6,7 +6,6 @@
 
 mod common;
 
-use std::path::Path;
 use std::process::{Command, Output};
 
 use common::root;
@@ -77,7 +76,8 @@ fn bad_arguments_are_explained() {
 }
 
 /// Robot-yellow pixels, and the number of distinct colours.
-fn robot_pixels(path: &Path) -> (usize, usize) {
+#[cfg(feature = "viewer")]
+fn robot_pixels(path: &std::path::Path) -> (usize, usize) {
     let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
     let yellow = img.pixels().filter(|p| p[0] > 200 && p[1] > 150 && p[2] < 80 && p[0] - p[2] > 150).count();
     let mut colours: Vec<[u8; 3]> = img.pixels().map(|p| p.0).collect();
@@ -86,6 +86,7 @@ fn robot_pixels(path: &Path) -> (usize, usize) {
     (yellow, colours.len())
 }
 
+#[cfg(feature = "viewer")]
 fn xvfb_run() -> bool {
     Command::new("xvfb-run").arg("--help").output().is_ok()
 }
