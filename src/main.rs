@@ -67,7 +67,7 @@ safecell run scenarios/test3.toml --set render.width=640 --set render.height=360
     #[command(
         long_about = "Open a window showing the cell live, drawn by the same renderer as `run`, with panels for the controller (d0, k_rep, Kp, Ki, lambda, kp_rot, distance geometry; changes act from the next step), the co-worker (what it does after you drag it), the overlays and the cameras; a timeline to scrub back through the last 120 s; live plots of d_min with d0, TCP speed and f_rep. The simulation keeps its fixed step, paced against wall time (speed x0.1 to x10).
 
-Mouse (3-D view): drag to orbit, right or middle drag to pan, wheel to zoom, Shift+drag on the floor to make the co-worker walk there.
+Mouse (3-D view): drag to orbit, right or middle drag to pan, wheel to zoom; Shift+drag on the floor and release: the co-worker walks there.
 Keys: Space pause/run, N or Right one step, Shift+R restart, 1-9 cameras, R reset the camera, P or F12 screenshot (DIR/view_SCENARIO_T.png with the interface and ..._3d.png without), Ctrl+Q quit.
 
 Needs a display (X11 or Wayland); without one it exits with status 2 and says so: use `safecell run` instead, or `xvfb-run -a safecell view ...`. On a machine without a GPU it draws with Mesa's software rasterisers at a few frames per second.",
@@ -174,8 +174,8 @@ struct ViewArgs {
     /// Close the window after this many displayed frames (for scripts and tests).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     exit_after_frames: Option<u64>,
-    /// On exit, write the window to FILE.png and the 3-D view alone to FILE_3d.png.
-    #[arg(long, value_name = "FILE.png")]
+    /// After --exit-after-frames, write the window to FILE.png and the 3-D view alone to FILE_3d.png.
+    #[arg(long, value_name = "FILE.png", requires = "exit_after_frames")]
     screenshot: Option<PathBuf>,
     /// Where the screenshot key writes.
     #[arg(long, value_name = "DIR", default_value = "out")]

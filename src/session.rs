@@ -126,6 +126,17 @@ impl Session {
         self.cursor.and_then(|i| self.history.get(i)).unwrap_or(&self.world)
     }
 
+    /// The live world's gains (what the next step uses, also while the
+    /// view shows a history snapshot).
+    pub fn live_params(&self) -> crate::control::FieldParams {
+        self.world.params
+    }
+
+    /// The live world's distance geometry level.
+    pub fn live_geometry_level(&self) -> GeometryLevel {
+        self.world.geometry_level()
+    }
+
     /// The frame to show.
     pub fn frame(&self) -> Frame<'_> {
         self.world().frame()
@@ -374,5 +385,43 @@ mod tests {
         s.apply(Command::Restart);
         assert_eq!(s.world().steps_taken(), 0);
         assert_eq!(s.world().params.k_rep, 2.0);
+    }
+
+    #[test]
+    fn pacing_does_not_change_the_simulation() {
+        // Irregular wall-time chunks and speed changes, no other input: the
+        // world is exactly the one a plain loop of steps gives.
+        let mut s = session("test3.toml");
+        let chunks = [0.016, 0.0333, 0.0071, 0.25, 0.1, 0.049, 0.3];
+        let mut steps = 0;
+        for (i, c) in chunks.iter().cycle().take(60).enumerate() {
+            if i == 20 {
+                s.apply(Command::SetSpeed(3.7));
+            }
+            steps += s.advance(*c);
+        }
+        let mut world = World::from_scenario(s.scenario()).unwrap();
+        for _ in 0..steps {
+            world.step();
+        }
+        let (a, b) = (s.frame(), world.frame());
+        assert_eq!(a.step, b.step);
+        assert_eq!(a.q, b.q, "joint positions differ");
+        assert_eq!(a.proximity, b.proximity);
+        assert_eq!(a.tcp, b.tcp);
+    }
+
+    #[test]
+    fn the_live_gains_show_while_scrubbing() {
+        let mut s = session("test1.toml");
+        for _ in 0..10 {
+            s.advance(0.1);
+        }
+        s.apply(Command::Scrub(2));
+        s.apply(Command::SetD0(1.4));
+        assert_eq!(s.live_params().d0, 1.4);
+        assert_eq!(s.world().params.d0, 1.0, "the snapshot is shown as it was");
+        s.apply(Command::Resume);
+        assert_eq!(s.world().params.d0, 1.4, "resuming keeps the new tuning");
     }
 }

@@ -56,6 +56,26 @@ impl Human {
         }
     }
 
+    /// Where on the scenario's own timeline the co-worker is (or left it)
+    /// at time `t`: the timeline stands still while a detour lasts, and runs
+    /// on once the co-worker is back on its path.
+    fn timeline_at(&self, t: f64) -> f64 {
+        match &self.detour {
+            Some(d) if t >= d.start => {
+                let end = d.start + d.path.end_time();
+                match d.resume_at {
+                    Some(r) if t >= end => r + (t - end),
+                    Some(r) => r,
+                    // It stood wherever it was dragged: the path was left
+                    // when that detour began.
+                    None => d.start.min(t),
+                }
+            }
+            Some(d) => d.resume_at.unwrap_or(t),
+            None => t,
+        }
+    }
+
     /// Pose the body at time `t` (s). Returns the motion sample used.
     pub fn pose_at(&self, t: f64, body: &mut Body) -> MotionSample {
         let sample = self.sample(t);
@@ -68,10 +88,56 @@ impl Human {
     /// continue it.
     pub fn redirect(&mut self, t: f64, target: crate::math::DVec2, speed: f64, resume: bool) {
         let now = self.sample(t);
-        // The scenario timeline resumes where the first detour left it.
-        let resume_time = self.detour.as_ref().and_then(|d| d.resume_at).unwrap_or(t);
+        let resume_time = self.timeline_at(t);
         let back = resume.then(|| self.trajectory.sample(resume_time).position);
         let path = Trajectory::detour(&now, target, speed, back, self.gait);
         self.detour = Some(Detour { start: t, path, resume_at: resume.then_some(resume_time) });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::DVec2;
+
+    const GAIT: Gait = Gait { accel: 0.5, turn_rate: 2.0, start_delay: 0.0 };
+
+    fn walker() -> Human {
+        let spec =
+            MotionSpec::Oscillate { from: DVec2::new(3.0, 0.0), to: DVec2::new(0.0, 0.0), speed: 0.4, cycles: None };
+        Human::new(1.75, Trajectory::compile(&spec, GAIT, 400.0), GAIT)
+    }
+
+    #[test]
+    fn continuing_after_a_drag_resumes_the_path_where_it_was_left() {
+        let mut h = walker();
+        let left_at = h.trajectory.sample(4.0).position;
+        h.redirect(4.0, DVec2::new(2.0, 2.0), 0.5, true);
+        let end1 = 4.0 + h.detour.as_ref().unwrap().path.end_time();
+        // Back where it left the path, and the path's timeline went on from 4 s.
+        assert!((h.sample(end1).position - left_at).length() < 1e-9);
+        let later = end1 + 3.0;
+        assert!((h.sample(later).position - h.trajectory.sample(7.0).position).length() < 1e-9);
+        assert!(h.sample(later).speed > 0.1, "walking its path again");
+
+        // A second drag from the path: it comes back to where *that* drag
+        // took it off the path, not to where the first one did.
+        let on_path = h.sample(later).position;
+        h.redirect(later, DVec2::new(1.0, -2.0), 0.5, true);
+        let end2 = later + h.detour.as_ref().unwrap().path.end_time();
+        assert!((h.sample(end2).position - on_path).length() < 1e-9, "rewound to the first drag");
+        assert!((h.sample(end2 + 1.0).position - h.trajectory.sample(8.0).position).length() < 1e-9);
+    }
+
+    #[test]
+    fn after_a_stay_drag_continuing_returns_to_where_the_path_was_left() {
+        let mut h = walker();
+        let left_at = h.trajectory.sample(5.0).position;
+        h.redirect(5.0, DVec2::new(2.0, 2.0), 0.5, false);
+        // Standing at the target long after.
+        assert!((h.sample(60.0).position - DVec2::new(2.0, 2.0)).length() < 1e-9);
+        h.redirect(60.0, DVec2::new(2.5, 1.0), 0.5, true);
+        let end = 60.0 + h.detour.as_ref().unwrap().path.end_time();
+        assert!((h.sample(end).position - left_at).length() < 1e-9);
     }
 }

@@ -90,7 +90,6 @@ struct Running {
     trail: OverlayState,
     trail_time: f64,
     last_frame: Instant,
-    last_drag: Option<DVec2>,
 }
 
 impl App {
@@ -105,14 +104,19 @@ impl App {
         let display = event_loop.owned_display_handle();
         let (gpu, surface) = Gpu::with_surface(self.options.backend, Box::new(display), Arc::clone(&window))?;
         let caps = surface.get_capabilities(&gpu.adapter);
-        // egui blends in gamma space: prefer a plain (non-sRGB) 8-bit format.
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| matches!(f, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm))
-            .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| RenderError::Surface(format!("{} cannot present to this window", describe(&gpu.info))))?;
+        // egui blends in gamma space: prefer a plain (non-sRGB) 8-bit
+        // format; screenshots read 8-bit RGBA/BGRA back.
+        use wgpu::TextureFormat as F;
+        let pick = |wanted: &[F]| caps.formats.iter().copied().find(|f| wanted.contains(f));
+        let format = pick(&[F::Bgra8Unorm, F::Rgba8Unorm])
+            .or_else(|| pick(&[F::Bgra8UnormSrgb, F::Rgba8UnormSrgb]))
+            .ok_or_else(|| {
+                RenderError::Surface(format!(
+                    "{} offers no 8-bit RGBA/BGRA format for this window (it offers {:?})",
+                    describe(&gpu.info),
+                    caps.formats
+                ))
+            })?;
         let size = window.inner_size();
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -196,17 +200,22 @@ impl App {
                 status: None,
                 adapter: self.adapter.clone(),
                 fps: 0.0,
+                drag_mode: None,
             },
             trail: OverlayState::default(),
             trail_time: f64::NEG_INFINITY,
             last_frame: Instant::now(),
-            last_drag: None,
         })
     }
 
     /// One displayed frame. Returns whether the loop should end.
     fn redraw(&mut self) -> Result<bool, ViewerError> {
         let Some(r) = self.running.as_mut() else { return Ok(false) };
+        if r.window.is_minimized() == Some(true) {
+            // Nothing to show; the simulation waits too.
+            r.last_frame = Instant::now();
+            return Ok(false);
+        }
         let now = Instant::now();
         let wall = now.duration_since(r.last_frame).as_secs_f64();
         r.last_frame = now;
@@ -323,18 +332,8 @@ fn apply(session: &mut Session, r: &mut Running, a: &Actions) -> bool {
     for c in &a.commands {
         session.apply(*c);
     }
-    if let Some(px) = a.drag_to {
-        let size = Vec2::new(a.view_size[0] as f32, a.view_size[1] as f32);
-        if let Some(p) = floor_point(&current_camera(r), px, size) {
-            let target = DVec2::new(f64::from(p.x), f64::from(p.y));
-            // Re-plan only when the pointer has moved a little.
-            if r.last_drag.is_none_or(|last| last.distance(target) > 0.02) {
-                session.apply(Command::DragHuman { target, after: r.ui.after_drag });
-                r.last_drag = Some(target);
-            }
-        }
-    } else {
-        r.last_drag = None;
+    if let Some(target) = a.drag_to.and_then(|px| drop_point(&current_camera(r), px, a.view_size)) {
+        session.apply(Command::DragHuman { target, after: r.ui.after_drag });
     }
     if a.reset_camera {
         select_camera(r, 0);
@@ -349,6 +348,13 @@ fn apply(session: &mut Session, r: &mut Running, a: &Actions) -> bool {
         r.orbit.zoom(a.zoom);
     }
     a.quit
+}
+
+/// The floor point (m) under pixel `px` of a view of `size` pixels, where a
+/// dragged co-worker is sent.
+pub fn drop_point(camera: &Camera, px: Vec2, size: [u32; 2]) -> Option<DVec2> {
+    let p = floor_point(camera, px, Vec2::new(size[0] as f32, size[1] as f32))?;
+    Some(DVec2::new(f64::from(p.x), f64::from(p.y)))
 }
 
 fn select_camera(r: &mut Running, i: usize) {
@@ -530,8 +536,9 @@ impl ApplicationHandler for App {
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         if let Some(r) = self.running.as_ref() {
-            // Keep drawing while time runs; idle gently while paused.
-            if self.session.paused() {
+            // Keep drawing while time runs; idle gently while paused or
+            // minimised.
+            if self.session.paused() || r.window.is_minimized() == Some(true) {
                 event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + Duration::from_millis(100)));
             } else {
                 event_loop.set_control_flow(ControlFlow::Poll);

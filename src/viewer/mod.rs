@@ -83,7 +83,7 @@ pub struct ViewOutcome {
 /// common headless case gets a clear message without touching winit).
 pub fn display_available() -> bool {
     let set = |k: &str| std::env::var_os(k).is_some_and(|v| !v.is_empty());
-    cfg!(not(target_os = "linux")) || set("DISPLAY") || set("WAYLAND_DISPLAY")
+    cfg!(not(target_os = "linux")) || set("DISPLAY") || set("WAYLAND_DISPLAY") || set("WAYLAND_SOCKET")
 }
 
 /// Open the window and run until it is closed (or `exit_after_frames`).

@@ -32,8 +32,10 @@ pub struct Actions {
     pub pan: Vec2,
     /// Zoom by this many notches.
     pub zoom: f32,
-    /// Shift-drag: the pointer in the 3-D view (px from its top-left).
+    /// Shift-drag released: where (px from the 3-D view's top-left).
     pub drag_to: Option<Vec2>,
+    /// Shift-drag in progress: the pointer (px from the view's top-left).
+    pub dragging: Option<Vec2>,
     /// Size of the 3-D view (px).
     pub view_size: [u32; 2],
     /// Close the window.
@@ -57,6 +59,17 @@ pub struct UiState {
     pub adapter: String,
     /// Displayed frames per second (smoothed).
     pub fps: f64,
+    /// What the current primary-button drag does, fixed when it starts.
+    pub drag_mode: Option<DragMode>,
+}
+
+/// What a primary-button drag in the 3-D view does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DragMode {
+    /// Orbit the camera.
+    Orbit,
+    /// Move the co-worker (Shift held when the drag began).
+    CoWorker,
 }
 
 const RED: Color32 = Color32::from_rgb(255, 90, 80);
@@ -191,17 +204,25 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
         }
     });
     let mut speed = session.speed();
-    let slider = egui::Slider::new(&mut speed, 0.1..=10.0).logarithmic(true).text("speed ×").max_decimals(2);
-    if ui.add(slider).changed() {
+    let slider = egui::Slider::new(&mut speed, 0.1..=10.0)
+        .logarithmic(true)
+        .text("speed ×")
+        .max_decimals(2)
+        .clamping(egui::SliderClamping::Edits);
+    if ui.add(slider).changed() && speed != session.speed() {
         a.commands.push(Command::SetSpeed(speed));
     }
 
     heading(ui, "Controller (from the next step)");
-    let p = world.params;
+    // The live gains (while scrubbing, `world` is a snapshot).
+    let p = session.live_params();
+    // `Edits`: a value from the scenario outside the range, or with more
+    // decimals, is shown as it is and never rewritten by merely drawing.
     let slider = |ui: &mut egui::Ui, value: f64, range: std::ops::RangeInclusive<f64>, text: &str, hint: &str| {
         let mut v = value;
-        let changed = ui.add(egui::Slider::new(&mut v, range).text(text).max_decimals(3)).on_hover_text(hint).changed();
-        changed.then_some(v)
+        let slider = egui::Slider::new(&mut v, range).text(text).max_decimals(3).clamping(egui::SliderClamping::Edits);
+        let changed = ui.add(slider).on_hover_text(hint).changed();
+        (changed && v != value).then_some(v)
     };
     if let Some(v) = slider(ui, p.d0, 0.1..=2.0, "d0 (m)", "activation distance of the repulsion") {
         a.commands.push(Command::SetD0(v));
@@ -221,7 +242,8 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
     if let Some(v) = slider(ui, p.kp_rot, 0.0..=5.0, "kp_rot (1/s)", "tool orientation hold; 0 = the paper's law") {
         a.commands.push(Command::SetKpRot(v));
     }
-    let mut level = world.geometry_level();
+    let live_level = session.live_geometry_level();
+    let mut level = live_level;
     egui::ComboBox::from_label("distance geometry")
         .selected_text(match level {
             GeometryLevel::Capsules => "capsules",
@@ -231,7 +253,7 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
             ui.selectable_value(&mut level, GeometryLevel::Capsules, "capsules");
             ui.selectable_value(&mut level, GeometryLevel::Exact, "exact");
         });
-    if level != world.geometry_level() {
+    if level != live_level {
         a.commands.push(Command::SetGeometry(level));
     }
     if ui.button("Scenario's gains").clicked() {
@@ -248,7 +270,7 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
     }
 
     heading(ui, "Co-worker");
-    ui.label(RichText::new("Shift + drag on the floor: the co-worker walks to the pointer.").small());
+    ui.label(RichText::new("Shift + drag on the floor, release where the co-worker should walk to.").small());
     ui.horizontal(|ui| {
         ui.label("then");
         ui.radio_value(&mut state.after_drag, AfterDrag::Stay, "stays");
@@ -363,7 +385,13 @@ fn bottom_panel(ui: &mut egui::Ui, session: &Session, a: &mut Actions) {
     });
 }
 
-fn view_panel(ui: &mut egui::Ui, session: &Session, state: &UiState, view: Option<egui::TextureId>, a: &mut Actions) {
+fn view_panel(
+    ui: &mut egui::Ui,
+    session: &Session,
+    state: &mut UiState,
+    view: Option<egui::TextureId>,
+    a: &mut Actions,
+) {
     let size = ui.available_size();
     let ppp = ui.ctx().pixels_per_point();
     a.view_size = [((size.x * ppp).round() as u32).max(16), ((size.y * ppp).round() as u32).max(16)];
@@ -381,16 +409,32 @@ fn view_panel(ui: &mut egui::Ui, session: &Session, state: &UiState, view: Optio
     let shift = ui.input(|i| i.modifiers.shift);
     let delta = response.drag_delta() * ppp;
     let delta = Vec2::new(delta.x, delta.y);
+    let to_view = |p: egui::Pos2| {
+        let px = (p - rect.min) * ppp;
+        Vec2::new(px.x, px.y)
+    };
+    if response.drag_started_by(egui::PointerButton::Primary) {
+        state.drag_mode = Some(if shift { DragMode::CoWorker } else { DragMode::Orbit });
+    }
     if response.dragged_by(egui::PointerButton::Primary) {
-        if shift {
-            if let Some(p) = response.interact_pointer_pos() {
-                let px = (p - rect.min) * ppp;
-                a.drag_to = Some(Vec2::new(px.x, px.y));
-                painter.circle_stroke(p, 9.0, egui::Stroke::new(2.0, AMBER));
+        match state.drag_mode {
+            Some(DragMode::CoWorker) => {
+                if let Some(p) = response.interact_pointer_pos() {
+                    a.dragging = Some(to_view(p));
+                    painter.circle_stroke(p, 10.0, egui::Stroke::new(2.5, AMBER));
+                    painter.circle_filled(p, 3.0, AMBER);
+                }
             }
-        } else {
-            a.orbit += delta;
+            _ => a.orbit += delta,
         }
+    }
+    if response.drag_stopped_by(egui::PointerButton::Primary) {
+        if state.drag_mode == Some(DragMode::CoWorker)
+            && let Some(p) = response.interact_pointer_pos().or_else(|| response.hover_pos())
+        {
+            a.drag_to = Some(to_view(p));
+        }
+        state.drag_mode = None;
     }
     if response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle) {
         a.pan += delta;
@@ -425,5 +469,148 @@ fn view_panel(ui: &mut egui::Ui, session: &Session, state: &UiState, view: Optio
         let galley = painter.layout_no_wrap(name.clone(), egui::FontId::proportional(12.0), Color32::from_gray(220));
         let pos = rect.right_bottom() - galley.size() - egui::vec2(10.0, 8.0);
         painter.galley(pos, galley, Color32::from_gray(220));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn session(overrides: &[&str]) -> Session {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/test1.toml");
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        Session::new(Scenario::load(&path, &overrides).unwrap()).unwrap()
+    }
+
+    fn state() -> UiState {
+        UiState {
+            after_drag: AfterDrag::Stay,
+            overlays: Overlays::default(),
+            cameras: vec!["iso".into(), "top".into()],
+            camera: Some(0),
+            status: None,
+            adapter: String::new(),
+            fps: 0.0,
+            drag_mode: None,
+        }
+    }
+
+    fn input(mut events: Vec<egui::Event>, modifiers: egui::Modifiers, time: f64) -> egui::RawInput {
+        events.insert(0, egui::Event::ModifiersChanged(modifiers));
+        egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 800.0))),
+            events,
+            time: Some(time),
+            focused: true,
+            ..Default::default()
+        }
+    }
+
+    fn frame(ctx: &egui::Context, session: &Session, state: &mut UiState, raw: egui::RawInput) -> Actions {
+        let mut actions = Actions::default();
+        let _ = ctx.run_ui(raw, |ui| actions = draw(ui, session, state, None));
+        actions
+    }
+
+    #[test]
+    fn drawing_the_panels_sends_no_commands() {
+        // Gains the sliders cannot show exactly (more decimals, out of range)
+        // must not be rewritten by drawing them.
+        let session = session(&["controller.lambda=0.0125", "controller.d0=2.5", "controller.k_rep=0.8125"]);
+        let ctx = egui::Context::default();
+        let mut st = state();
+        for k in 0..3 {
+            let a = frame(&ctx, &session, &mut st, input(vec![], egui::Modifiers::NONE, k as f64 * 0.1));
+            assert!(a.commands.is_empty(), "frame {k}: {:?}", a.commands);
+            assert!(a.drag_to.is_none() && !a.screenshot && a.camera.is_none());
+            assert!(a.view_size[0] > 600 && a.view_size[1] > 400, "{:?}", a.view_size);
+        }
+    }
+
+    #[test]
+    fn keys_and_shift_drag_become_actions() {
+        let session = session(&[]);
+        let ctx = egui::Context::default();
+        let mut st = state();
+        let _ = frame(&ctx, &session, &mut st, input(vec![], egui::Modifiers::NONE, 0.0));
+        let key = |k: egui::Key, modifiers: egui::Modifiers| egui::Event::Key {
+            key: k,
+            physical_key: None,
+            pressed: true,
+            repeat: false,
+            modifiers,
+        };
+        let a = frame(
+            &ctx,
+            &session,
+            &mut st,
+            input(
+                vec![key(egui::Key::Space, egui::Modifiers::NONE), key(egui::Key::Num2, egui::Modifiers::NONE)],
+                egui::Modifiers::NONE,
+                0.1,
+            ),
+        );
+        assert_eq!(a.commands, vec![Command::TogglePause]);
+        assert_eq!(a.camera, Some(1));
+        let a = frame(
+            &ctx,
+            &session,
+            &mut st,
+            input(vec![key(egui::Key::R, egui::Modifiers::SHIFT)], egui::Modifiers::SHIFT, 0.2),
+        );
+        assert_eq!(a.commands, vec![Command::Restart]);
+
+        // Shift + drag in the 3-D view: a marker while dragging, the drop
+        // point on release.
+        let shift = egui::Modifiers::SHIFT;
+        let (p0, p1) = (egui::pos2(800.0, 300.0), egui::pos2(700.0, 420.0));
+        let button = |pos, pressed| egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: shift,
+        };
+        let mut t = 0.3;
+        let mut step = |events: Vec<egui::Event>| {
+            t += 0.05;
+            frame(&ctx, &session, &mut st, input(events, shift, t))
+        };
+        step(vec![egui::Event::PointerMoved(p0)]);
+        step(vec![button(p0, true)]);
+        let mut seen_marker = false;
+        for k in 1..=5 {
+            let a = step(vec![egui::Event::PointerMoved(p0 + (p1 - p0) * (k as f32 / 5.0))]);
+            seen_marker |= a.dragging.is_some();
+            assert!(a.orbit == Vec2::ZERO, "a co-worker drag must not orbit");
+            assert!(a.drag_to.is_none(), "no command before release");
+        }
+        assert!(seen_marker);
+        let a = step(vec![button(p1, false)]);
+        let drop = a.drag_to.expect("the drop point on release");
+        // The view starts right of the 300-point panel, at the top.
+        assert!((drop.x - (p1.x - 300.0)).abs() < 1.0 && (drop.y - p1.y).abs() < 1.0, "{drop:?}");
+
+        // Without Shift, the same gesture orbits.
+        let none = egui::Modifiers::NONE;
+        let mut t = 2.0;
+        let mut plain = |events: Vec<egui::Event>| {
+            t += 0.05;
+            frame(&ctx, &session, &mut st, input(events, none, t))
+        };
+        plain(vec![egui::Event::PointerMoved(p0)]);
+        plain(vec![egui::Event::PointerButton {
+            pos: p0,
+            button: egui::PointerButton::Primary,
+            pressed: true,
+            modifiers: none,
+        }]);
+        let mut orbit = Vec2::ZERO;
+        for k in 1..=5 {
+            let a = plain(vec![egui::Event::PointerMoved(p0 + (p1 - p0) * (k as f32 / 5.0))]);
+            orbit += a.orbit;
+            assert!(a.dragging.is_none());
+        }
+        assert!(orbit.x < -50.0 && orbit.y > 50.0, "{orbit:?}");
     }
 }
