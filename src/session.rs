@@ -86,6 +86,8 @@ pub const HISTORY_SECONDS: f64 = 120.0;
 pub const HISTORY_RATE: f64 = 10.0;
 /// Seconds shown by the live plots.
 pub const LIVE_SECONDS: f64 = 20.0;
+/// Simulated seconds the co-worker's motion is planned for in a session.
+pub const SESSION_HORIZON: f64 = 3600.0;
 /// Most simulated time spent per call of [`Session::advance`] (s): beyond
 /// it the session falls behind wall time instead of freezing the UI.
 pub const MAX_CATCH_UP: f64 = 0.25;
@@ -106,7 +108,13 @@ pub struct Session {
 
 impl Session {
     /// A session at the scenario's initial state, running at real time.
-    pub fn new(scenario: Scenario) -> Result<Self, SimError> {
+    ///
+    /// An interactive session runs as long as the user watches, so the
+    /// co-worker's motion is planned for at least [`SESSION_HORIZON`]
+    /// seconds instead of `sim.duration` (the first `sim.duration` seconds
+    /// are the same as in a batch run: motions are planned in time order).
+    pub fn new(mut scenario: Scenario) -> Result<Self, SimError> {
+        scenario.duration = scenario.duration.max(SESSION_HORIZON);
         let world = World::from_scenario(&scenario)?;
         Ok(Self {
             scenario,
@@ -409,6 +417,20 @@ mod tests {
         assert_eq!(a.q, b.q, "joint positions differ");
         assert_eq!(a.proximity, b.proximity);
         assert_eq!(a.tcp, b.tcp);
+    }
+
+    #[test]
+    fn a_session_plans_the_motion_beyond_the_scenario_and_matches_it_within() {
+        // Test 3's random walk continues after its 120 s, and its first
+        // seconds are those of a batch run.
+        let s = session("test3.toml");
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/test3.toml");
+        let batch = World::from_scenario(&Scenario::load(&path, &[]).unwrap()).unwrap();
+        for t in [0.0, 17.3, 64.0, 119.9] {
+            assert_eq!(s.world().human().sample(t), batch.human().sample(t), "t = {t}");
+        }
+        let (a, b) = (s.world().human().sample(500.0), s.world().human().sample(530.0));
+        assert!(a.distance < b.distance, "still walking at 500 s");
     }
 
     #[test]
