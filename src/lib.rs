@@ -63,6 +63,7 @@ pub mod render;
 pub mod report;
 pub mod robot;
 pub mod runner;
+pub mod safety;
 pub mod scenario;
 pub mod session;
 pub mod sim;

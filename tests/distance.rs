@@ -326,3 +326,63 @@ fn penetration_gives_a_negative_distance_never_nan() {
         assert!((p.direction.length() - 1.0).abs() < 1e-9);
     }
 }
+
+#[test]
+fn per_link_distances_match_brute_force_per_link() {
+    // Each link's closest pair is the brute-force minimum over that link's
+    // own surfaces; links beyond the cutoff are left out; the smallest of
+    // them is the global minimum.
+    let mut scene = Scene::new(fanuc());
+    let mut rng = Rng(77);
+    let cutoff = 0.8;
+    let mut reported = 0;
+    for i in 0..8 {
+        let q: Vec<f64> = (0..6).map(|j| rng.uniform(-0.6, 0.6) + if j == 4 { -1.2 } else { 0.0 }).collect();
+        let body = random_body(&mut rng, DVec2::new(1.45, 0.0), 0.4);
+        forward_kinematics(&scene.model, &q, &mut scene.kin);
+        for level in [GeometryLevel::Capsules, GeometryLevel::Exact] {
+            let mut query = DistanceQuery::new(&scene.geometry, level);
+            let global = query.min_distance(&scene.geometry, scene.kin.link_poses(), &body);
+            let mut links = Vec::new();
+            query.per_link(&scene.geometry, scene.kin.link_poses(), &body, cutoff, &mut links);
+            let label = format!("scene {i} {level:?}");
+            let mut seen: Vec<_> = scene.geometry.elements().iter().map(|e| e.link).collect();
+            seen.dedup();
+            for link in seen {
+                let mut pts = Vec::new();
+                for e in scene.geometry.elements().iter().filter(|e| e.link == link) {
+                    match level {
+                        GeometryLevel::Capsules => {
+                            sample_capsule(&e.proxy.transformed(scene.kin.link_pose(e.link)), &mut pts)
+                        }
+                        GeometryLevel::Exact => {
+                            let shape = &scene.model.link(e.link).collisions[e.index];
+                            sample_exact(&(*scene.kin.link_pose(e.link) * shape.origin), &shape.geometry, &mut pts);
+                        }
+                    }
+                }
+                let brute = pts.iter().map(|p| to_body(*p, &body)).fold(f64::INFINITY, f64::min);
+                let found = links.iter().find(|p| p.link == link);
+                match found {
+                    Some(p) => {
+                        assert!(p.distance < cutoff, "{label}: beyond the cutoff");
+                        if p.distance > 0.0 {
+                            assert!(
+                                p.distance <= brute + GJK_TOL && brute - p.distance <= SPACING,
+                                "{label}: link {link:?} {} vs brute force {brute}",
+                                p.distance
+                            );
+                        }
+                        reported += 1;
+                    }
+                    None => assert!(brute >= cutoff - GJK_TOL, "{label}: link {link:?} at {brute} left out"),
+                }
+            }
+            if global.distance < cutoff {
+                let least = links.iter().map(|p| p.distance).fold(f64::INFINITY, f64::min);
+                assert!((least - global.distance).abs() < 1e-9, "{label}: {least} vs {}", global.distance);
+            }
+        }
+    }
+    assert!(reported >= 16, "too few links near the co-worker: {reported}");
+}

@@ -190,3 +190,31 @@ fn pick_and_place_needs_its_conveyors() {
     assert!(msg.contains("x.toml: task.conveyor_a: is required when task.mode = \"pick_and_place\" (line 1)"), "{msg}");
     assert!(msg.contains("x.toml: task.conveyor_b: is required when task.mode = \"pick_and_place\" (line 1)"), "{msg}");
 }
+
+#[test]
+fn bad_strategy_and_safety_values_are_named() {
+    let msg = load_err("[controller]\nstrategy = \"hope\"\n");
+    assert!(
+        msg.starts_with("x.toml: controller.strategy = \"hope\": unknown variant `hope`, expected one of `paper`"),
+        "{msg}"
+    );
+    assert_eq!(
+        load_err("[controller]\nstrategy = \"ssm_scaling\"\nssm_slow_band = 0\n"),
+        "x.toml: controller.ssm_slow_band = 0: must be > 0 (line 3)"
+    );
+    assert_eq!(
+        load_err("[safety]\nhuman_speed = -1.6\nreaction_time = -0.1\n"),
+        "x.toml: safety.human_speed = -1.6: must be >= 0 (line 2)\nx.toml: safety.reaction_time = -0.1: must be >= 0 (line 3)"
+    );
+    assert_eq!(load_err("[safety]\nstop_decel = [1, 0]\n"), "x.toml: safety.stop_decel[1] = 0: must be > 0 (line 2)");
+    let msg = load_err("[safety]\nhuman_sped = 1.6\n");
+    assert!(msg.starts_with("x.toml: safety.human_sped = 1.6: unknown field `human_sped`"), "{msg}");
+}
+
+#[test]
+fn stop_decelerations_must_fit_the_robot() {
+    assert_eq!(
+        world_err("[safety]\nstop_decel = [5, 5, 5]\n"),
+        "x.toml: safety.stop_decel: has 3 values, the robot has 6 actuated joints (line 2)"
+    );
+}

@@ -15,9 +15,13 @@
 //! Jacobian of P_r on its link (eq. 7, whose `v_e.att` is a misprint for
 //! `v_rep`). The joint speeds add (eq. 8).
 //!
-//! Anti-windup: the integral is frozen while repulsion acts or the
-//! attraction is saturated at `max_tcp_speed`, and each component is clamped
-//! to ±`integral_limit`.
+//! Several repulsors (the `multi_point` strategy) each map through their
+//! own point Jacobian and all add. The attraction's joint speeds may be
+//! scaled by a factor s ∈ [0, 1] (the `ssm_scaling` strategy).
+//!
+//! Anti-windup: the integral is frozen while repulsion acts, the attraction
+//! is saturated at `max_tcp_speed` or scaled (s < 1), and each component is
+//! clamped to ±`integral_limit`.
 //!
 //! Units: positions m, velocities m/s, `Kp` 1/s, `Ki` 1/s², `k_rep` and
 //! `f_rep` m/s (the paper's "force" is a velocity command), λ m.
@@ -98,8 +102,11 @@ pub struct FieldInput<'a> {
     pub tool: Tool,
     /// The goal.
     pub goal: Goal,
-    /// The closest robot–co-worker pair.
-    pub proximity: Proximity,
+    /// The robot–co-worker pairs the repulsion acts on, each at the
+    /// distance it responds to (the paper: the one closest pair).
+    pub repulsors: &'a [Proximity],
+    /// s: scale of the attraction's joint speeds (1 = the paper's law).
+    pub attraction_scale: f64,
     /// Control period (s).
     pub dt: f64,
 }
@@ -113,9 +120,9 @@ pub struct FieldTerms {
     pub v_att: DVec3,
     /// ω_att (rad/s).
     pub w_att: DVec3,
-    /// f_rep (m/s).
+    /// f_rep (m/s); with several repulsors, the largest.
     pub f_rep: f64,
-    /// v_rep = f_rep S (m/s).
+    /// v_rep = f_rep S (m/s); with several repulsors, their sum.
     pub v_rep: DVec3,
     /// Whether v_att hit `max_tcp_speed`.
     pub saturated: bool,
@@ -155,7 +162,7 @@ impl PotentialField {
 
     /// Evaluate eq. 1–8 and write q̇ = q̇_att + q̇_rep into `qd`.
     pub fn command(&mut self, params: &FieldParams, input: &FieldInput<'_>, qd: &mut [f64]) -> FieldTerms {
-        let FieldInput { model, kinematics, tool, goal, proximity, dt } = *input;
+        let FieldInput { model, kinematics, tool, goal, repulsors, attraction_scale, dt } = *input;
         // Attraction (eq. 1–3).
         let error = tool.position - goal.position;
         let mut v_att = goal.velocity - params.kp * error - params.ki * self.integral;
@@ -173,18 +180,29 @@ impl PotentialField {
             dls::solve3(&self.tool_linear, params.lambda, v_att, qd);
             DVec3::ZERO
         };
-        // Repulsion (eq. 4–7).
-        let f_rep = params.repulsion(proximity.distance);
-        let v_rep = proximity.direction * f_rep;
-        if f_rep > 0.0 {
+        let scaled = attraction_scale < 1.0;
+        if scaled {
+            let s = attraction_scale.max(0.0);
+            qd.iter_mut().for_each(|q| *q *= s);
+        }
+        // Repulsion (eq. 4–7), summed over the repulsors.
+        let (mut f_rep, mut v_rep) = (0.0f64, DVec3::ZERO);
+        for proximity in repulsors {
+            let f = params.repulsion(proximity.distance);
+            if f == 0.0 {
+                continue;
+            }
+            let v = proximity.direction * f;
+            f_rep = f_rep.max(f);
+            v_rep += v;
             point_jacobian(model, kinematics, proximity.link, proximity.robot_point, &mut self.point_linear);
-            dls::solve3(&self.point_linear, params.lambda, v_rep, &mut self.qd_rep);
+            dls::solve3(&self.point_linear, params.lambda, v, &mut self.qd_rep);
             // Eq. 8.
             for (q, r) in qd.iter_mut().zip(&self.qd_rep) {
                 *q += r;
             }
         }
-        if f_rep == 0.0 && !saturated {
+        if f_rep == 0.0 && !saturated && !scaled {
             let limit = DVec3::splat(params.integral_limit);
             self.integral = (self.integral + error * dt).clamp(-limit, limit);
         }

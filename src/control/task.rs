@@ -275,6 +275,10 @@ pub struct TaskInput {
     pub distance: f64,
     /// Control period (s).
     pub dt: f64,
+    /// Scale of the task's clock in [0, 1] (the `ssm_scaling` strategy;
+    /// 1 = full speed): the nominal path advances `speed_scale · dt` per
+    /// step. Conveyors and dwell timers are not scaled.
+    pub speed_scale: f64,
 }
 
 impl Task {
@@ -387,12 +391,13 @@ impl PickAndPlace {
         };
         self.move_objects(input);
         let cfg = &self.config;
-        self.path.advance(self.time_scale * dt, cfg.tool_speed, cfg.tool_accel);
+        let clock = self.time_scale * input.speed_scale;
+        self.path.advance(clock * dt, cfg.tool_speed, cfg.tool_accel);
         if !avoiding {
             self.transition(input);
         }
         let (position, velocity) = self.path.sample(self.config.tool_speed, self.config.tool_accel);
-        Goal { position, velocity: velocity * self.time_scale, orientation: self.config.orientation }
+        Goal { position, velocity: velocity * clock, orientation: self.config.orientation }
     }
 
     fn move_objects(&mut self, input: &TaskInput) {

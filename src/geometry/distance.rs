@@ -60,12 +60,28 @@ pub struct DistanceQuery {
     bounds: Vec<f64>,
     /// Element indices sorted by their lower bound.
     order: Vec<usize>,
+    /// Per element: the slot of its link in [`DistanceQuery::per_link`].
+    slot_of: Vec<usize>,
+    /// Number of distinct links holding elements.
+    slots: usize,
 }
 
 impl DistanceQuery {
     /// Scratch space for `geometry` at `level`.
     pub fn new(geometry: &RobotGeometry, level: GeometryLevel) -> Self {
         let n = geometry.elements().len();
+        let mut links: Vec<LinkId> = Vec::new();
+        let slot_of = geometry
+            .elements()
+            .iter()
+            .map(|e| match links.iter().position(|l| *l == e.link) {
+                Some(k) => k,
+                None => {
+                    links.push(e.link);
+                    links.len() - 1
+                }
+            })
+            .collect();
         Self {
             level,
             world: vec![Capsule::sphere(DVec3::ZERO, 0.0); n],
@@ -73,6 +89,8 @@ impl DistanceQuery {
             parts: [(DVec3::ZERO, 0.0); BODY_PARTS],
             bounds: vec![0.0; n * BODY_PARTS],
             order: (0..n).collect(),
+            slot_of,
+            slots: links.len(),
         }
     }
 
@@ -89,6 +107,61 @@ impl DistanceQuery {
     /// Minimum distance between the robot (links at `link_poses`, world
     /// frame) and the co-worker's body.
     pub fn min_distance(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) -> Proximity {
+        self.place(geometry, link_poses, body);
+        match self.level {
+            GeometryLevel::Capsules => self.capsules(geometry, body),
+            GeometryLevel::Exact => self.exact(geometry, link_poses, body),
+        }
+    }
+
+    /// The closest pair of every robot link (that holds collision
+    /// geometry) nearer than `cutoff` (m) to the co-worker, appended to
+    /// `out` in the order the links first appear in the geometry. Each is
+    /// exact at the query's level, like [`DistanceQuery::min_distance`]; the
+    /// smallest of them is that minimum whenever it is below `cutoff`.
+    pub fn per_link(
+        &mut self,
+        geometry: &RobotGeometry,
+        link_poses: &[DAffine3],
+        body: &Body,
+        cutoff: f64,
+        out: &mut Vec<Proximity>,
+    ) {
+        self.place(geometry, link_poses, body);
+        let mut best: Vec<Best> = (0..self.slots).map(|_| Best::new()).collect();
+        for slot in best.iter_mut() {
+            slot.distance = cutoff;
+        }
+        match self.level {
+            GeometryLevel::Capsules => {
+                let (hc, hr) = self.body_sphere();
+                for i in 0..self.world.len() {
+                    let (c, r) = self.spheres[i];
+                    let b = &mut best[self.slot_of[i]];
+                    if (c - hc).length() - r - hr < b.distance {
+                        self.capsule_element(i, body, b);
+                    }
+                }
+            }
+            GeometryLevel::Exact => {
+                for i in 0..self.world.len() {
+                    for j in 0..BODY_PARTS {
+                        let b = &mut best[self.slot_of[i]];
+                        let (lb, _, _) = distance_capsule_capsule(&self.world[i], &body.parts[j]);
+                        if lb < b.distance {
+                            self.exact_pair(geometry, link_poses, body, i, j, b);
+                        }
+                    }
+                }
+            }
+        }
+        // A slot still at the cutoff found nothing nearer (its element index
+        // is then never a real match: `Best::new` is replaced on a hit).
+        out.extend(best.into_iter().filter(|b| b.distance < cutoff).map(|b| b.finish(geometry, &self.world, body)));
+    }
+
+    /// Place the robot elements and refresh the bounding spheres.
+    fn place(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) {
         for ((w, s), e) in self.world.iter_mut().zip(self.spheres.iter_mut()).zip(geometry.elements()) {
             *w = e.proxy.transformed(&link_poses[e.link.0]);
             *s = (w.center(), w.bounding_radius());
@@ -96,14 +169,10 @@ impl DistanceQuery {
         for (s, p) in self.parts.iter_mut().zip(body.parts.iter()) {
             *s = (p.center(), p.bounding_radius());
         }
-        match self.level {
-            GeometryLevel::Capsules => self.capsules(geometry, body),
-            GeometryLevel::Exact => self.exact(geometry, link_poses, body),
-        }
     }
 
-    fn capsules(&mut self, geometry: &RobotGeometry, body: &Body) -> Proximity {
-        // One sphere around the whole body, from the parts' spheres.
+    /// One sphere around the whole body, from the parts' spheres.
+    fn body_sphere(&self) -> (DVec3, f64) {
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         for (c, r) in &self.parts {
             lo = lo.min(*c - *r);
@@ -111,6 +180,11 @@ impl DistanceQuery {
         }
         let hc = (lo + hi) * 0.5;
         let hr = self.parts.iter().map(|(c, r)| (*c - hc).length() + r).fold(0.0, f64::max);
+        (hc, hr)
+    }
+
+    fn capsules(&mut self, geometry: &RobotGeometry, body: &Body) -> Proximity {
+        let (hc, hr) = self.body_sphere();
         for (i, (c, r)) in self.spheres.iter().enumerate() {
             self.bounds[i] = (*c - hc).length() - r - hr;
         }

@@ -5,10 +5,13 @@
 //! Columns (n = number of actuated joints):
 //! `t, q1..qn, qd1..qdn, tcp_x, tcp_y, tcp_z, tcp_vx, tcp_vy, tcp_vz,
 //! goal_x, goal_y, goal_z, human_x, human_y, human_z, human_heading,
-//! human_speed, d_min, pr_x, pr_y, pr_z, po_x, po_y, po_z, link, part,
-//! f_rep, state, cycles, object_x, object_y, object_z`.
+//! human_speed, d_min, d0, pr_x, pr_y, pr_z, po_x, po_y, po_z, s_p,
+//! ssm_margin, ssm_scale, link, part, f_rep, state, cycles, object_x,
+//! object_y, object_z`.
 //! `human_*` is the co-worker's reference point; `pr_*`/`po_*` are P_r and
-//! P_o; `object_*` is the object the task is working on (empty when none).
+//! P_o; `s_p` is the ISO/TS 15066 protective separation distance,
+//! `ssm_margin` = d_min − s_p and `ssm_scale` the `ssm_scaling` strategy's
+//! speed scale (1 for other strategies); `object_*` is the object the task is working on (empty when none).
 //! Units: s, rad (or m), m, m/s, rad.
 //!
 //! Formatting and writing run on a worker thread: the simulation thread only
@@ -53,6 +56,9 @@ pub fn columns(dof: usize) -> Vec<String> {
         "po_x",
         "po_y",
         "po_z",
+        "s_p",
+        "ssm_margin",
+        "ssm_scale",
         "link",
         "part",
         "f_rep",
@@ -73,9 +79,9 @@ const BATCH_ROWS: usize = 1024;
 const BATCHES: usize = 4;
 
 /// Numbers before the `link` column: t, q, qd, tcp, tcp_v, goal, human xyz,
-/// heading, speed, d_min, d0, P_r, P_o.
+/// heading, speed, d_min, d0, P_r, P_o, S_p, margin, scale.
 fn head_width(dof: usize) -> usize {
-    1 + 2 * dof + 3 * 4 + 2 + 2 + 6
+    1 + 2 * dof + 3 * 4 + 2 + 2 + 6 + 3
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -194,6 +200,7 @@ impl FrameSink for TraceWriter {
         v.extend_from_slice(&[fr.motion.heading, fr.motion.speed, fr.proximity.distance, fr.d0]);
         v.extend_from_slice(&fr.proximity.robot_point.to_array());
         v.extend_from_slice(&fr.proximity.human_point.to_array());
+        v.extend_from_slice(&[fr.ssm.s_p, fr.ssm.margin, fr.ssm.scale]);
         debug_assert_eq!(v.len() - start, self.width);
         let object = [ObjectState::Carried, ObjectState::Waiting, ObjectState::OnConveyorA]
             .iter()

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 pub use render_spec::RenderSpec;
 pub use schema::ScenarioFile;
-pub use validate::{HomePose, HumanSpec, LayoutSpec, RobotSpec, SwitchSpec, TaskSpec};
+pub use validate::{HomePose, HumanSpec, LayoutSpec, RobotSpec, SafetySpec, SwitchSpec, TaskSpec};
 
 use crate::control::FieldParams;
 use crate::geometry::GeometryLevel;
@@ -46,6 +46,10 @@ pub struct Scenario {
     pub controller: FieldParams,
     /// Distance geometry level.
     pub geometry: GeometryLevel,
+    /// Avoidance strategy.
+    pub strategy: crate::control::Strategy,
+    /// SSM monitoring parameters.
+    pub safety: SafetySpec,
     /// Co-worker.
     pub human: HumanSpec,
     /// Task.

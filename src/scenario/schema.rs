@@ -35,6 +35,9 @@ pub struct ScenarioFile {
     /// `[task]`.
     #[serde(default)]
     pub task: TaskSection,
+    /// `[safety]`: ISO/TS 15066 speed and separation monitoring.
+    #[serde(default)]
+    pub safety: SafetySection,
     /// `[cell]`: furniture drawn in the scene.
     #[serde(default)]
     pub cell: CellSection,
@@ -156,6 +159,19 @@ pub struct ControllerSection {
     pub max_tcp_speed: f64,
     /// Distance geometry: `capsules` (default) or `exact`.
     pub geometry: GeometryLevel,
+    /// Avoidance strategy (default `paper`).
+    pub strategy: StrategyKind,
+    /// `ssm_scaling`: the SSM margin (m) at and above which the task runs
+    /// at full speed; below it the attraction scales with margin / band.
+    /// Default 0.5.
+    pub ssm_slow_band: f64,
+    /// `ssm_scaling`: after a protective stop, the margin (m) the
+    /// separation must regain before the task resumes. Default 0.1.
+    pub ssm_resume_margin: f64,
+    /// `predictive`: how far ahead (s) the co-worker's approach is
+    /// anticipated: the repulsion acts on d_min − v_approach · this.
+    /// Default 0.5.
+    pub predict_time: f64,
 }
 
 impl Default for ControllerSection {
@@ -171,6 +187,77 @@ impl Default for ControllerSection {
             integral_limit: 0.2,
             max_tcp_speed: 1.0,
             geometry: GeometryLevel::Capsules,
+            strategy: StrategyKind::Paper,
+            ssm_slow_band: 0.5,
+            ssm_resume_margin: 0.1,
+            predict_time: 0.5,
+        }
+    }
+}
+
+/// `controller.strategy`: how the controller avoids the co-worker.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StrategyKind {
+    /// The paper's single closest-point repulsion (eq. 1–8).
+    #[default]
+    Paper,
+    /// Repulsion at the closest point of every link, summed.
+    MultiPoint,
+    /// The paper's law with the task's speed scaled by the SSM margin and
+    /// a protective stop below it.
+    SsmScaling,
+    /// The paper's law on a distance shortened by the co-worker's approach.
+    Predictive,
+}
+
+impl StrategyKind {
+    /// Every strategy, in documentation order.
+    pub const ALL: [StrategyKind; 4] =
+        [StrategyKind::Paper, StrategyKind::MultiPoint, StrategyKind::SsmScaling, StrategyKind::Predictive];
+
+    /// The name used in scenarios and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            StrategyKind::Paper => "paper",
+            StrategyKind::MultiPoint => "multi_point",
+            StrategyKind::SsmScaling => "ssm_scaling",
+            StrategyKind::Predictive => "predictive",
+        }
+    }
+}
+
+/// `[safety]`: the parameters of ISO/TS 15066 speed and separation
+/// monitoring (see `safety::ssm`). Monitoring never changes the motion
+/// unless `controller.strategy = "ssm_scaling"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SafetySection {
+    /// v_h: the co-worker's speed towards the robot assumed in S_p (m/s).
+    /// Default 1.6 (ISO/TS 15066 when not measured).
+    pub human_speed: f64,
+    /// T_r: the robot system's reaction time (s). Default 0.1.
+    pub reaction_time: f64,
+    /// Joint decelerations of a stop (rad/s² or m/s²), one value or one
+    /// per joint. Default: the robot's acceleration limits.
+    pub stop_decel: Option<OneOrMany>,
+    /// C: intrusion distance (m). Default 0: the whole body is sensed.
+    pub intrusion: f64,
+    /// Z_d: the co-worker sensing's position uncertainty (m). Default 0.05.
+    pub sensor_uncertainty: f64,
+    /// Z_r: the robot's position uncertainty (m). Default 0.02.
+    pub robot_uncertainty: f64,
+}
+
+impl Default for SafetySection {
+    fn default() -> Self {
+        Self {
+            human_speed: 1.6,
+            reaction_time: 0.1,
+            stop_decel: None,
+            intrusion: 0.0,
+            sensor_uncertainty: 0.05,
+            robot_uncertainty: 0.02,
         }
     }
 }

@@ -3,9 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use super::schema::{ConveyorEntry, Gain3, HumanSection, MotionKind, OneOrMany, ScenarioFile, TaskMode};
+use super::schema::{
+    ConveyorEntry, Gain3, HumanSection, MotionKind, OneOrMany, SafetySection, ScenarioFile, StrategyKind, TaskMode,
+};
 use super::{Issue, Scenario};
-use crate::control::{Conveyor, FieldParams};
+use crate::control::{Conveyor, FieldParams, SsmScaling, Strategy};
 use crate::geometry::GeometryLevel;
 use crate::human::{Gait, MotionSpec, RandomWalk, Waypoint};
 use crate::math::{DVec2, DVec3};
@@ -23,6 +25,25 @@ pub struct RobotSpec {
     pub max_joint_accel: OneOrMany,
     /// First-order lag of the joint drives (s; 0 = ideal).
     pub drive_time_constant: f64,
+}
+
+/// The `[safety]` part of a scenario: the SSM parameters, with the stop
+/// decelerations as written (resolved against the robot when the world is
+/// built; `None`: the robot's acceleration limits).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SafetySpec {
+    /// v_h (m/s).
+    pub human_speed: f64,
+    /// T_r (s).
+    pub reaction_time: f64,
+    /// Stop decelerations (rad/s² or m/s²).
+    pub stop_decel: Option<OneOrMany>,
+    /// C (m).
+    pub intrusion: f64,
+    /// Z_d (m).
+    pub sensor_uncertainty: f64,
+    /// Z_r (m).
+    pub robot_uncertainty: f64,
 }
 
 /// The co-worker part of a scenario.
@@ -286,6 +307,20 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         max_tcp_speed: c.positive("controller.max_tcp_speed", k.max_tcp_speed),
     };
     let geometry: GeometryLevel = k.geometry;
+    // Every strategy's keys are checked, whichever is chosen: a wrong value
+    // should not wait for the strategy to change.
+    let slow_band = c.positive("controller.ssm_slow_band", k.ssm_slow_band);
+    let resume_margin = c.nonneg("controller.ssm_resume_margin", k.ssm_resume_margin);
+    let predict_time = c.nonneg("controller.predict_time", k.predict_time);
+    let strategy = match k.strategy {
+        StrategyKind::Paper => Strategy::Paper,
+        StrategyKind::MultiPoint => Strategy::MultiPoint,
+        StrategyKind::SsmScaling => Strategy::SsmScaling(SsmScaling { slow_band, resume_margin }),
+        StrategyKind::Predictive => Strategy::Predictive { predict_time },
+    };
+
+    // [safety]
+    let safety = safety(&mut c, &file.safety);
 
     // [human]
     let human = human(&mut c, &file.human);
@@ -416,6 +451,8 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         robot,
         controller,
         geometry,
+        strategy,
+        safety,
         human,
         task,
         trace_every: file.output.trace_every,
@@ -424,6 +461,28 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         file,
         origin: Default::default(),
     })
+}
+
+fn safety(c: &mut Checker, s: &SafetySection) -> SafetySpec {
+    match &s.stop_decel {
+        Some(OneOrMany::One(v)) => {
+            c.positive("safety.stop_decel", *v);
+        }
+        Some(OneOrMany::Many(vs)) => {
+            for (i, v) in vs.iter().enumerate() {
+                c.positive(&format!("safety.stop_decel[{i}]"), *v);
+            }
+        }
+        None => {}
+    }
+    SafetySpec {
+        human_speed: c.nonneg("safety.human_speed", s.human_speed),
+        reaction_time: c.nonneg("safety.reaction_time", s.reaction_time),
+        stop_decel: s.stop_decel.clone(),
+        intrusion: c.nonneg("safety.intrusion", s.intrusion),
+        sensor_uncertainty: c.nonneg("safety.sensor_uncertainty", s.sensor_uncertainty),
+        robot_uncertainty: c.nonneg("safety.robot_uncertainty", s.robot_uncertainty),
+    }
 }
 
 const DEFAULT_CONVEYOR: Conveyor = Conveyor { start: DVec2::ZERO, end: DVec2::X, height: 0.8, width: 0.5, speed: 0.25 };

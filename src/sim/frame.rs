@@ -6,6 +6,7 @@ use crate::control::{FieldTerms, Object, TaskState};
 use crate::geometry::Proximity;
 use crate::human::{Body, MotionSample};
 use crate::math::{DAffine3, DVec3};
+use crate::safety::SsmState;
 
 /// The state at step `k` (time `t = k · dt`) and the command applied from
 /// `t` to `t + dt`. All positions in the world (robot base) frame, m; joint
@@ -46,6 +47,8 @@ pub struct Frame<'a> {
     pub speed_scale: f64,
     /// The repulsion activation distance d0 in effect (m).
     pub d0: f64,
+    /// ISO/TS 15066 speed and separation monitoring of this step.
+    pub ssm: SsmState,
 }
 
 /// Something that consumes frames (a trace file, a summary, a renderer).

@@ -60,6 +60,18 @@ pub struct Summary {
     pub min_tcp_separation_m: Separation,
     /// Steps with d_min ≤ 0.
     pub collision_steps: u64,
+    /// ISO/TS 15066: time with d_min < S_p, the protective separation
+    /// distance (s).
+    pub time_below_sp_s: f64,
+    /// Steps with d_min < S_p.
+    pub ssm_violation_steps: u64,
+    /// Smallest separation margin d_min − S_p (m; negative: S_p was
+    /// violated).
+    pub worst_ssm_margin_m: f64,
+    /// When it happened (s).
+    pub worst_ssm_margin_time_s: f64,
+    /// Time in a protective stop (`ssm_scaling`: speed scale 0) (s).
+    pub protective_stop_time_s: f64,
     /// Largest TCP speed (m/s).
     pub max_tcp_speed_mps: f64,
     /// Largest TCP acceleration, |Δv|/dt between steps (m/s²).
@@ -129,6 +141,10 @@ pub struct SummaryBuilder {
     min_part: &'static str,
     sep: Separation,
     collisions: u64,
+    ssm_violations: u64,
+    worst_margin: f64,
+    worst_margin_time: f64,
+    stop_steps: u64,
     max_speed: f64,
     max_accel: f64,
     max_ratio: f64,
@@ -153,6 +169,10 @@ impl SummaryBuilder {
             min_part: "",
             sep: Separation { x: f64::INFINITY, y: f64::INFINITY, xy: f64::INFINITY },
             collisions: 0,
+            ssm_violations: 0,
+            worst_margin: f64::INFINITY,
+            worst_margin_time: 0.0,
+            stop_steps: 0,
             max_speed: 0.0,
             max_accel: 0.0,
             max_ratio: 0.0,
@@ -191,6 +211,11 @@ impl SummaryBuilder {
             min_distance_part: self.min_part.to_string(),
             min_tcp_separation_m: self.sep,
             collision_steps: self.collisions,
+            time_below_sp_s: self.ssm_violations as f64 * dt,
+            ssm_violation_steps: self.ssm_violations,
+            worst_ssm_margin_m: self.worst_margin,
+            worst_ssm_margin_time_s: self.worst_margin_time,
+            protective_stop_time_s: self.stop_steps as f64 * dt,
             max_tcp_speed_mps: self.max_speed,
             max_tcp_accel_mps2: self.max_accel,
             max_joint_speed_ratio: self.max_ratio,
@@ -223,6 +248,17 @@ impl FrameSink for SummaryBuilder {
         }
         if d <= 0.0 {
             self.collisions += 1;
+        }
+        let m = f.ssm.margin;
+        if m < 0.0 {
+            self.ssm_violations += 1;
+        }
+        if m < self.worst_margin {
+            self.worst_margin = m;
+            self.worst_margin_time = f.time;
+        }
+        if f.ssm.scale == 0.0 {
+            self.stop_steps += 1;
         }
         let r = f.body.reference;
         let gap = f.tcp - r;

@@ -8,13 +8,14 @@
 use std::sync::Arc;
 
 use crate::control::{
-    AvoidSwitch, FieldInput, FieldParams, FieldTerms, Goal, Limits, PickPlaceConfig, PotentialField, Task, TaskInput,
-    TaskState, Tool, limit_joint_velocity,
+    AvoidSwitch, FieldInput, FieldParams, FieldTerms, Goal, Limits, PickPlaceConfig, PotentialField, SsmGate, Strategy,
+    Task, TaskInput, TaskState, Tool, anticipate, limit_joint_velocity,
 };
 use crate::geometry::{DistanceQuery, GeometryLevel, Proximity, RobotGeometry};
 use crate::human::{Body, Human, MotionSample, Trajectory};
 use crate::math::{DVec3, quat_of};
-use crate::robot::{JointKind, KinematicState, LinkId, RobotModel, forward_kinematics};
+use crate::robot::{JointKind, KinematicState, LinkId, RobotModel, forward_kinematics, point_jacobian};
+use crate::safety::{SsmParams, SsmState, protective_distance};
 use crate::scenario::schema::OneOrMany;
 use crate::scenario::{HomePose, Scenario, TaskSpec};
 
@@ -35,6 +36,8 @@ pub struct World {
     tcp_offset: DVec3,
     home_q: Vec<f64>,
     drive_tau: f64,
+    strategy: Strategy,
+    ssm: SsmParams,
     // ---- dynamic ----
     step: u64,
     q: Vec<f64>,
@@ -42,6 +45,11 @@ pub struct World {
     field: PotentialField,
     task: Task,
     distance: DistanceQuery,
+    gate: SsmGate,
+    /// Scratch: the repulsors of this step.
+    repulsors: Vec<Proximity>,
+    /// Scratch: the position Jacobian at P_r.
+    pr_jacobian: Vec<DVec3>,
     // ---- the last step's observation (what `frame()` shows) ----
     last: Observation,
 }
@@ -62,6 +70,7 @@ struct Observation {
     state: TaskState,
     speed_scale: f64,
     d0: f64,
+    ssm: SsmState,
 }
 
 fn invalid(scenario: &Scenario, key: &str, value: Option<String>, reason: String) -> SimError {
@@ -104,6 +113,7 @@ impl World {
         model.set_acceleration_limits(&accel);
 
         let home_q = home_pose(scenario, &model)?;
+        let ssm = ssm_params(scenario, &accel)?;
         let geometry = RobotGeometry::new(&model)
             .map_err(|source| SimError::Geometry { scenario: scenario.path.clone(), source: Box::new(source) })?;
         let trajectory = Trajectory::compile(&scenario.human.motion, scenario.human.gait, scenario.duration);
@@ -162,6 +172,7 @@ impl World {
             state: task.state(),
             speed_scale: 1.0,
             d0: scenario.controller.d0,
+            ssm: SsmState::default(),
         };
         Ok(Self {
             field: PotentialField::new(n),
@@ -176,6 +187,11 @@ impl World {
             step: 0,
             task,
             distance,
+            gate: SsmGate::default(),
+            repulsors: Vec::new(),
+            pr_jacobian: vec![DVec3::ZERO; n],
+            strategy: scenario.strategy,
+            ssm,
             last,
             model: Arc::new(model),
             geometry: Arc::new(geometry),
@@ -198,14 +214,41 @@ impl World {
         let tip = *obs.kin.link_pose(self.tool_link);
         let tcp = tip.transform_point3(self.tcp_offset);
         obs.proximity = self.distance.min_distance(&self.geometry, obs.kin.link_poses(), &obs.body);
-        let goal =
-            self.task.update(&TaskInput { tcp, tool_z: tip.matrix3.z_axis, distance: obs.proximity.distance, dt });
+        obs.ssm = monitor(&self.model, &self.ssm, &self.qd_prev, &mut self.pr_jacobian, &obs.kin, &obs.proximity);
+        let scale = match &self.strategy {
+            Strategy::SsmScaling(p) => self.gate.scale(p, obs.ssm.margin),
+            _ => 1.0,
+        };
+        obs.ssm.scale = scale;
+        self.repulsors.clear();
+        match self.strategy {
+            Strategy::Paper | Strategy::SsmScaling(_) => self.repulsors.push(obs.proximity),
+            Strategy::MultiPoint => self.distance.per_link(
+                &self.geometry,
+                obs.kin.link_poses(),
+                &obs.body,
+                self.params.d0,
+                &mut self.repulsors,
+            ),
+            Strategy::Predictive { predict_time } => {
+                let v = obs.motion.velocity.extend(0.0);
+                self.repulsors.push(anticipate(&obs.proximity, v, predict_time));
+            }
+        }
+        let goal = self.task.update(&TaskInput {
+            tcp,
+            tool_z: tip.matrix3.z_axis,
+            distance: obs.proximity.distance,
+            dt,
+            speed_scale: scale,
+        });
         let input = FieldInput {
             model: &self.model,
             kinematics: &obs.kin,
             tool: Tool { link: self.tool_link, position: tcp, rotation: quat_of(&tip) },
             goal,
-            proximity: obs.proximity,
+            repulsors: &self.repulsors,
+            attraction_scale: scale,
             dt,
         };
         obs.terms = self.field.command(&self.params, &input, &mut obs.qd);
@@ -231,6 +274,16 @@ impl World {
         self.step = k + 1;
     }
 
+    /// The avoidance strategy.
+    pub fn strategy(&self) -> Strategy {
+        self.strategy
+    }
+
+    /// The SSM parameters.
+    pub fn ssm_params(&self) -> &SsmParams {
+        &self.ssm
+    }
+
     /// The last step's frame (step 0 before any step: the initial state).
     pub fn frame(&self) -> Frame<'_> {
         let o = &self.last;
@@ -252,6 +305,7 @@ impl World {
             objects: self.task.objects(),
             speed_scale: o.speed_scale,
             d0: o.d0,
+            ssm: o.ssm,
         }
     }
 
@@ -322,6 +376,52 @@ impl World {
         let t = self.time();
         self.human.redirect(t, target, speed, resume);
     }
+}
+
+/// ISO/TS 15066 monitoring of one step: S_p from the joint speeds the robot
+/// moves at (the last command, q̇_{k−1}) and the speed of P_r towards P_o,
+/// `v_r = (J_{P_r} q̇_{k−1}) · (−S)`. `jacobian` is scratch space.
+fn monitor(
+    model: &RobotModel,
+    params: &SsmParams,
+    qd: &[f64],
+    jacobian: &mut [DVec3],
+    kin: &KinematicState,
+    p: &Proximity,
+) -> SsmState {
+    point_jacobian(model, kin, p.link, p.robot_point, jacobian);
+    let v = jacobian.iter().zip(qd).map(|(c, q)| *c * *q).sum::<DVec3>();
+    let robot_speed = -v.dot(p.direction);
+    let s = protective_distance(params, qd, robot_speed);
+    SsmState { s_p: s.total, margin: p.distance - s.total, robot_speed, stop_time: s.stop_time, scale: 1.0 }
+}
+
+/// The SSM parameters of a scenario for a robot whose acceleration limits
+/// are `accel` (the default stop decelerations).
+fn ssm_params(scenario: &Scenario, accel: &[f64]) -> Result<SsmParams, SimError> {
+    let s = &scenario.safety;
+    let n = accel.len();
+    let stop_decel = match &s.stop_decel {
+        None => accel.to_vec(),
+        Some(OneOrMany::One(a)) => vec![*a; n],
+        Some(OneOrMany::Many(v)) if v.len() == n => v.clone(),
+        Some(OneOrMany::Many(v)) => {
+            return Err(invalid(
+                scenario,
+                "safety.stop_decel",
+                None,
+                format!("has {} values, the robot has {n} actuated joints", v.len()),
+            ));
+        }
+    };
+    Ok(SsmParams {
+        human_speed: s.human_speed,
+        reaction_time: s.reaction_time,
+        stop_decel,
+        intrusion: s.intrusion,
+        sensor_uncertainty: s.sensor_uncertainty,
+        robot_uncertainty: s.robot_uncertainty,
+    })
 }
 
 fn home_pose(scenario: &Scenario, model: &RobotModel) -> Result<Vec<f64>, SimError> {
