@@ -67,5 +67,6 @@ pub mod safety;
 pub mod scenario;
 pub mod session;
 pub mod sim;
+pub mod sweep;
 #[cfg(feature = "viewer")]
 pub mod viewer;

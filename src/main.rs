@@ -1,6 +1,8 @@
 //! The `safecell` command line. Thin: parsing, progress display and
 //! printing; all work happens in the library.
 
+mod cli;
+
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -77,6 +79,41 @@ Needs a display (X11 or Wayland); without one it exits with status 2 and says so
   xvfb-run -a safecell view scenarios/test1.toml --exit-after-frames 60 --screenshot out/view.png"
     )]
     View(ViewArgs),
+    /// Monte Carlo sweep: many headless runs over co-worker behaviours and varied keys.
+    #[command(
+        long_about = "Run a scenario headless N times per combination of the --vary values, in parallel: each \
+run's random co-worker motion comes from (--seed, run index), so the results do not depend on --jobs or \
+--shard, and every combination meets the same co-workers. Writes DIR/results.csv (one row per run: varied \
+values, seed, min distance, collision steps, time below the ISO/TS 15066 protective separation distance S_p, \
+worst margin d_min - S_p, cycles, time in avoidance and in protective stop), DIR/summary.json (per combination: \
+percentiles of the min distance, collision and SSM violation rates with 95 % intervals, throughput in cycles \
+per minute), DIR/sweep.json (what was run, for merging) and DIR/plots/. Prints the summary as a table.\n\n\
+Large sweeps: run shards 0/N .. N-1/N on different machines (deploy/ has a Slurm job array and a Kubernetes \
+Indexed Job) and combine them with `safecell merge`.",
+        after_help = "Examples:\n  safecell sweep scenarios/test3.toml --runs 1000\n  \
+safecell sweep scenarios/test3.toml --runs 200 --vary controller.d0=0.6:1.4:0.2\n  \
+safecell sweep scenarios/test3.toml --runs 100 --vary controller.k_rep=0.4,0.8 --vary safety.reaction_time=0.1,0.3\n  \
+safecell sweep scenarios/test3.toml --runs 1000 --shard 2/8 --out out/sweep/shard2"
+    )]
+    Sweep(cli::sweep::SweepArgs),
+    /// Combine sweep shards into one result (results.csv, summary.json, plots).
+    #[command(
+        long_about = "Combine the folders written by `safecell sweep --shard I/N` for I = 0..N-1 into DIR: the \
+same results.csv and summary.json as the unsharded sweep. Every shard must be given exactly once, all from the \
+same scenario text, --set, --runs, --seed and --vary.",
+        after_help = "Example:\n  safecell merge out/sweep/shard0 out/sweep/shard1 out/sweep/shard2 out/sweep/shard3 --out out/sweep/all"
+    )]
+    Merge(cli::sweep::MergeArgs),
+    /// Compare avoidance strategies on the same co-worker behaviours.
+    #[command(
+        long_about = "Run a scenario N times with each strategy of --strategies (controller.strategy: paper, \
+multi_point, ssm_scaling, predictive), every strategy meeting the same N co-worker behaviours. Writes what \
+`sweep` writes plus DIR/compare.md, and prints a table of safety (collision and SSM violation rates, min \
+distances, margins) against productivity (cycles per minute).",
+        after_help = "Examples:\n  safecell compare scenarios/test3.toml --runs 1000\n  \
+safecell compare scenarios/test3.toml --strategies paper,ssm_scaling --runs 200 --set safety.reaction_time=0.2"
+    )]
+    Compare(cli::sweep::CompareArgs),
     /// Redraw the plots of an existing trace (no simulation).
     #[command(
         long_about = "Draw the plots of a trace.csv into DIR (PNG and SVG): TCP and co-worker along X and Y, \
@@ -295,6 +332,9 @@ fn main() -> ExitCode {
         Command::Paper(args) => cmd_paper(args),
         Command::Check(args) => cmd_check(args),
         Command::Kin(args) => cmd_kin(args),
+        Command::Sweep(args) => cli::sweep::cmd_sweep(args),
+        Command::Merge(args) => cli::sweep::cmd_merge(args),
+        Command::Compare(args) => cli::sweep::cmd_compare(args),
     };
     match result {
         Ok(code) => code,

@@ -19,12 +19,12 @@ pub type DrawResult = Result<(), String>;
 /// A figure that can draw on any backend.
 pub trait Figure {
     /// File stem, e.g. `min_distance`.
-    fn name(&self) -> &'static str;
+    fn name(&self) -> &str;
     /// Draw onto `root`.
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
 }
 
-fn e<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T, String> {
+pub(crate) fn e<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T, String> {
     r.map_err(|e| e.to_string())
 }
 
@@ -68,7 +68,7 @@ fn width(n: usize) -> u32 {
 }
 
 /// Tick labels without "-0.0" and with as many decimals as the span needs.
-fn tick_formatter(span: f64) -> impl Fn(&f64) -> String {
+pub(crate) fn tick_formatter(span: f64) -> impl Fn(&f64) -> String {
     let decimals =
         if span > 0.0 && span.is_finite() { (1.0 - (span / 2.0).log10().floor()).clamp(0.0, 6.0) } else { 1.0 };
     let decimals = decimals as usize;
@@ -82,7 +82,7 @@ fn tick_formatter(span: f64) -> impl Fn(&f64) -> String {
     }
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
         lo = lo.min(v);
@@ -95,17 +95,17 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-const BLUE_: RGBColor = RGBColor(31, 119, 180);
-const ORANGE_: RGBColor = RGBColor(255, 127, 14);
-const GREEN_: RGBColor = RGBColor(44, 160, 44);
-const RED_: RGBColor = RGBColor(214, 39, 40);
-const GREY_: RGBColor = RGBColor(110, 110, 110);
+pub(crate) const BLUE_: RGBColor = RGBColor(31, 119, 180);
+pub(crate) const ORANGE_: RGBColor = RGBColor(255, 127, 14);
+pub(crate) const GREEN_: RGBColor = RGBColor(44, 160, 44);
+pub(crate) const RED_: RGBColor = RGBColor(214, 39, 40);
+pub(crate) const GREY_: RGBColor = RGBColor(110, 110, 110);
 
-fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+pub(crate) fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
 }
 
-fn title_font() -> (&'static str, u32) {
+pub(crate) fn title_font() -> (&'static str, u32) {
     ("sans-serif", 26)
 }
 
@@ -146,9 +146,9 @@ fn time_chart<'a, DB: DrawingBackend>(
 }
 
 /// Extra room above the data, as a fraction of its range, for the legend.
-const LEGEND_HEADROOM: f64 = 0.28;
+pub(crate) const LEGEND_HEADROOM: f64 = 0.28;
 
-fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
 ) -> DrawResult {
     e(chart
@@ -406,7 +406,7 @@ pub struct StateTimeline<'a> {
 }
 
 /// Series colours: no red, which marks limits, contact and Avoid.
-const COLORS: [RGBColor; 7] = [
+pub(crate) const COLORS: [RGBColor; 7] = [
     BLUE_,
     ORANGE_,
     GREEN_,

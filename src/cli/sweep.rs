@@ -1,0 +1,236 @@
+//! `safecell sweep`, `merge` and `compare`: argument parsing, the progress
+//! bar and printing; the work is in `safecell::sweep`.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Result;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use safecell::scenario::schema::StrategyKind;
+use safecell::sweep::{self, Shard, SweepConfig, SweepPlan, Vary, Written};
+
+/// Arguments shared by `sweep` and `compare`.
+#[derive(Args, Debug)]
+pub struct RunsArgs {
+    /// Runs per combination (each with its own co-worker behaviour).
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    runs: u64,
+    /// Seed of the co-worker behaviours: run r uses a seed derived from (SEED, r).
+    #[arg(long, value_name = "SEED", default_value_t = 1)]
+    seed: u64,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_name = "J", default_value_t = 0)]
+    jobs: usize,
+    /// Run only shard I of N (0-based: 0/4 .. 3/4); combine the shards with `safecell merge`.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    shard: Option<Shard>,
+    /// Override a scenario key for every run, e.g. --set sim.duration=60 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Resolve package://NAME/ in the robot's URDF to DIR (repeatable).
+    #[arg(long = "package-path", value_name = "NAME=DIR")]
+    package_path: Vec<String>,
+    /// Print nothing but errors and the final table.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// `safecell sweep`.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Vary a key: KEY=START:STOP:STEP or KEY=A,B,C (repeatable: every combination runs).
+    #[arg(long, value_name = "KEY=SPEC", value_parser = parse_vary)]
+    vary: Vec<Vary>,
+    #[command(flatten)]
+    runs: RunsArgs,
+    /// Output directory [default: out/sweep/<scenario file stem>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// `safecell compare`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Strategies to compare, comma-separated.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        value_parser = parse_strategy,
+        default_value = "paper,multi_point,ssm_scaling,predictive"
+    )]
+    strategies: Vec<StrategyKind>,
+    #[command(flatten)]
+    runs: RunsArgs,
+    /// Output directory [default: out/compare/<scenario file stem>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// `safecell merge`.
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// Shard folders written by `safecell sweep --shard I/N`.
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Output directory for the merged results.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+/// clap names the option and the value itself: pass on the reason only.
+fn reason(e: sweep::SweepError) -> String {
+    match e {
+        sweep::SweepError::Vary { reason, .. } | sweep::SweepError::Shard { reason, .. } => reason,
+        other => other.to_string(),
+    }
+}
+
+fn parse_vary(s: &str) -> std::result::Result<Vary, String> {
+    s.parse::<Vary>().map_err(reason)
+}
+
+fn parse_shard(s: &str) -> std::result::Result<Shard, String> {
+    s.parse::<Shard>().map_err(reason)
+}
+
+fn parse_strategy(s: &str) -> std::result::Result<StrategyKind, String> {
+    StrategyKind::ALL.into_iter().find(|k| k.name() == s.trim()).ok_or_else(|| {
+        let names: Vec<&str> = StrategyKind::ALL.iter().map(|k| k.name()).collect();
+        format!("unknown strategy \"{s}\": expected one of {}", names.join(", "))
+    })
+}
+
+fn default_out(kind: &str, scenario: &Path) -> PathBuf {
+    let stem = scenario.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "run".into());
+    PathBuf::from("out").join(kind).join(stem)
+}
+
+fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> Result<SweepConfig> {
+    let packages = a
+        .package_path
+        .iter()
+        .map(|p| safecell::robot::PackageMap::parse_entry(p).map_err(|e| anyhow::anyhow!("--package-path: {e}")))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(SweepConfig {
+        scenario,
+        overrides: a.set.clone(),
+        packages,
+        runs: a.runs,
+        seed: a.seed,
+        vary,
+        jobs: a.jobs,
+        shard: a.shard.unwrap_or(Shard::ALL),
+    })
+}
+
+/// Run a plan with a progress bar over runs; print where the files went.
+fn execute(plan: &SweepPlan, out: &Path, quiet: bool) -> Result<Written> {
+    let meta = plan.meta();
+    let episodes = meta.episodes;
+    if !quiet {
+        let shard = if meta.shard_count > 1 {
+            format!(" (shard {}/{} of {})", meta.shards[0], meta.shard_count, meta.episodes_total)
+        } else {
+            String::new()
+        };
+        let combos = meta.durations_s.len();
+        eprintln!(
+            "{}: {episodes} runs{shard}: {combos} combination{} x {} runs of {} s",
+            meta.scenario_name,
+            if combos == 1 { "" } else { "s" },
+            meta.runs,
+            meta.durations_s.first().copied().unwrap_or(0.0)
+        );
+        if !meta.random_motion && meta.runs > 1 {
+            eprintln!(
+                "note: the co-worker's motion is not random: the {} runs of each combination are identical",
+                meta.runs
+            );
+        }
+    }
+    let bar = ProgressBar::with_draw_target(Some(episodes), ProgressDrawTarget::hidden());
+    if !quiet && std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let start = Instant::now();
+    let rows = plan.run(&|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
+    let written = plan.write(out, &rows)?;
+    if !quiet {
+        eprintln!(
+            "{episodes} runs in {secs:.1} s ({:.2} runs/s); wrote {}, {} and {} plots",
+            episodes as f64 / secs.max(1e-9),
+            written.results.display(),
+            written.summary.display(),
+            written.plots.len() / 2
+        );
+    }
+    Ok(written)
+}
+
+/// `safecell sweep`.
+pub fn cmd_sweep(args: SweepArgs) -> Result<ExitCode> {
+    let out = args.out.clone().unwrap_or_else(|| default_out("sweep", &args.scenario));
+    let plan = SweepPlan::new(config(args.scenario, args.vary, &args.runs)?)?;
+    let written = execute(&plan, &out, args.runs.quiet)?;
+    println!("{}", sweep::table_markdown(&written.summary_data));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `safecell compare`.
+pub fn cmd_compare(args: CompareArgs) -> Result<ExitCode> {
+    let out = args.out.clone().unwrap_or_else(|| default_out("compare", &args.scenario));
+    let mut names: Vec<&str> = Vec::new();
+    for s in &args.strategies {
+        if names.contains(&s.name()) {
+            anyhow::bail!("--strategies: \"{}\" is listed twice", s.name());
+        }
+        names.push(s.name());
+    }
+    let vary = Vary { key: "controller.strategy".into(), values: names.iter().map(|s| s.to_string()).collect() };
+    if args.runs.set.iter().any(|s| s.trim_start().starts_with("controller.strategy")) {
+        anyhow::bail!("--set controller.strategy: compare sets the strategy itself; use --strategies");
+    }
+    let plan = SweepPlan::new(config(args.scenario, vec![vary], &args.runs)?)?;
+    let written = execute(&plan, &out, args.runs.quiet)?;
+    let table = sweep::table_markdown(&written.summary_data);
+    let doc = format!(
+        "# {}: strategies compared\n\nThe same {} co-worker behaviours (seed {}) for every strategy.\n\n{table}\n\
+         ![safety against productivity](plots/safety_vs_productivity.png)\n\n\
+         ![minimum distances](plots/min_distance_hist.png)\n",
+        written.summary_data.scenario, written.summary_data.runs, written.summary_data.seed
+    );
+    let md = safecell::output::atomic::write_atomic(&out.join("compare.md"), doc.as_bytes())?;
+    println!("{table}");
+    if !args.runs.quiet {
+        eprintln!("wrote {}", md.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `safecell merge`.
+pub fn cmd_merge(args: MergeArgs) -> Result<ExitCode> {
+    let written = sweep::merge(&args.dirs, &args.out)?;
+    eprintln!(
+        "merged {} shard folders ({} runs) into {}",
+        args.dirs.len(),
+        written.summary_data.episodes,
+        args.out.display()
+    );
+    println!("{}", sweep::table_markdown(&written.summary_data));
+    Ok(ExitCode::SUCCESS)
+}

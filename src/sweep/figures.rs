@@ -1,0 +1,363 @@
+//! The plots of a sweep (PNG and SVG, like a run's):
+//!
+//! | file | content |
+//! |---|---|
+//! | `min_distance_hist` | histogram of each run's smallest distance, one outline per combination |
+//! | `vs_KEY` | for each varied key: collision and SSM violation rates (95 % intervals) and throughput against its values, pooled over the other keys |
+//! | `safety_vs_productivity` | each combination's SSM violation and collision rates against its throughput |
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::results::{Rate, RunResult, SweepSummary};
+use crate::output::OutputError;
+use crate::plots::PlotError;
+use crate::plots::figures::{
+    BLUE_, COLORS, DrawResult, Figure, GREY_, LEGEND_HEADROOM, ORANGE_, RED_, e, legend, legend_line, range,
+    tick_formatter, title_font,
+};
+
+/// Most combinations drawn as separate series; beyond, runs are pooled.
+const MAX_SERIES: usize = 7;
+/// Histogram bins.
+const BINS: usize = 30;
+
+/// Draw every sweep figure into `dir` (created if needed).
+pub fn write_all(summary: &SweepSummary, rows: &[RunResult], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    let mut out = crate::plots::save(&Histogram { summary, rows }, dir)?;
+    for (k, v) in summary.vary.iter().enumerate() {
+        out.extend(crate::plots::save(&VersusKey { summary, key: k, name: file_name(&v.key) }, dir)?);
+    }
+    out.extend(crate::plots::save(&Tradeoff { summary }, dir)?);
+    Ok(out)
+}
+
+/// `vs_controller_d0` for `controller.d0`.
+fn file_name(key: &str) -> String {
+    let name: String = key.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
+    format!("vs_{name}")
+}
+
+/// A combination's label: `key=value, ...` with the key's last component.
+fn label(summary: &SweepSummary, c: usize) -> String {
+    let combo = &summary.combinations[c];
+    if combo.values.is_empty() {
+        return summary.scenario.clone();
+    }
+    combo
+        .values
+        .iter()
+        .map(|(k, v)| {
+            let short = k.rsplit('.').next().unwrap_or(k);
+            match v {
+                serde_json::Value::String(s) => format!("{short}={s}"),
+                other => format!("{short}={other}"),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+struct Histogram<'a> {
+    summary: &'a SweepSummary,
+    rows: &'a [RunResult],
+}
+
+impl Figure for Histogram<'_> {
+    fn name(&self) -> &'static str {
+        "min_distance_hist"
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        e(root.fill(&WHITE))?;
+        let (lo, hi) = range(self.rows.iter().map(|r| r.min_distance_m));
+        let lo = lo.min(0.0);
+        let w = (hi - lo) / BINS as f64;
+        let combos = self.summary.combinations.len();
+        let groups: Vec<(String, Vec<f64>)> = if combos <= MAX_SERIES {
+            (0..combos)
+                .map(|c| {
+                    let v = self.rows.iter().filter(|r| r.combination == c).map(|r| r.min_distance_m).collect();
+                    (label(self.summary, c), v)
+                })
+                .collect()
+        } else {
+            vec![("all runs".into(), self.rows.iter().map(|r| r.min_distance_m).collect())]
+        };
+        let counts: Vec<Vec<u64>> = groups
+            .iter()
+            .map(|(_, v)| {
+                let mut bins = vec![0u64; BINS];
+                for x in v {
+                    let b = (((x - lo) / w).floor().max(0.0) as usize).min(BINS - 1);
+                    bins[b] += 1;
+                }
+                bins
+            })
+            .collect();
+        let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
+        let top = top * (1.0 + LEGEND_HEADROOM);
+        let runs: usize = self.rows.len();
+        let title = format!("{}: smallest distance per run ({runs} runs)", self.summary.scenario);
+        let mut chart = e(ChartBuilder::on(root)
+            .caption(title, title_font())
+            .margin(18)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(lo..hi, 0.0..top))?;
+        let x_fmt = tick_formatter(hi - lo);
+        e(chart
+            .configure_mesh()
+            .x_desc("smallest robot–co-worker distance of the run (m)")
+            .y_desc("runs")
+            .x_label_formatter(&x_fmt)
+            .y_label_formatter(&|v: &f64| format!("{v:.0}"))
+            .label_style(("sans-serif", 17))
+            .axis_desc_style(("sans-serif", 19))
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(205, 205, 205))
+            .draw())?;
+        if lo < 0.0 {
+            e(chart.draw_series(std::iter::once(Rectangle::new([(lo, 0.0), (0.0, top)], RED_.mix(0.12).filled()))))?
+                .label("contact (d ≤ 0)")
+                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], RED_.mix(0.3).filled()));
+        }
+        for (g, ((name, _), bins)) in groups.iter().zip(&counts).enumerate() {
+            let color = COLORS[g % COLORS.len()];
+            let mut pts = vec![(lo, 0.0)];
+            for (b, n) in bins.iter().enumerate() {
+                let x0 = lo + w * b as f64;
+                pts.push((x0, *n as f64));
+                pts.push((x0 + w, *n as f64));
+            }
+            pts.push((hi, 0.0));
+            e(chart.draw_series(LineSeries::new(pts, color.stroke_width(2))))?
+                .label(name.clone())
+                .legend(legend_line(color));
+        }
+        legend(&mut chart)
+    }
+}
+
+/// Pooled rates and mean throughput per value of one varied key.
+struct Point {
+    label: String,
+    x: f64,
+    collision: Rate,
+    ssm: Rate,
+    cycles_per_minute: f64,
+}
+
+fn pooled(summary: &SweepSummary, key: usize) -> (Vec<Point>, bool) {
+    let v = &summary.vary[key];
+    let numeric = v.values.iter().all(|s| s.parse::<f64>().is_ok_and(f64::is_finite));
+    let points = v
+        .values
+        .iter()
+        .enumerate()
+        .map(|(i, value)| {
+            let mine: Vec<_> = summary
+                .combinations
+                .iter()
+                .filter(|c| c.values.get(&v.key).is_some_and(|x| json_text(x) == *value))
+                .collect();
+            let runs: u64 = mine.iter().map(|c| c.runs).sum();
+            let cpm = if mine.is_empty() {
+                0.0
+            } else {
+                mine.iter().map(|c| c.cycles_per_minute * c.runs as f64).sum::<f64>() / runs.max(1) as f64
+            };
+            Point {
+                label: value.clone(),
+                x: if numeric { value.parse().unwrap_or(i as f64) } else { i as f64 },
+                collision: Rate::of(mine.iter().map(|c| c.collision.count).sum(), runs),
+                ssm: Rate::of(mine.iter().map(|c| c.ssm_violation.count).sum(), runs),
+                cycles_per_minute: cpm,
+            }
+        })
+        .collect();
+    (points, numeric)
+}
+
+fn json_text(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+struct VersusKey<'a> {
+    summary: &'a SweepSummary,
+    key: usize,
+    name: String,
+}
+
+impl Figure for VersusKey<'_> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        e(root.fill(&WHITE))?;
+        let key = &self.summary.vary[self.key].key;
+        let (points, numeric) = pooled(self.summary, self.key);
+        let (x0, x1) = if numeric { range(points.iter().map(|p| p.x)) } else { (-0.5, points.len() as f64 - 0.5) };
+        let title = format!("{}: safety and throughput against {key}", self.summary.scenario);
+        let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 / 2 + 20);
+        let labels: Vec<String> = points.iter().map(|p| p.label.clone()).collect();
+        let x_fmt = tick_formatter(x1 - x0);
+        let fmt_x = move |v: &f64| -> String {
+            if numeric {
+                x_fmt(v)
+            } else {
+                let i = v.round();
+                if (v - i).abs() < 1e-6 && i >= 0.0 {
+                    labels.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            }
+        };
+        // Safety: rates in %, with their 95 % intervals.
+        let hi = points.iter().map(|p| p.collision.ci95[1].max(p.ssm.ci95[1])).fold(0.0f64, f64::max) * 100.0;
+        let hi = (hi * (1.0 + LEGEND_HEADROOM)).max(1.0);
+        let mut chart = e(ChartBuilder::on(&top)
+            .caption(title, title_font())
+            .margin(14)
+            .x_label_area_size(30)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, 0.0..hi))?;
+        e(chart
+            .configure_mesh()
+            .y_desc("runs affected (%)")
+            .x_label_formatter(&fmt_x)
+            .x_labels(if numeric { 10 } else { points.len().max(2) * 2 + 1 })
+            .y_label_formatter(&tick_formatter(hi))
+            .label_style(("sans-serif", 16))
+            .axis_desc_style(("sans-serif", 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw())?;
+        for (name, color, get) in [
+            ("SSM violation (d_min < S_p)", ORANGE_, (|p: &Point| p.ssm) as fn(&Point) -> Rate),
+            ("collision (d_min ≤ 0)", RED_, |p: &Point| p.collision),
+        ] {
+            let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.x, get(p).rate * 100.0)).collect();
+            e(chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))))?
+                .label(name)
+                .legend(legend_line(color));
+            e(chart.draw_series(pts.iter().map(|p| Circle::new(*p, 5, color.filled()))))?;
+            e(chart.draw_series(points.iter().map(|p| {
+                let r = get(p);
+                ErrorBar::new_vertical(
+                    p.x,
+                    r.ci95[0] * 100.0,
+                    r.rate * 100.0,
+                    r.ci95[1] * 100.0,
+                    color.stroke_width(1),
+                    8,
+                )
+            })))?;
+        }
+        legend(&mut chart)?;
+        // Throughput.
+        let cpm_hi = points.iter().map(|p| p.cycles_per_minute).fold(0.0f64, f64::max).max(0.1) * 1.15;
+        let mut chart = e(ChartBuilder::on(&bottom)
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, 0.0..cpm_hi))?;
+        e(chart
+            .configure_mesh()
+            .x_desc(key.as_str())
+            .y_desc("cycles / min")
+            .x_label_formatter(&fmt_x)
+            .x_labels(if numeric { 10 } else { points.len().max(2) * 2 + 1 })
+            .y_label_formatter(&tick_formatter(cpm_hi))
+            .label_style(("sans-serif", 16))
+            .axis_desc_style(("sans-serif", 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw())?;
+        let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.x, p.cycles_per_minute)).collect();
+        e(chart.draw_series(LineSeries::new(pts.clone(), BLUE_.stroke_width(2))))?;
+        e(chart.draw_series(pts.iter().map(|p| Circle::new(*p, 5, BLUE_.filled()))))?;
+        Ok(())
+    }
+}
+
+struct Tradeoff<'a> {
+    summary: &'a SweepSummary,
+}
+
+impl Figure for Tradeoff<'_> {
+    fn name(&self) -> &'static str {
+        "safety_vs_productivity"
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        e(root.fill(&WHITE))?;
+        let combos = &self.summary.combinations;
+        let (x0, x1) = range(combos.iter().map(|c| c.cycles_per_minute));
+        let hi = combos.iter().map(|c| c.ssm_violation.ci95[1].max(c.collision.ci95[1])).fold(0.0f64, f64::max);
+        let hi = (hi * 100.0 * (1.0 + LEGEND_HEADROOM)).max(1.0);
+        let title = format!("{}: safety against productivity", self.summary.scenario);
+        let mut chart = e(ChartBuilder::on(root)
+            .caption(title, title_font())
+            .margin(18)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, 0.0..hi))?;
+        e(chart
+            .configure_mesh()
+            .x_desc("throughput (cycles / min, mean over runs)")
+            .y_desc("runs affected (%)")
+            .x_label_formatter(&tick_formatter(x1 - x0))
+            .y_label_formatter(&tick_formatter(hi))
+            .label_style(("sans-serif", 17))
+            .axis_desc_style(("sans-serif", 19))
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(205, 205, 205))
+            .draw())?;
+        for (name, color, get) in [
+            (
+                "SSM violation (d_min < S_p)",
+                ORANGE_,
+                (|c: &super::CombinationSummary| c.ssm_violation) as fn(&_) -> Rate,
+            ),
+            ("collision (d_min ≤ 0)", RED_, |c: &super::CombinationSummary| c.collision),
+        ] {
+            e(chart.draw_series(combos.iter().map(|c| {
+                let r = get(c);
+                ErrorBar::new_vertical(
+                    c.cycles_per_minute,
+                    r.ci95[0] * 100.0,
+                    r.rate * 100.0,
+                    r.ci95[1] * 100.0,
+                    color.stroke_width(1),
+                    8,
+                )
+            })))?;
+            e(chart.draw_series(
+                combos.iter().map(|c| Circle::new((c.cycles_per_minute, get(c).rate * 100.0), 6, color.filled())),
+            ))?
+            .label(name)
+            .legend(move |(x, y)| Circle::new((x + 12, y), 6, color.filled()));
+        }
+        if combos.len() <= 12 {
+            for (i, c) in combos.iter().enumerate() {
+                let y = c.ssm_violation.rate.max(c.collision.rate) * 100.0;
+                e(chart.draw_series(std::iter::once(Text::new(
+                    label(self.summary, i),
+                    (c.cycles_per_minute, y + hi * 0.03),
+                    ("sans-serif", 16).into_font().color(&GREY_).pos(plotters::style::text_anchor::Pos::new(
+                        plotters::style::text_anchor::HPos::Center,
+                        plotters::style::text_anchor::VPos::Bottom,
+                    )),
+                ))))?;
+            }
+        }
+        legend(&mut chart)
+    }
+}

@@ -1,0 +1,482 @@
+//! Monte Carlo sweeps: many headless runs of one scenario over co-worker
+//! behaviours (seeds) and varied keys, in parallel, sharded across
+//! machines and merged back.
+//!
+//! ```text
+//! SweepConfig ─▶ SweepPlan (every combination validated) ─▶ run (rayon) ─▶ [RunResult]
+//!     ─▶ results.csv, summary.json, sweep.json, plots/      (write)
+//! shard dirs ─▶ merge ─▶ the same files as one unsharded sweep
+//! ```
+//!
+//! * [`plan`]: `--vary`, `--shard`, combinations, per-run seeds.
+//! * [`results`]: the per-run rows and the per-combination summary.
+//! * [`figures`]: the sweep's plots.
+//!
+//! Nothing here depends on the number of threads or on sharding: every
+//! run is a pure function of (scenario, combination, seed), and rows are
+//! ordered by episode index.
+
+pub mod figures;
+pub mod plan;
+pub mod results;
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::human::MotionSpec;
+use crate::output::OutputError;
+use crate::output::atomic::write_atomic;
+use crate::plots::PlotError;
+use crate::scenario::{Scenario, ScenarioError};
+use crate::sim::{SimError, World};
+pub use plan::{Shard, Vary, run_seed};
+pub use results::{CombinationSummary, Rate, RunResult, Stats, SweepSummary};
+
+/// Why a sweep or a merge failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// A `--vary` argument is malformed.
+    #[error("--vary {arg}: {reason}")]
+    Vary {
+        /// The argument as given.
+        arg: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A `--shard` argument is malformed.
+    #[error("--shard {arg}: {reason}")]
+    Shard {
+        /// The argument as given.
+        arg: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The number of runs is 0.
+    #[error("--runs must be at least 1")]
+    NoRuns,
+    /// The scenario itself is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// One combination of varied values is invalid.
+    #[error("combination {values}:\n{source}")]
+    Combination {
+        /// `key=value, ...`.
+        values: String,
+        /// Why.
+        source: Box<SimError>,
+    },
+    /// The thread pool could not start.
+    #[error("cannot start {jobs} worker threads: {message}")]
+    Threads {
+        /// Threads asked for.
+        jobs: usize,
+        /// Why.
+        message: String,
+    },
+    /// A file could not be read.
+    #[error("{path}: {source}", path = path.display())]
+    Read {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// A `results.csv` is malformed.
+    #[error("{path}:{line}: {reason}", path = path.display())]
+    Results {
+        /// File.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A `sweep.json` is malformed or does not belong with the others.
+    #[error("{path}: {reason}", path = path.display())]
+    Meta {
+        /// File.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The shards given do not make one sweep.
+    #[error("{0}")]
+    Shards(String),
+    /// Writing failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// Plotting failed.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// What to sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepConfig {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// `--set KEY=VALUE` applied to every run (before the varied keys).
+    pub overrides: Vec<String>,
+    /// `--package-path NAME=DIR` for the robot's URDF.
+    pub packages: Vec<(String, PathBuf)>,
+    /// Runs per combination.
+    pub runs: u64,
+    /// Seed of the co-worker behaviours.
+    pub seed: u64,
+    /// Varied keys.
+    pub vary: Vec<Vary>,
+    /// Worker threads (0: one per core).
+    pub jobs: usize,
+    /// The part of the sweep to run here.
+    pub shard: Shard,
+}
+
+/// `sweep.json`: what a results folder holds, to merge shards safely.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepMeta {
+    /// Version of safecell that ran it.
+    pub safecell_version: String,
+    /// Scenario file as given.
+    pub scenario_file: String,
+    /// Scenario name.
+    pub scenario_name: String,
+    /// FNV-1a 64 of the scenario file's text.
+    pub scenario_fingerprint: String,
+    /// `--set` overrides.
+    pub set: Vec<String>,
+    /// Runs per combination.
+    pub runs: u64,
+    /// Seed.
+    pub seed: u64,
+    /// Varied keys.
+    pub vary: Vec<Vary>,
+    /// Simulated time of each combination's runs (s).
+    pub durations_s: Vec<f64>,
+    /// Whether the co-worker's motion is random (seeded per run).
+    pub random_motion: bool,
+    /// N of `--shard I/N`.
+    pub shard_count: u32,
+    /// The shard indices whose runs this folder holds.
+    pub shards: Vec<u32>,
+    /// Episodes of the whole sweep.
+    pub episodes_total: u64,
+    /// Episodes in this folder.
+    pub episodes: u64,
+}
+
+impl SweepMeta {
+    fn same_sweep(&self, other: &SweepMeta) -> Option<&'static str> {
+        if self.scenario_fingerprint != other.scenario_fingerprint {
+            Some("scenario file content")
+        } else if self.set != other.set {
+            Some("--set overrides")
+        } else if self.runs != other.runs {
+            Some("--runs")
+        } else if self.seed != other.seed {
+            Some("--seed")
+        } else if self.vary != other.vary {
+            Some("--vary")
+        } else if self.shard_count != other.shard_count {
+            Some("shard count N")
+        } else if self.safecell_version != other.safecell_version {
+            Some("safecell version")
+        } else {
+            None
+        }
+    }
+}
+
+/// A validated sweep, ready to run.
+#[derive(Debug, Clone)]
+pub struct SweepPlan {
+    config: SweepConfig,
+    text: String,
+    combos: Vec<Vec<(String, String)>>,
+    meta: SweepMeta,
+}
+
+impl SweepPlan {
+    /// Read the scenario and check every combination (scenario keys and
+    /// the robot-dependent ones) before anything runs.
+    pub fn new(config: SweepConfig) -> Result<Self, SweepError> {
+        if config.runs == 0 {
+            return Err(SweepError::NoRuns);
+        }
+        let path = &config.scenario;
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| SweepError::Scenario(ScenarioError::Read { path: path.clone(), source }))?;
+        let base = Scenario::from_str(&text, path, &config.overrides)?;
+        let random_motion = matches!(base.human.motion, MotionSpec::Random(_));
+        let combos = plan::combinations(&config.vary);
+        let mut durations = Vec::with_capacity(combos.len());
+        for combo in &combos {
+            let scenario = load(&text, &config, combo, None)?;
+            World::from_scenario(&scenario).map_err(|e| combination_error(combo, e))?;
+            durations.push(scenario.steps as f64 * scenario.dt);
+        }
+        let total = combos.len() as u64 * config.runs;
+        let shard = config.shard;
+        let meta = SweepMeta {
+            safecell_version: env!("CARGO_PKG_VERSION").to_string(),
+            scenario_file: path.display().to_string(),
+            scenario_name: base.name.clone(),
+            scenario_fingerprint: plan::fingerprint(&text),
+            set: config.overrides.clone(),
+            runs: config.runs,
+            seed: config.seed,
+            vary: config.vary.clone(),
+            durations_s: durations,
+            random_motion,
+            shard_count: shard.count,
+            shards: vec![shard.index],
+            episodes_total: total,
+            episodes: (0..total).filter(|e| shard.holds(*e)).count() as u64,
+        };
+        Ok(Self { config, text, combos, meta })
+    }
+
+    /// The metadata of this sweep (or shard).
+    pub fn meta(&self) -> &SweepMeta {
+        &self.meta
+    }
+
+    /// The episodes this shard runs, in order.
+    pub fn episodes(&self) -> Vec<u64> {
+        (0..self.meta.episodes_total).filter(|e| self.config.shard.holds(*e)).collect()
+    }
+
+    /// Run this shard's episodes on `config.jobs` threads, calling
+    /// `progress` after each (from any thread). Results are in episode
+    /// order whatever the threads do.
+    pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<Vec<RunResult>, SweepError> {
+        let jobs = if self.config.jobs == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            self.config.jobs
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .thread_name(|i| format!("sweep-{i}"))
+            .build()
+            .map_err(|e| SweepError::Threads { jobs, message: e.to_string() })?;
+        let episodes = self.episodes();
+        pool.install(|| {
+            episodes
+                .par_iter()
+                .map(|e| {
+                    let r = self.run_episode(*e);
+                    progress();
+                    r
+                })
+                .collect()
+        })
+    }
+
+    /// One episode: a pure function of the plan and `e`.
+    pub fn run_episode(&self, e: u64) -> Result<RunResult, SweepError> {
+        let runs = self.config.runs;
+        let (combination, run) = ((e / runs) as usize, e % runs);
+        let combo = &self.combos[combination];
+        let seed = self.meta.random_motion.then(|| run_seed(self.config.seed, run));
+        let scenario = load(&self.text, &self.config, combo, seed)?;
+        let s = crate::runner::simulate(&scenario).map_err(|err| combination_error(combo, err))?;
+        Ok(RunResult {
+            episode: e,
+            combination,
+            run,
+            values: combo.iter().map(|(_, v)| v.clone()).collect(),
+            seed,
+            min_distance_m: s.min_distance_m,
+            collision_steps: s.collision_steps,
+            time_below_sp_s: s.time_below_sp_s,
+            worst_ssm_margin_m: s.worst_ssm_margin_m,
+            cycles_completed: s.cycles_completed,
+            avoidance_time_s: s.avoidance_time_s,
+            protective_stop_time_s: s.protective_stop_time_s,
+            min_distance_link: s.min_distance_link,
+            min_distance_part: s.min_distance_part,
+        })
+    }
+
+    /// Write `rows` (this plan's episodes) into `dir`.
+    pub fn write(&self, dir: &Path, rows: &[RunResult]) -> Result<Written, SweepError> {
+        write_outputs(dir, &self.meta, rows)
+    }
+}
+
+fn load(
+    text: &str,
+    config: &SweepConfig,
+    combo: &[(String, String)],
+    seed: Option<u64>,
+) -> Result<Scenario, SweepError> {
+    let mut overrides = config.overrides.clone();
+    overrides.extend(combo.iter().map(|(k, v)| format!("{k}={v}")));
+    if let Some(seed) = seed {
+        overrides.push(format!("human.seed={seed}"));
+    }
+    let mut scenario = Scenario::from_str(text, &config.scenario, &overrides)
+        .map_err(|e| combination_error(combo, SimError::Scenario(e)))?;
+    for (name, dir) in &config.packages {
+        scenario.robot.source.packages.insert(name.clone(), dir.clone());
+    }
+    Ok(scenario)
+}
+
+fn combination_error(combo: &[(String, String)], e: SimError) -> SweepError {
+    if combo.is_empty() {
+        return match e {
+            SimError::Scenario(s) => SweepError::Scenario(s),
+            other => SweepError::Combination { values: "(none varied)".into(), source: Box::new(other) },
+        };
+    }
+    let values = combo.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ");
+    SweepError::Combination { values, source: Box::new(e) }
+}
+
+/// The files a sweep or merge wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Written {
+    /// `results.csv`.
+    pub results: PathBuf,
+    /// `summary.json`.
+    pub summary: PathBuf,
+    /// `sweep.json`.
+    pub meta: PathBuf,
+    /// Plots.
+    pub plots: Vec<PathBuf>,
+    /// The summary written.
+    pub summary_data: SweepSummary,
+}
+
+/// The summary of `rows` under `meta`.
+pub fn summarise(meta: &SweepMeta, rows: &[RunResult]) -> SweepSummary {
+    let combos = plan::combinations(&meta.vary);
+    results::summarise(&meta.scenario_name, &meta.durations_s, meta.runs, meta.seed, &meta.vary, &combos, rows)
+}
+
+fn write_outputs(dir: &Path, meta: &SweepMeta, rows: &[RunResult]) -> Result<Written, SweepError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
+    let summary = summarise(meta, rows);
+    let results = write_atomic(&dir.join("results.csv"), results::to_csv(&keys, rows).as_bytes())?;
+    let summary_path = write_atomic(&dir.join("summary.json"), &pretty(&summary))?;
+    let meta_path = write_atomic(&dir.join("sweep.json"), &pretty(meta))?;
+    let plots = figures::write_all(&summary, rows, &dir.join("plots"))?;
+    Ok(Written { results, summary: summary_path, meta: meta_path, plots, summary_data: summary })
+}
+
+/// The summary as a Markdown table, one row per combination.
+pub fn table_markdown(summary: &SweepSummary) -> String {
+    let keys: Vec<&str> = summary.vary.iter().map(|v| v.key.as_str()).collect();
+    let mut head: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+    head.extend(
+        [
+            "runs",
+            "collision rate (95 % CI)",
+            "SSM violation rate (95 % CI)",
+            "min distance p5 / p50 (m)",
+            "worst SSM margin (m)",
+            "time below S_p, mean (s)",
+            "protective stop, mean (s)",
+            "cycles / min",
+        ]
+        .map(String::from),
+    );
+    let pct = |r: &Rate| format!("{:.1} % ({:.1}–{:.1} %)", r.rate * 100.0, r.ci95[0] * 100.0, r.ci95[1] * 100.0);
+    let mut out = format!("| {} |\n|{}\n", head.join(" | "), "---|".repeat(head.len()));
+    for c in &summary.combinations {
+        let mut cells: Vec<String> = c
+            .values
+            .values()
+            .map(|v| match v {
+                serde_json::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            })
+            .collect();
+        cells.extend([
+            c.runs.to_string(),
+            pct(&c.collision),
+            pct(&c.ssm_violation),
+            format!("{:.3} / {:.3}", c.min_distance_m.p5, c.min_distance_m.p50),
+            format!("{:.3}", c.worst_ssm_margin_m.min),
+            format!("{:.2}", c.time_below_sp_s.mean),
+            format!("{:.2}", c.protective_stop_time_s.mean),
+            format!("{:.2}", c.cycles_per_minute),
+        ]);
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    out
+}
+
+/// Pretty JSON with a trailing newline (the types here always serialise).
+fn pretty<T: Serialize>(v: &T) -> Vec<u8> {
+    let mut out = serde_json::to_vec_pretty(v).unwrap_or_default();
+    out.push(b'\n');
+    out
+}
+
+/// Combine the shard folders `dirs` into `out`: the same `results.csv`
+/// and `summary.json` as the unsharded sweep. Every shard of the sweep
+/// must be there exactly once, all from the same scenario and arguments.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
+    let mut merged: Option<SweepMeta> = None;
+    let mut rows = Vec::new();
+    for dir in dirs {
+        let path = dir.join("sweep.json");
+        let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Read { path: path.clone(), source })?;
+        let meta: SweepMeta = serde_json::from_str(&text)
+            .map_err(|e| SweepError::Meta { path: path.clone(), reason: format!("not a safecell sweep.json: {e}") })?;
+        let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
+        let mine = results::read_csv(&dir.join("results.csv"), &keys)?;
+        if mine.len() as u64 != meta.episodes {
+            return Err(SweepError::Meta {
+                path,
+                reason: format!("says {} episodes, results.csv has {}", meta.episodes, mine.len()),
+            });
+        }
+        rows.extend(mine);
+        merged = Some(match merged {
+            None => meta,
+            Some(mut m) => {
+                if let Some(what) = m.same_sweep(&meta) {
+                    return Err(SweepError::Meta {
+                        path,
+                        reason: format!("is from a different sweep than {}: its {what} differs", dirs[0].display()),
+                    });
+                }
+                if let Some(dup) = meta.shards.iter().find(|s| m.shards.contains(s)) {
+                    return Err(SweepError::Shards(format!(
+                        "shard {dup}/{} is given twice (again in {})",
+                        m.shard_count,
+                        dir.display()
+                    )));
+                }
+                m.shards.extend(&meta.shards);
+                m.episodes += meta.episodes;
+                m
+            }
+        });
+    }
+    let mut meta = merged.ok_or_else(|| SweepError::Shards("give at least one sweep folder to merge".into()))?;
+    meta.shards.sort_unstable();
+    let missing: Vec<String> = (0..meta.shard_count)
+        .filter(|s| !meta.shards.contains(s))
+        .map(|s| format!("{s}/{}", meta.shard_count))
+        .collect();
+    if !missing.is_empty() {
+        return Err(SweepError::Shards(format!("missing shards: {}", missing.join(", "))));
+    }
+    rows.sort_by_key(|r| r.episode);
+    if rows.windows(2).any(|w| w[0].episode == w[1].episode) || rows.len() as u64 != meta.episodes_total {
+        return Err(SweepError::Shards(format!(
+            "the shards hold {} runs for a sweep of {}: a results.csv was edited or mixed up",
+            rows.len(),
+            meta.episodes_total
+        )));
+    }
+    write_outputs(out, &meta, &rows)
+}

@@ -1,0 +1,157 @@
+//! Monte Carlo sweeps: independence from threads and shards, merging, and
+//! every bad-input path of `sweep`, `merge` and `compare`.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::root;
+use safecell::sweep::{self, Shard, SweepConfig, SweepPlan, Vary};
+
+/// Short Test-3 runs (random co-worker) so a sweep takes seconds.
+fn config(runs: u64, jobs: usize, shard: Shard) -> SweepConfig {
+    SweepConfig {
+        scenario: root().join("scenarios/test3.toml"),
+        overrides: vec!["sim.duration=2.5".into()],
+        packages: vec![],
+        runs,
+        seed: 42,
+        vary: vec!["controller.d0=0.8,1.2".parse::<Vary>().unwrap()],
+        jobs,
+        shard,
+    }
+}
+
+fn run_to(dir: &Path, cfg: SweepConfig) {
+    let plan = SweepPlan::new(cfg).expect("plan");
+    let rows = plan.run(&|| {}).expect("runs");
+    plan.write(dir, &rows).expect("write");
+}
+
+fn read(path: PathBuf) -> String {
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn results_do_not_depend_on_threads_and_shards_merge_back_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let one = tmp.path().join("one");
+    let two = tmp.path().join("two");
+    run_to(&one, config(5, 1, Shard::ALL));
+    run_to(&two, config(5, 2, Shard::ALL));
+    let csv = read(one.join("results.csv"));
+    assert_eq!(csv, read(two.join("results.csv")), "1 job and 2 jobs");
+    assert_eq!(read(one.join("summary.json")), read(two.join("summary.json")));
+    // 2 combinations x 5 runs, in episode order, each run its own co-worker,
+    // the same co-workers for both combinations.
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 10);
+    assert!(rows.iter().enumerate().all(|(i, r)| r[0] == i.to_string()));
+    let seeds: Vec<&str> = rows.iter().map(|r| r[4]).collect();
+    assert_eq!(seeds[..5], seeds[5..], "every combination meets the same co-workers");
+    let mut distinct = seeds[..5].to_vec();
+    distinct.dedup();
+    assert_eq!(distinct.len(), 5, "every run its own co-worker: {seeds:?}");
+    let min_d: Vec<&str> = rows.iter().map(|r| r[5]).collect();
+    assert!(min_d[..5].iter().any(|d| *d != min_d[0]), "different co-workers give different runs: {min_d:?}");
+
+    // Three shards, merged in any order, equal the unsharded sweep.
+    let shards: Vec<PathBuf> = (0..3).map(|i| tmp.path().join(format!("shard{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        run_to(dir, config(5, 1, Shard { index: i as u32, count: 3 }));
+    }
+    let merged = tmp.path().join("merged");
+    let order = [shards[2].clone(), shards[0].clone(), shards[1].clone()];
+    sweep::merge(&order, &merged).expect("merge");
+    assert_eq!(read(merged.join("results.csv")), csv);
+    assert_eq!(read(merged.join("summary.json")), read(one.join("summary.json")));
+    for plot in ["min_distance_hist.png", "vs_controller_d0.png", "safety_vs_productivity.svg"] {
+        assert!(merged.join("plots").join(plot).is_file(), "{plot}");
+    }
+
+    // Merging needs every shard once, all of the same sweep.
+    let err = sweep::merge(&shards[..2], &tmp.path().join("m2")).unwrap_err().to_string();
+    assert_eq!(err, "missing shards: 2/3");
+    let err = sweep::merge(&[shards[0].clone(), shards[0].clone()], &tmp.path().join("m3")).unwrap_err().to_string();
+    assert!(err.starts_with("shard 0/3 is given twice"), "{err}");
+    let other = tmp.path().join("other");
+    run_to(&other, SweepConfig { seed: 7, ..config(5, 1, Shard { index: 2, count: 3 }) });
+    let err = sweep::merge(&[shards[0].clone(), shards[1].clone(), other.clone()], &tmp.path().join("m4"))
+        .unwrap_err()
+        .to_string();
+    let expected = format!("is from a different sweep than {}: its --seed differs", shards[0].display());
+    assert!(err.ends_with(&expected), "{err}");
+    let err = sweep::merge(&[tmp.path().join("nowhere")], &tmp.path().join("m5")).unwrap_err().to_string();
+    assert!(err.contains("nowhere/sweep.json: No such file"), "{err}");
+}
+
+#[test]
+fn a_bad_combination_is_named_before_anything_runs() {
+    let cfg = SweepConfig { vary: vec!["controller.d0=0.5,-1".parse().unwrap()], ..config(2, 1, Shard::ALL) };
+    let err = SweepPlan::new(cfg).unwrap_err().to_string();
+    assert!(err.starts_with("combination controller.d0=-1:\n"), "{err}");
+    assert!(err.ends_with("controller.d0 = -1: must be > 0 (set by --set)"), "{err}");
+    let err = SweepPlan::new(SweepConfig { runs: 0, ..config(2, 1, Shard::ALL) }).unwrap_err().to_string();
+    assert_eq!(err, "--runs must be at least 1");
+}
+
+fn safecell(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_safecell")).current_dir(root()).args(args).output().expect("spawn");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn cli_usage_errors_explain_themselves() {
+    let (ok, _, err) = safecell(&["sweep", "scenarios/test3.toml", "--vary", "controller.d0"]);
+    assert!(!ok);
+    assert!(
+        err.contains(
+            "invalid value 'controller.d0' for '--vary <KEY=SPEC>': expected KEY=START:STOP:STEP or KEY=A,B,C"
+        ),
+        "{err}"
+    );
+    let (ok, _, err) = safecell(&["sweep", "scenarios/test3.toml", "--shard", "3/3"]);
+    assert!(!ok && err.contains("I must be below N (shards count from 0: 0/3 .. 2/3)"), "{err}");
+    let (ok, _, err) = safecell(&["compare", "scenarios/test3.toml", "--strategies", "paper,brave"]);
+    assert!(
+        !ok && err.contains("unknown strategy \"brave\": expected one of paper, multi_point, ssm_scaling, predictive"),
+        "{err}"
+    );
+    let (ok, _, err) = safecell(&["compare", "scenarios/test3.toml", "--strategies", "paper,paper"]);
+    assert!(!ok && err.contains("\"paper\" is listed twice"), "{err}");
+    let (ok, _, err) = safecell(&["sweep", "scenarios/missing.toml"]);
+    assert!(!ok && err.contains("scenarios/missing.toml: cannot read scenario"), "{err}");
+    let (ok, _, err) = safecell(&["merge", "--out", "/tmp/x"]);
+    assert!(!ok && err.contains("required"), "{err}");
+}
+
+#[test]
+fn compare_runs_every_strategy_on_the_same_co_workers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cmp");
+    let (ok, stdout, err) = safecell(&[
+        "compare",
+        "scenarios/test3.toml",
+        "--runs",
+        "2",
+        "--set",
+        "sim.duration=2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(ok, "{err}");
+    for s in ["| paper |", "| multi_point |", "| ssm_scaling |", "| predictive |"] {
+        assert!(stdout.contains(s), "{stdout}");
+    }
+    let md = read(out.join("compare.md"));
+    assert!(md.contains("The same 2 co-worker behaviours (seed 1) for every strategy."), "{md}");
+    let csv = read(out.join("results.csv"));
+    assert!(csv.starts_with("episode,combination,run,controller.strategy,seed,min_distance_m,"), "{csv}");
+    assert_eq!(csv.lines().count(), 1 + 8);
+}
