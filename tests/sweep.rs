@@ -155,3 +155,53 @@ fn compare_runs_every_strategy_on_the_same_co_workers() {
     assert!(csv.starts_with("episode,combination,run,controller.strategy,seed,min_distance_m,"), "{csv}");
     assert_eq!(csv.lines().count(), 1 + 8);
 }
+
+/// The `--flags` of `text` (deploy scripts), for checking against `--help`.
+fn flags(text: &str) -> Vec<String> {
+    let mut out: Vec<String> = text
+        .split(|c: char| c.is_whitespace() || c == '"' || c == '\'')
+        .filter(|w| w.starts_with("--") && w.len() > 2)
+        .map(|w| w.split('=').next().unwrap_or(w).trim_end_matches([',', ')']).to_string())
+        .collect();
+    out.sort();
+    out.dedup();
+    out
+}
+
+#[test]
+fn the_deploy_files_use_options_that_exist() {
+    let (_, sweep_help, _) = safecell(&["sweep", "--help"]);
+    let (_, merge_help, _) = safecell(&["merge", "--help"]);
+    for (file, help) in [
+        ("deploy/slurm/sweep.sbatch", &sweep_help),
+        ("deploy/kubernetes/sweep-job.yaml", &sweep_help),
+        ("deploy/kubernetes/merge-job.yaml", &merge_help),
+    ] {
+        let text = read(root().join(file));
+        // Only the safecell command lines (with their continuation lines:
+        // shell `\` or YAML folded text), not sbatch's or the usage text's.
+        let lines: Vec<&str> = text.lines().filter(|l| !l.trim_start().starts_with('#')).collect();
+        let mut commands = String::new();
+        let mut inside = false;
+        for (i, line) in lines.iter().enumerate() {
+            let continues = i > 0
+                && (lines[i - 1].ends_with('\\')
+                    || (!line.trim().is_empty() && !line.contains(": ") && !line.trim_end().ends_with(':')));
+            let invocation =
+                ["\"$safecell\" sweep", "\"$safecell\" merge", "exec safecell sweep", "exec safecell merge"];
+            inside = invocation.iter().any(|p| line.contains(p)) || (inside && continues);
+            if inside {
+                commands.push_str(line);
+                commands.push('\n');
+            }
+        }
+        let used = flags(&commands);
+        assert!(used.iter().any(|f| f == "--out"), "{file}: {used:?}");
+        for f in used {
+            assert!(
+                help.contains(&format!("{f} ")) || help.contains(&format!("{f}\n")),
+                "{file}: {f} is not an option"
+            );
+        }
+    }
+}

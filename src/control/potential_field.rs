@@ -240,4 +240,69 @@ mod tests {
         // Continuous at d0.
         assert!(p.repulsion(0.999_999) < 1e-5);
     }
+
+    #[test]
+    fn repulsors_add_and_the_attraction_scales() {
+        use crate::geometry::Proximity;
+        use crate::human::BodyPart;
+        use crate::robot::{KinematicState, RobotSource, forward_kinematics};
+        let model = crate::robot::load(
+            &RobotSource { model: "builtin:fanuc_m710ic50".into(), ..Default::default() },
+            std::path::Path::new(""),
+        )
+        .expect("builtin");
+        let mut kin = KinematicState::new(&model);
+        let q = [0.1, 0.2, -0.1, 0.3, -1.2, 0.2];
+        forward_kinematics(&model, &q, &mut kin);
+        let tip = model.tip();
+        let tool = Tool {
+            link: tip,
+            position: kin.link_pose(tip).translation,
+            rotation: crate::math::quat_of(kin.link_pose(tip)),
+        };
+        let goal = Goal {
+            position: tool.position + DVec3::new(0.1, -0.05, 0.02),
+            velocity: DVec3::ZERO,
+            orientation: tool.rotation,
+        };
+        let near = |link: usize, d: f64, dir: DVec3| Proximity {
+            distance: d,
+            robot_point: kin.link_pose(crate::robot::LinkId(link)).translation,
+            human_point: DVec3::ZERO,
+            direction: dir.normalize(),
+            link: crate::robot::LinkId(link),
+            part: BodyPart::ALL[0],
+            element: 0,
+        };
+        let (a, b) = (near(3, 0.4, DVec3::new(1.0, 0.2, 0.0)), near(5, 0.6, DVec3::new(0.3, -1.0, 0.2)));
+        let command = |repulsors: &[Proximity], scale: f64| {
+            let input = FieldInput {
+                model: &model,
+                kinematics: &kin,
+                tool,
+                goal,
+                repulsors,
+                attraction_scale: scale,
+                dt: 0.001,
+            };
+            let mut qd = [0.0; 6];
+            let terms = PotentialField::new(6).command(&params(), &input, &mut qd);
+            (qd, terms)
+        };
+        let (none, _) = command(&[], 1.0);
+        let (qa, _) = command(&[a], 1.0);
+        let (qb, _) = command(&[b], 1.0);
+        let (both, terms) = command(&[a, b], 1.0);
+        for i in 0..6 {
+            assert!((both[i] - (qa[i] + qb[i] - none[i])).abs() < 1e-12, "joint {i}");
+        }
+        assert_eq!(terms.f_rep, params().repulsion(0.4));
+        let v_sum = a.direction * params().repulsion(0.4) + b.direction * params().repulsion(0.6);
+        assert!((terms.v_rep - v_sum).length() < 1e-12);
+        // s scales the attraction only.
+        let (half, _) = command(&[a], 0.5);
+        for i in 0..6 {
+            assert!((half[i] - (qa[i] - 0.5 * none[i])).abs() < 1e-12, "joint {i}");
+        }
+    }
 }

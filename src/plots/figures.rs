@@ -100,6 +100,7 @@ pub(crate) const ORANGE_: RGBColor = RGBColor(255, 127, 14);
 pub(crate) const GREEN_: RGBColor = RGBColor(44, 160, 44);
 pub(crate) const RED_: RGBColor = RGBColor(214, 39, 40);
 pub(crate) const GREY_: RGBColor = RGBColor(110, 110, 110);
+pub(crate) const PURPLE_: RGBColor = RGBColor(148, 103, 189);
 
 pub(crate) fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
@@ -217,7 +218,9 @@ impl Figure for MinDistance<'_> {
         let t = self.table.column("t").ok_or("no t")?;
         let d = self.table.column("d_min").ok_or("no d_min")?;
         let d0 = self.table.column("d0");
-        let (lo, hi) = range(d.iter().copied().chain(d0.into_iter().flatten().copied()));
+        let sp = self.table.column("s_p");
+        let (lo, hi) =
+            range(d.iter().copied().chain(d0.into_iter().flatten().copied()).chain(sp.into_iter().flatten().copied()));
         let raw_min = d.iter().copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
         let title = format!("{}: minimum robot–co-worker distance", self.ctx.title);
         let mut chart = time_chart(root, &title, t, (lo.min(0.0), hi), "d_min (m)")?;
@@ -235,6 +238,11 @@ impl Figure for MinDistance<'_> {
             e(chart.draw_series(DashedLineSeries::new(series(t, d0), 10, 6, RED_.stroke_width(2))))?
                 .label("d0 (repulsion starts)")
                 .legend(legend_line(RED_));
+        }
+        if let Some(sp) = self.table.column("s_p") {
+            e(chart.draw_series(LineSeries::new(series(t, sp), PURPLE_.stroke_width(width(t.len())))))?
+                .label("S_p (ISO/TS 15066 protective separation)")
+                .legend(legend_line(PURPLE_));
         }
         if let Some((i, m)) = d.iter().enumerate().filter(|(_, v)| v.is_finite()).min_by(|a, b| a.1.total_cmp(b.1)) {
             let at = (t[i], *m);

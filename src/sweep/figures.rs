@@ -154,6 +154,7 @@ struct Point {
 fn pooled(summary: &SweepSummary, key: usize) -> (Vec<Point>, bool) {
     let v = &summary.vary[key];
     let numeric = v.values.iter().all(|s| s.parse::<f64>().is_ok_and(f64::is_finite));
+    let combos = super::plan::combinations(&summary.vary);
     let points = v
         .values
         .iter()
@@ -162,7 +163,9 @@ fn pooled(summary: &SweepSummary, key: usize) -> (Vec<Point>, bool) {
             let mine: Vec<_> = summary
                 .combinations
                 .iter()
-                .filter(|c| c.values.get(&v.key).is_some_and(|x| json_text(x) == *value))
+                .zip(&combos)
+                .filter(|(_, combo)| combo[key].1 == *value)
+                .map(|(c, _)| c)
                 .collect();
             let runs: u64 = mine.iter().map(|c| c.runs).sum();
             let cpm = if mine.is_empty() {
@@ -180,13 +183,6 @@ fn pooled(summary: &SweepSummary, key: usize) -> (Vec<Point>, bool) {
         })
         .collect();
     (points, numeric)
-}
-
-fn json_text(v: &serde_json::Value) -> String {
-    match v {
-        serde_json::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
 }
 
 struct VersusKey<'a> {
