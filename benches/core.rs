@@ -77,8 +77,9 @@ fn distance(c: &mut Criterion) {
     group.finish();
 }
 
-fn world_at(name: &str, t: f64) -> World {
-    let scenario = Scenario::load(&root().join("scenarios").join(name), &[]).unwrap();
+fn world_at(name: &str, t: f64, overrides: &[&str]) -> World {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let scenario = Scenario::load(&root().join("scenarios").join(name), &overrides).unwrap();
     let mut world = World::from_scenario(&scenario).unwrap();
     for _ in 0..(t / scenario.dt).round() as u64 {
         world.step();
@@ -94,13 +95,29 @@ fn step(c: &mut Criterion) {
         ("test1_idle", "test1.toml", 1.0),
         ("test3_pick_and_place", "test3.toml", 30.0),
     ] {
-        let world = world_at(name, t);
+        let world = world_at(name, t, &[]);
         group.bench_function(label, |b| {
             b.iter_batched_ref(
                 || world.clone(),
                 |w| {
                     w.step();
                     black_box(w.frame().proximity.distance)
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    }
+    // The strategies side by side, in the crowded Test 3 at a moment when
+    // the co-worker is within d0 of several links.
+    for strategy in ["paper", "multi_point", "ssm_scaling", "predictive"] {
+        let set = format!("controller.strategy={strategy}");
+        let world = world_at("test3_crowded.toml", 8.0, &[&set]);
+        group.bench_function(format!("test3_crowded_{strategy}"), |b| {
+            b.iter_batched_ref(
+                || world.clone(),
+                |w| {
+                    w.step();
+                    black_box(w.frame().ssm.margin)
                 },
                 BatchSize::SmallInput,
             )
@@ -124,8 +141,33 @@ fn episode(c: &mut Criterion) {
             )
         })
     });
+    // What a sweep runs per episode: 120 s of Test 3, summary only.
+    let t3 = Scenario::load(&root().join("scenarios/test3.toml"), &[]).unwrap();
+    group.bench_function("test3_120s_summary_only", |b| {
+        b.iter(|| black_box(safecell::runner::simulate(&t3).unwrap().min_distance_m))
+    });
     group.finish();
 }
 
-criterion_group!(benches, distance, step, episode);
+fn sweep(c: &mut Criterion) {
+    // Throughput of `safecell sweep` on both cores: 8 Test-3 episodes
+    // (120 s each) on 2 threads per iteration.
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    let plan = safecell::sweep::SweepPlan::new(safecell::sweep::SweepConfig {
+        scenario: root().join("scenarios/test3.toml"),
+        overrides: vec![],
+        packages: vec![],
+        runs: 8,
+        seed: 1,
+        vary: vec![],
+        jobs: 2,
+        shard: safecell::sweep::Shard::ALL,
+    })
+    .unwrap();
+    group.bench_function("test3_8_episodes_2_threads", |b| b.iter(|| black_box(plan.run(&|| {}).unwrap().len())));
+    group.finish();
+}
+
+criterion_group!(benches, distance, step, episode, sweep);
 criterion_main!(benches);

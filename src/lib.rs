@@ -26,6 +26,8 @@
 //! * [`recording`]: rendering a run (frame schedule, cameras, outputs).
 //! * [`plots`]: figures from a trace.
 //! * [`report`]: `safecell paper`, the report against the paper.
+//! * [`safety`]: ISO/TS 15066 speed and separation monitoring.
+//! * [`sweep`]: Monte Carlo sweeps, shards and their merge.
 //! * [`runner`]: one scenario end to end.
 //! * [`session`]: a world under interactive control (commands, pacing,
 //!   history), used by the viewer and testable without a window.
@@ -39,7 +41,6 @@
 //!
 //! ## Limitations
 //!
-//! * The safety sweeps are not part of this version yet.
 //! * On a machine without a GPU, rendering runs on Mesa's software
 //!   rasterisers at about 11 frames/s for 1280×720 with 4× MSAA.
 //! * Distances are between the robot and the co-worker only: the conveyors,

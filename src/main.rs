@@ -461,6 +461,17 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
             s.min_tcp_separation_m.x, s.min_tcp_separation_m.y, s.min_tcp_separation_m.xy
         );
         println!("  collision steps  {}", s.collision_steps);
+        println!(
+            "  ISO/TS 15066     worst margin d_min - S_p {:.3} m at t = {:.2} s, {:.2} s below S_p{}",
+            s.worst_ssm_margin_m,
+            s.worst_ssm_margin_time_s,
+            s.time_below_sp_s,
+            if s.protective_stop_time_s > 0.0 {
+                format!(", {:.2} s in protective stop", s.protective_stop_time_s)
+            } else {
+                String::new()
+            }
+        );
         println!("  max TCP speed    {:.3} m/s, accel {:.2} m/s^2", s.max_tcp_speed_mps, s.max_tcp_accel_mps2);
         println!("  avoidance time   {:.2} s, cycles completed {}", s.avoidance_time_s, s.cycles_completed);
         println!("  final rest error {:.4} m", s.final_rest_error_m);

@@ -41,6 +41,11 @@ fn file_name(key: &str) -> String {
     format!("vs_{name}")
 }
 
+/// The scenario's name up to its first " - " (titles must fit).
+fn short(name: &str) -> &str {
+    name.split(" - ").next().unwrap_or(name)
+}
+
 /// A combination's label: `key=value, ...` with the key's last component.
 fn label(summary: &SweepSummary, c: usize) -> String {
     let combo = &summary.combinations[c];
@@ -101,7 +106,7 @@ impl Figure for Histogram<'_> {
         let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
         let top = top * (1.0 + LEGEND_HEADROOM);
         let runs: usize = self.rows.len();
-        let title = format!("{}: smallest distance per run ({runs} runs)", self.summary.scenario);
+        let title = format!("{}: smallest distance per run ({runs} runs)", short(&self.summary.scenario));
         let mut chart = e(ChartBuilder::on(root)
             .caption(title, title_font())
             .margin(18)
@@ -201,7 +206,7 @@ impl Figure for VersusKey<'_> {
         let key = &self.summary.vary[self.key].key;
         let (points, numeric) = pooled(self.summary, self.key);
         let (x0, x1) = if numeric { range(points.iter().map(|p| p.x)) } else { (-0.5, points.len() as f64 - 0.5) };
-        let title = format!("{}: safety and throughput against {key}", self.summary.scenario);
+        let title = format!("{}: safety and throughput against {key}", short(&self.summary.scenario));
         let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 / 2 + 20);
         let labels: Vec<String> = points.iter().map(|p| p.label.clone()).collect();
         let x_fmt = tick_formatter(x1 - x0);
@@ -298,7 +303,7 @@ impl Figure for Tradeoff<'_> {
         let (x0, x1) = range(combos.iter().map(|c| c.cycles_per_minute));
         let hi = combos.iter().map(|c| c.ssm_violation.ci95[1].max(c.collision.ci95[1])).fold(0.0f64, f64::max);
         let hi = (hi * 100.0 * (1.0 + LEGEND_HEADROOM)).max(1.0);
-        let title = format!("{}: safety against productivity", self.summary.scenario);
+        let title = format!("{}: safety against productivity", short(&self.summary.scenario));
         let mut chart = e(ChartBuilder::on(root)
             .caption(title, title_font())
             .margin(18)

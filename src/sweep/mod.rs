@@ -386,7 +386,9 @@ pub fn table_markdown(summary: &SweepSummary) -> String {
         ]
         .map(String::from),
     );
-    let pct = |r: &Rate| format!("{:.1} % ({:.1}–{:.1} %)", r.rate * 100.0, r.ci95[0] * 100.0, r.ci95[1] * 100.0);
+    // Percent, with two decimals below 1 % (a 0-in-1000 interval ends at 0.38 %).
+    let p = |x: f64| if x < 0.01 { format!("{:.2}", x * 100.0) } else { format!("{:.1}", x * 100.0) };
+    let pct = |r: &Rate| format!("{} % ({}–{} %)", p(r.rate), p(r.ci95[0]), p(r.ci95[1]));
     let mut out = format!("| {} |\n|{}\n", head.join(" | "), "---|".repeat(head.len()));
     for c in &summary.combinations {
         let mut cells: Vec<String> = c
