@@ -82,6 +82,19 @@ fn results_do_not_depend_on_threads_and_shards_merge_back_exactly() {
         .to_string();
     let expected = format!("is from a different sweep than {}: its --seed differs", shards[0].display());
     assert!(err.ends_with(&expected), "{err}");
+    // A row moved to the wrong shard is caught, with its line.
+    let bad = tmp.path().join("bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    std::fs::copy(shards[1].join("sweep.json"), bad.join("sweep.json")).unwrap();
+    let text = read(shards[1].join("results.csv"));
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let rest = lines[1].split_once(',').unwrap().1.to_string();
+    lines[1] = format!("0,{rest}");
+    std::fs::write(bad.join("results.csv"), lines.join("\n") + "\n").unwrap();
+    let err = sweep::merge(&[shards[0].clone(), bad.clone(), shards[2].clone()], &tmp.path().join("m6"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.ends_with("results.csv:2: episode 0 (combination 0, run 1) is not one of this shard's"), "{err}");
     let err = sweep::merge(&[tmp.path().join("nowhere")], &tmp.path().join("m5")).unwrap_err().to_string();
     assert!(err.contains("nowhere/sweep.json: No such file"), "{err}");
 }

@@ -434,6 +434,24 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
             .map_err(|e| SweepError::Meta { path: path.clone(), reason: format!("not a safecell sweep.json: {e}") })?;
         let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
         let mine = results::read_csv(&dir.join("results.csv"), &keys)?;
+        let results_path = dir.join("results.csv");
+        for (i, r) in mine.iter().enumerate() {
+            let (e, count) = (r.episode, u64::from(meta.shard_count.max(1)));
+            let ok = e < meta.episodes_total
+                && meta.shards.iter().any(|s| e % count == u64::from(*s))
+                && r.combination as u64 == e / meta.runs.max(1)
+                && r.run == e % meta.runs.max(1);
+            if !ok {
+                return Err(SweepError::Results {
+                    path: results_path,
+                    line: i + 2,
+                    reason: format!(
+                        "episode {e} (combination {}, run {}) is not one of this shard's",
+                        r.combination, r.run
+                    ),
+                });
+            }
+        }
         if mine.len() as u64 != meta.episodes {
             return Err(SweepError::Meta {
                 path,
