@@ -74,6 +74,8 @@ pub struct LiveSample {
     pub d_min: f64,
     /// d0 (m).
     pub d0: f64,
+    /// S_p, the ISO/TS 15066 protective separation distance (m).
+    pub s_p: f64,
     /// TCP speed (m/s).
     pub speed: f64,
     /// f_rep (m/s).
@@ -273,6 +275,7 @@ impl Session {
                 t: f.time,
                 d_min: f.proximity.distance,
                 d0: f.d0,
+                s_p: f.ssm.s_p,
                 speed: f.tcp_velocity.length(),
                 f_rep: f.terms.f_rep,
             });

@@ -76,6 +76,7 @@ const RED: Color32 = Color32::from_rgb(255, 90, 80);
 const AMBER: Color32 = Color32::from_rgb(255, 175, 60);
 const GREEN: Color32 = Color32::from_rgb(120, 220, 140);
 const BLUE: Color32 = Color32::from_rgb(110, 170, 255);
+const VIOLET: Color32 = Color32::from_rgb(190, 150, 255);
 
 fn distance_colour(d: f64, d0: f64) -> Color32 {
     if d <= 0.0 {
@@ -178,6 +179,13 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
                 .color(distance_colour(frame.proximity.distance, frame.d0)),
         );
         ui.end_row();
+        ui.label("S_p margin").on_hover_text(
+            "d_min − S_p: distance beyond the ISO/TS 15066 protective separation distance ([safety]); \
+             negative when the separation is too small",
+        );
+        let colour = if frame.ssm.margin < 0.0 { RED } else { VIOLET };
+        ui.label(RichText::new(format!("{:.3} m", frame.ssm.margin)).monospace().color(colour));
+        ui.end_row();
         ui.label("f_rep");
         ui.label(RichText::new(format!("{:.3} m/s", frame.terms.f_rep)).monospace());
         ui.end_row();
@@ -214,6 +222,8 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
     }
 
     heading(ui, "Controller (from the next step)");
+    ui.label(format!("strategy: {}", world.strategy().kind().name()))
+        .on_hover_text("controller.strategy, set in the scenario or with --set");
     // The live gains (while scrubbing, `world` is a snapshot).
     let p = session.live_params();
     // `Edits`: a value from the scenario outside the range, or with more
@@ -364,9 +374,10 @@ fn bottom_panel(ui: &mut egui::Ui, session: &Session, a: &mut Actions) {
                 add(ui);
             });
         };
-        titled(ui, "d_min (green) and d0 (red, dashed), m", &|ui| {
+        titled(ui, "d_min (green), d0 (red, dashed) and S_p (violet), m", &|ui| {
             plot("d_min", 1.0).show(ui, |p| {
                 p.line(Line::new("d_min", PlotPoints::from(points(&|s| s.d_min))).color(GREEN).width(1.5));
+                p.line(Line::new("S_p", PlotPoints::from(points(&|s| s.s_p))).color(VIOLET).width(1.0));
                 p.line(
                     Line::new("d0", PlotPoints::from(points(&|s| s.d0))).color(RED).style(LineStyle::dashed_loose()),
                 );
