@@ -5,6 +5,7 @@
 mod common;
 
 use common::scenario;
+use safecell::robot::{KinematicState, forward_kinematics};
 use safecell::sim::{self, World};
 
 const V_H: f64 = 1.6;
@@ -33,9 +34,32 @@ fn s_p_at_rest_and_in_motion_matches_hand_values() {
         let t_s = prev.iter().map(|v| v.abs() / 4.0).fold(0.0, f64::max);
         assert!((f.ssm.stop_time - t_s).abs() < 1e-12, "t = {}: {:?}", f.time, f.ssm);
         let robot_term = f.ssm.s_p - V_H * (T_R + t_s) - CONSTANTS;
-        let v_r = f.ssm.robot_speed.max(0.0);
+        let v_r = f.ssm.robot_speed;
+        assert!(v_r >= 0.0);
         assert!((robot_term - v_r * (T_R + t_s / 2.0)).abs() < 1e-12, "t = {}: {:?}", f.time, f.ssm);
         assert!(robot_term >= -1e-12);
+        // v_r = Σ_i max(0, c_i), c_i the speed joint i gives P_r along P_r → P_o,
+        // here from finite differences of the forward kinematics.
+        if f.step.is_multiple_of(50) {
+            let model = world.model();
+            let link = f.proximity.link;
+            let local = f.link_poses[link.0].inverse().transform_point3(f.proximity.robot_point);
+            let mut kin = KinematicState::new(model);
+            let mut v_r = 0.0;
+            for i in 0..prev.len() {
+                let h = 1e-6;
+                let mut q = f.q.to_vec();
+                q[i] += h;
+                forward_kinematics(model, &q, &mut kin);
+                let plus = kin.link_pose(link).transform_point3(local);
+                q[i] -= 2.0 * h;
+                forward_kinematics(model, &q, &mut kin);
+                let minus = kin.link_pose(link).transform_point3(local);
+                let c = ((plus - minus) / (2.0 * h) * prev[i]).dot(-f.proximity.direction);
+                v_r += c.max(0.0);
+            }
+            assert!((f.ssm.robot_speed - v_r).abs() < 1e-6, "t = {}: {} vs {v_r}", f.time, f.ssm.robot_speed);
+        }
         moving += usize::from(t_s > 0.05);
         approaching += usize::from(v_r > 0.05);
         prev.copy_from_slice(f.qd);

@@ -51,6 +51,7 @@ fn results_do_not_depend_on_threads_and_shards_merge_back_exactly() {
     let seeds: Vec<&str> = rows.iter().map(|r| r[4]).collect();
     assert_eq!(seeds[..5], seeds[5..], "every combination meets the same co-workers");
     let mut distinct = seeds[..5].to_vec();
+    distinct.sort_unstable();
     distinct.dedup();
     assert_eq!(distinct.len(), 5, "every run its own co-worker: {seeds:?}");
     let min_d: Vec<&str> = rows.iter().map(|r| r[5]).collect();
@@ -94,7 +95,7 @@ fn results_do_not_depend_on_threads_and_shards_merge_back_exactly() {
     let err = sweep::merge(&[shards[0].clone(), bad.clone(), shards[2].clone()], &tmp.path().join("m6"))
         .unwrap_err()
         .to_string();
-    assert!(err.ends_with("results.csv:2: episode 0 (combination 0, run 1) is not one of this shard's"), "{err}");
+    assert!(err.ends_with("results.csv:2: episode 0 (combination 0, run 1) does not match this shard's sweep: its index, values or seed were changed"), "{err}");
     let err = sweep::merge(&[tmp.path().join("nowhere")], &tmp.path().join("m5")).unwrap_err().to_string();
     assert!(err.contains("nowhere/sweep.json: No such file"), "{err}");
 }
@@ -107,6 +108,27 @@ fn a_bad_combination_is_named_before_anything_runs() {
     assert!(err.ends_with("controller.d0 = -1: must be > 0 (set by --set)"), "{err}");
     let err = SweepPlan::new(SweepConfig { runs: 0, ..config(2, 1, Shard::ALL) }).unwrap_err().to_string();
     assert_eq!(err, "--runs must be at least 1");
+    let twice = vec!["controller.d0=0.5,1".parse().unwrap(), "controller.d0=0.7".parse().unwrap()];
+    let err = SweepPlan::new(SweepConfig { vary: twice, ..config(2, 1, Shard::ALL) }).unwrap_err().to_string();
+    assert_eq!(err, "--vary controller.d0=0.7: controller.d0 is already varied by another --vary");
+    let err = SweepPlan::new(SweepConfig { runs: u64::MAX / 2, ..config(2, 1, Shard::ALL) }).unwrap_err().to_string();
+    assert!(err.starts_with("the sweep is too large: 2 combinations x 9223372036854775807 runs"), "{err}");
+}
+
+#[test]
+fn a_fixed_co_worker_gets_no_seed_and_identical_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = SweepConfig {
+        scenario: root().join("scenarios/test1.toml"),
+        overrides: vec!["sim.duration=1".into()],
+        vary: vec![],
+        ..config(3, 2, Shard::ALL)
+    };
+    run_to(tmp.path(), cfg);
+    let csv = read(tmp.path().join("results.csv"));
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3);
+    assert!(rows.iter().all(|r| r[3].is_empty() && r[4..] == rows[0][4..]), "{csv}");
 }
 
 fn safecell(args: &[&str]) -> (bool, String, String) {
@@ -189,6 +211,7 @@ fn the_deploy_files_use_options_that_exist() {
         ("deploy/slurm/sweep.sbatch", &sweep_help),
         ("deploy/kubernetes/sweep-job.yaml", &sweep_help),
         ("deploy/kubernetes/merge-job.yaml", &merge_help),
+        ("deploy/slurm/merge.sbatch", &merge_help),
     ] {
         let text = read(root().join(file));
         // Only the safecell command lines (with their continuation lines:

@@ -31,8 +31,15 @@ safecell=${SAFECELL:-./target/release/safecell}
 stem=$(basename "$scenario" .toml)
 out=${SWEEP_OUT:-out/sweep/$stem}
 shards=${SLURM_ARRAY_TASK_COUNT:?Slurm did not set SLURM_ARRAY_TASK_COUNT}
+min=${SLURM_ARRAY_TASK_MIN:-0}
+max=${SLURM_ARRAY_TASK_MAX:-$((min + shards - 1))}
+# Shard I/N needs a contiguous array (--array=A-B, step 1, no list).
+if [[ ${SLURM_ARRAY_TASK_STEP:-1} != 1 || $((max - min + 1)) != "$shards" ]]; then
+    echo "error: use a contiguous array such as --array=0-15 (got $min-$max, $shards tasks, step ${SLURM_ARRAY_TASK_STEP:-1})" >&2
+    exit 2
+fi
 # Arrays are usually 0-based; shift when --array starts elsewhere.
-index=$((SLURM_ARRAY_TASK_ID - ${SLURM_ARRAY_TASK_MIN:-0}))
+index=$((SLURM_ARRAY_TASK_ID - min))
 
 "$safecell" sweep "$scenario" \
     --runs "$runs" \

@@ -149,9 +149,11 @@ fn execute(plan: &SweepPlan, out: &Path, quiet: bool) -> Result<Written> {
             meta.runs,
             meta.durations_s.first().copied().unwrap_or(0.0)
         );
-        if !meta.random_motion && meta.runs > 1 {
+        let fixed = meta.random_motion.iter().filter(|r| !**r).count();
+        if fixed > 0 && meta.runs > 1 {
             eprintln!(
-                "note: the co-worker's motion is not random: the {} runs of each combination are identical",
+                "note: the co-worker's motion is not random in {fixed} of {combos} combinations: their {} runs \
+                 are identical",
                 meta.runs
             );
         }

@@ -10,7 +10,7 @@
 //! * `ssm_scaling`: the paper's repulsor, and the task scaled by the ISO/TS
 //!   15066 separation margin m = d_min − S_p (see [`SsmGate`]).
 //! * `predictive`: the paper's repulsor at a distance shortened by the
-//!   co-worker's approach, `d' = d_min − max(0, v_h · S) · τ` with v_h the
+//!   co-worker's approach, `d' = d_min − max(0, v_c · S) · τ` with v_c the
 //!   co-worker's floor velocity, S the unit direction from P_o to P_r and
 //!   τ = `controller.predict_time`: the repulsion starts earlier and is
 //!   stronger when the co-worker walks towards the robot, and is unchanged

@@ -64,6 +64,8 @@ pub struct DistanceQuery {
     slot_of: Vec<usize>,
     /// Number of distinct links holding elements.
     slots: usize,
+    /// Scratch of [`DistanceQuery::per_link`]: the best pair per slot.
+    per_link_best: Vec<Best>,
 }
 
 impl DistanceQuery {
@@ -91,6 +93,7 @@ impl DistanceQuery {
             order: (0..n).collect(),
             slot_of,
             slots: links.len(),
+            per_link_best: Vec::with_capacity(links.len()),
         }
     }
 
@@ -128,10 +131,9 @@ impl DistanceQuery {
         out: &mut Vec<Proximity>,
     ) {
         self.place(geometry, link_poses, body);
-        let mut best: Vec<Best> = (0..self.slots).map(|_| Best::new()).collect();
-        for slot in best.iter_mut() {
-            slot.distance = cutoff;
-        }
+        let mut best = std::mem::take(&mut self.per_link_best);
+        best.clear();
+        best.extend((0..self.slots).map(|_| Best { distance: cutoff, ..Best::new() }));
         match self.level {
             GeometryLevel::Capsules => {
                 let (hc, hr) = self.body_sphere();
@@ -157,7 +159,8 @@ impl DistanceQuery {
         }
         // A slot still at the cutoff found nothing nearer (its element index
         // is then never a real match: `Best::new` is replaced on a hit).
-        out.extend(best.into_iter().filter(|b| b.distance < cutoff).map(|b| b.finish(geometry, &self.world, body)));
+        out.extend(best.iter().filter(|b| b.distance < cutoff).map(|b| b.finish(geometry, &self.world, body)));
+        self.per_link_best = best;
     }
 
     /// Place the robot elements and refresh the bounding spheres.
@@ -324,6 +327,7 @@ fn fallback_direction(robot: &Capsule, human: &Capsule) -> DVec3 {
     if d.length() > 1e-12 { d.normalize() } else { DVec3::Z }
 }
 
+#[derive(Debug, Clone, Copy)]
 struct Best {
     distance: f64,
     element: usize,
@@ -348,7 +352,7 @@ impl Best {
         }
     }
 
-    fn finish(self, geometry: &RobotGeometry, world: &[Capsule], body: &Body) -> Proximity {
+    fn finish(&self, geometry: &RobotGeometry, world: &[Capsule], body: &Body) -> Proximity {
         let e = &geometry.elements()[self.element];
         let part = BodyPart::ALL[self.part];
         if let Some(direction) = self.exact {

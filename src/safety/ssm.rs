@@ -10,14 +10,25 @@
 //! ```
 //!
 //! with v_h the co-worker's speed towards the robot (1.6 m/s when not
-//! measured), v_r the speed of the robot point closest to the co-worker
-//! *towards* the co-worker (its velocity projected on the line to P_o; 0
-//! when it moves away), T_r the robot's reaction time, T_s its stopping time
-//! under the stopping model — every joint decelerating at its limit from
-//! its current speed, `T_s = max_i |q̇_i| / a_i` — C the intrusion distance
-//! and Z_d, Z_r the position uncertainties of the co-worker's sensing and
-//! of the robot. The separation is safe while `d_min ≥ S_p`; the margin
-//! `d_min − S_p` is negative when the robot must slow or stop.
+//! measured: ISO 13855's approach speed for a walking body, which
+//! prescribes 2.0 m/s where the separation is below 0.5 m — set
+//! `safety.human_speed = 2.0` for such cells), T_r the robot's reaction
+//! time, T_s its stopping time under the stopping model — every joint
+//! decelerating at its limit from its current speed, `T_s = max_i |q̇_i| /
+//! a_i` (the drive lag, `robot.drive_time_constant`, is not added) — C the
+//! intrusion distance and Z_d, Z_r the position uncertainties of the
+//! co-worker's sensing and of the robot.
+//!
+//! v_r is the speed of the robot point closest to the co-worker (P_r)
+//! towards the co-worker, bounded from above so that it also covers the
+//! stop: with `c_i = (J_i q̇_i) · (−S)` the part joint i contributes along
+//! the direction from P_r to P_o, `v_r = Σ_i max(0, c_i)`. (The net speed
+//! Σ c_i can be smaller than what the robot reaches while stopping, when a
+//! joint moving P_r away stops before one moving it closer.) Only P_r is
+//! monitored, not every link.
+//!
+//! The separation is safe while `d_min ≥ S_p`; the margin `d_min − S_p` is
+//! negative when the robot must slow or stop.
 //!
 //! Units: m, s, m/s; joint speeds rad/s (revolute) or m/s (prismatic) and
 //! decelerations rad/s² or m/s².
@@ -44,13 +55,14 @@ pub struct SsmParams {
 }
 
 /// The SSM figures of one step.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SsmState {
     /// S_p (m).
     pub s_p: f64,
     /// d_min − S_p (m); negative: the separation is too small.
     pub margin: f64,
-    /// v_r: speed of the closest robot point towards the co-worker (m/s).
+    /// v_r: the bound on the speed of P_r towards the co-worker (m/s, ≥ 0;
+    /// see the module documentation).
     pub robot_speed: f64,
     /// T_s: stopping time under the stopping model (s).
     pub stop_time: f64,

@@ -157,6 +157,9 @@ impl World {
         let motion = human.pose_at(0.0, &mut body);
         let mut dq = distance.clone();
         let proximity = dq.min_distance(&geometry, kin.link_poses(), &body);
+        // At rest: S_p is the co-worker's travel during the reaction time
+        // plus the constants.
+        let initial_ssm = monitor(&model, &ssm, &vec![0.0; n], &mut vec![DVec3::ZERO; n], &kin, &proximity);
         let last = Observation {
             step: 0,
             q: home_q.clone(),
@@ -172,7 +175,7 @@ impl World {
             state: task.state(),
             speed_scale: 1.0,
             d0: scenario.controller.d0,
-            ssm: SsmState::default(),
+            ssm: initial_ssm,
         };
         Ok(Self {
             field: PotentialField::new(n),
@@ -379,8 +382,9 @@ impl World {
 }
 
 /// ISO/TS 15066 monitoring of one step: S_p from the joint speeds the robot
-/// moves at (the last command, q̇_{k−1}) and the speed of P_r towards P_o,
-/// `v_r = (J_{P_r} q̇_{k−1}) · (−S)`. `jacobian` is scratch space.
+/// moves at (the last command, q̇_{k−1}) and the bound on the speed of P_r
+/// towards P_o, `v_r = Σ_i max(0, (J_i q̇_i) · (−S))` (see `safety::ssm`).
+/// `jacobian` is scratch space.
 fn monitor(
     model: &RobotModel,
     params: &SsmParams,
@@ -390,8 +394,8 @@ fn monitor(
     p: &Proximity,
 ) -> SsmState {
     point_jacobian(model, kin, p.link, p.robot_point, jacobian);
-    let v = jacobian.iter().zip(qd).map(|(c, q)| *c * *q).sum::<DVec3>();
-    let robot_speed = -v.dot(p.direction);
+    let towards = -p.direction;
+    let robot_speed = jacobian.iter().zip(qd).map(|(c, q)| (*c * *q).dot(towards).max(0.0)).sum::<f64>();
     let s = protective_distance(params, qd, robot_speed);
     SsmState { s_p: s.total, margin: p.distance - s.total, robot_speed, stop_time: s.stop_time, scale: 1.0 }
 }

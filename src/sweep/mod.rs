@@ -57,6 +57,9 @@ pub enum SweepError {
     /// The number of runs is 0.
     #[error("--runs must be at least 1")]
     NoRuns,
+    /// The sweep has more runs than one sweep may hold.
+    #[error("the sweep is too large: {0}")]
+    TooLarge(String),
     /// The scenario itself is invalid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
@@ -113,6 +116,9 @@ pub enum SweepError {
     Plot(#[from] PlotError),
 }
 
+/// Most runs in one sweep (all shards together).
+pub const MAX_EPISODES: u64 = 100_000_000;
+
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepConfig {
@@ -155,8 +161,13 @@ pub struct SweepMeta {
     pub vary: Vec<Vary>,
     /// Simulated time of each combination's runs (s).
     pub durations_s: Vec<f64>,
-    /// Whether the co-worker's motion is random (seeded per run).
-    pub random_motion: bool,
+    /// Per combination: whether the co-worker's motion is random (then
+    /// seeded per run; otherwise every run of it is the same).
+    pub random_motion: Vec<bool>,
+    /// A digest of the robot's kinematics, limits and collision proxies
+    /// (rounded to 1e-9), so shards run against different robot files do
+    /// not merge.
+    pub robot_fingerprint: String,
     /// N of `--shard I/N`.
     pub shard_count: u32,
     /// The shard indices whose runs this folder holds.
@@ -183,6 +194,8 @@ impl SweepMeta {
             Some("shard count N")
         } else if self.safecell_version != other.safecell_version {
             Some("safecell version")
+        } else if self.robot_fingerprint != other.robot_fingerprint {
+            Some("robot (kinematics, limits or collision geometry)")
         } else {
             None
         }
@@ -209,16 +222,39 @@ impl SweepPlan {
         let text = std::fs::read_to_string(path)
             .map_err(|source| SweepError::Scenario(ScenarioError::Read { path: path.clone(), source }))?;
         let base = Scenario::from_str(&text, path, &config.overrides)?;
-        let random_motion = matches!(base.human.motion, MotionSpec::Random(_));
+        let mut keys: Vec<&str> = Vec::new();
+        for v in &config.vary {
+            if keys.contains(&v.key.as_str()) {
+                return Err(SweepError::Vary {
+                    arg: v.to_string(),
+                    reason: format!("{} is already varied by another --vary", v.key),
+                });
+            }
+            keys.push(&v.key);
+        }
+        let count = config.vary.iter().try_fold(1u64, |n, v| n.checked_mul(v.values.len() as u64));
+        let total = count.and_then(|c| c.checked_mul(config.runs)).filter(|t| *t <= MAX_EPISODES).ok_or_else(|| {
+            SweepError::TooLarge(format!(
+                "{} combinations x {} runs is more than {MAX_EPISODES} runs",
+                config.vary.iter().map(|v| v.values.len().to_string()).collect::<Vec<_>>().join(" x "),
+                config.runs
+            ))
+        })?;
         let combos = plan::combinations(&config.vary);
         let mut durations = Vec::with_capacity(combos.len());
+        let mut random_motion = Vec::with_capacity(combos.len());
+        let mut robot_fingerprint = String::new();
         for combo in &combos {
             let scenario = load(&text, &config, combo, None)?;
-            World::from_scenario(&scenario).map_err(|e| combination_error(combo, e))?;
+            let world = World::from_scenario(&scenario).map_err(|e| combination_error(combo, e))?;
+            if robot_fingerprint.is_empty() {
+                robot_fingerprint = robot_signature(&world);
+            }
             durations.push(scenario.steps as f64 * scenario.dt);
+            random_motion.push(matches!(scenario.human.motion, MotionSpec::Random(_)));
         }
-        let total = combos.len() as u64 * config.runs;
         let shard = config.shard;
+        let (n, i) = (u64::from(shard.count), u64::from(shard.index));
         let meta = SweepMeta {
             safecell_version: env!("CARGO_PKG_VERSION").to_string(),
             scenario_file: path.display().to_string(),
@@ -230,10 +266,12 @@ impl SweepPlan {
             vary: config.vary.clone(),
             durations_s: durations,
             random_motion,
+            robot_fingerprint,
             shard_count: shard.count,
             shards: vec![shard.index],
             episodes_total: total,
-            episodes: (0..total).filter(|e| shard.holds(*e)).count() as u64,
+            // Episodes e < total with e mod n = i.
+            episodes: if i < total { (total - i).div_ceil(n) } else { 0 },
         };
         Ok(Self { config, text, combos, meta })
     }
@@ -244,8 +282,9 @@ impl SweepPlan {
     }
 
     /// The episodes this shard runs, in order.
-    pub fn episodes(&self) -> Vec<u64> {
-        (0..self.meta.episodes_total).filter(|e| self.config.shard.holds(*e)).collect()
+    pub fn episodes(&self) -> impl Iterator<Item = u64> + use<> {
+        let shard = self.config.shard;
+        (u64::from(shard.index)..self.meta.episodes_total).step_by(shard.count as usize)
     }
 
     /// Run this shard's episodes on `config.jobs` threads, calling
@@ -262,12 +301,12 @@ impl SweepPlan {
             .thread_name(|i| format!("sweep-{i}"))
             .build()
             .map_err(|e| SweepError::Threads { jobs, message: e.to_string() })?;
-        let episodes = self.episodes();
+        let (first, step) = (u64::from(self.config.shard.index), u64::from(self.config.shard.count));
         pool.install(|| {
-            episodes
-                .par_iter()
-                .map(|e| {
-                    let r = self.run_episode(*e);
+            (0..self.meta.episodes)
+                .into_par_iter()
+                .map(|k| {
+                    let r = self.run_episode(first + k * step);
                     progress();
                     r
                 })
@@ -280,7 +319,8 @@ impl SweepPlan {
         let runs = self.config.runs;
         let (combination, run) = ((e / runs) as usize, e % runs);
         let combo = &self.combos[combination];
-        let seed = self.meta.random_motion.then(|| run_seed(self.config.seed, run));
+        let random = self.meta.random_motion.get(combination).copied().unwrap_or(false);
+        let seed = random.then(|| run_seed(self.config.seed, run));
         let scenario = load(&self.text, &self.config, combo, seed)?;
         let s = crate::runner::simulate(&scenario).map_err(|err| combination_error(combo, err))?;
         Ok(RunResult {
@@ -324,6 +364,37 @@ fn load(
         scenario.robot.source.packages.insert(name.clone(), dir.clone());
     }
     Ok(scenario)
+}
+
+/// A digest of what of the robot decides the results: joint limits, link
+/// poses at two configurations (so joint origins and axes) and the
+/// collision proxies, rounded to 1e-9 so that last-bit differences of the
+/// maths library between machines do not count.
+fn robot_signature(world: &World) -> String {
+    use std::fmt::Write;
+    let model = world.model();
+    let mut text = String::new();
+    let mut put = |x: f64| {
+        let _ = write!(text, "{:.9},", x);
+    };
+    for limits in [model.lower_limits(), model.upper_limits(), model.velocity_limits(), model.acceleration_limits()] {
+        limits.iter().for_each(|x| put(*x));
+    }
+    let mut kin = crate::robot::KinematicState::new(model);
+    for offset in [0.0, 0.3] {
+        let q: Vec<f64> = world.home_q().iter().map(|q| q + offset).collect();
+        crate::robot::forward_kinematics(model, &q, &mut kin);
+        for pose in kin.link_poses() {
+            pose.to_cols_array().iter().for_each(|x| put(*x));
+        }
+    }
+    for e in world.geometry().elements() {
+        let c = e.proxy;
+        [c.a.to_array(), c.b.to_array()].iter().flatten().for_each(|x| put(*x));
+        put(c.radius);
+        put(e.link.0 as f64);
+    }
+    plan::fingerprint(&text)
 }
 
 fn combination_error(combo: &[(String, String)], e: SimError) -> SweepError {
@@ -433,20 +504,26 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
         let meta: SweepMeta = serde_json::from_str(&text)
             .map_err(|e| SweepError::Meta { path: path.clone(), reason: format!("not a safecell sweep.json: {e}") })?;
         let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
+        let combos = plan::combinations(&meta.vary);
         let mine = results::read_csv(&dir.join("results.csv"), &keys)?;
         let results_path = dir.join("results.csv");
         for (i, r) in mine.iter().enumerate() {
             let (e, count) = (r.episode, u64::from(meta.shard_count.max(1)));
+            let combo = combos.get(r.combination);
+            let random = meta.random_motion.get(r.combination).copied().unwrap_or(false);
             let ok = e < meta.episodes_total
                 && meta.shards.iter().any(|s| e % count == u64::from(*s))
                 && r.combination as u64 == e / meta.runs.max(1)
-                && r.run == e % meta.runs.max(1);
+                && r.run == e % meta.runs.max(1)
+                && combo.is_some_and(|c| c.iter().map(|(_, v)| v).eq(r.values.iter()))
+                && r.seed == random.then(|| run_seed(meta.seed, r.run));
             if !ok {
                 return Err(SweepError::Results {
                     path: results_path,
                     line: i + 2,
                     reason: format!(
-                        "episode {e} (combination {}, run {}) is not one of this shard's",
+                        "episode {e} (combination {}, run {}) does not match this shard's sweep: its index, values \
+                         or seed were changed",
                         r.combination, r.run
                     ),
                 });

@@ -66,7 +66,14 @@ impl FromStr for Vary {
             if count > MAX_VALUES as f64 {
                 return Err(bad(format!("expands to {count} values, more than {MAX_VALUES}")));
             }
-            (0..count as usize).map(|i| number(start + step * i as f64)).collect()
+            // As many decimals as START and STEP are written with, so that
+            // -0.3:0.3:0.1 gives 0 and not 5.55e-17.
+            let decimals = |s: &str| {
+                let s = s.trim().to_ascii_lowercase();
+                if s.contains('e') { 12 } else { s.split_once('.').map_or(0, |(_, d)| d.len()) }
+            };
+            let digits = decimals(parts[0]).max(decimals(parts[2])).min(12);
+            (0..count as usize).map(|i| number(start + step * i as f64, digits)).collect()
         } else {
             let mut values = Vec::new();
             for v in spec.split(',').map(str::trim) {
@@ -86,12 +93,13 @@ impl FromStr for Vary {
     }
 }
 
-/// A range value without float noise (0.1 + 2·0.1 → 0.3), as TOML.
-fn number(v: f64) -> String {
-    // 12 significant digits, then the shortest form that reads back as it.
-    // A whole number comes out as "1", which TOML float keys accept too.
-    let rounded: f64 = format!("{v:.11e}").parse().unwrap_or(v);
-    format!("{rounded}")
+/// A range value without float noise (0.1 + 2·0.1 → 0.3), rounded to
+/// `digits` decimals, in its shortest form ("1", "0.3"; TOML float keys
+/// accept integers too).
+fn number(v: f64, digits: usize) -> String {
+    let rounded: f64 = format!("{v:.digits$}").parse().unwrap_or(v);
+    // No "-0".
+    format!("{}", if rounded == 0.0 { 0.0 } else { rounded })
 }
 
 impl fmt::Display for Vary {
@@ -199,6 +207,10 @@ mod tests {
         assert_eq!(v.values, ["0.1", "0.2", "0.3"]);
         let v: Vary = "x.y=3:1:-1".parse().unwrap();
         assert_eq!(v.values, ["3", "2", "1"]);
+        let v: Vary = "x.y=-0.3:0.3:0.1".parse().unwrap();
+        assert_eq!(v.values, ["-0.3", "-0.2", "-0.1", "0", "0.1", "0.2", "0.3"]);
+        let v: Vary = "x.y=0:1e-3:2.5e-4".parse().unwrap();
+        assert_eq!(v.values, ["0", "0.00025", "0.0005", "0.00075", "0.001"]);
         let v: Vary = "controller.strategy=paper, multi_point".parse().unwrap();
         assert_eq!(v.values, ["paper", "multi_point"]);
     }

@@ -96,12 +96,18 @@ pub fn to_csv(keys: &[String], rows: &[RunResult]) -> String {
         cells.push(r.cycles_completed.to_string());
         cells.push(f.format(r.avoidance_time_s).to_string());
         cells.push(f.format(r.protective_stop_time_s).to_string());
-        cells.push(r.min_distance_link.clone());
-        cells.push(r.min_distance_part.clone());
+        cells.push(label(&r.min_distance_link));
+        cells.push(label(&r.min_distance_part));
         out.push_str(&cells.join(","));
         out.push('\n');
     }
     out
+}
+
+/// A name as a CSV cell: commas, quotes and line breaks (possible in URDF
+/// link names) become `_`, so the file needs no quoting.
+fn label(name: &str) -> String {
+    name.chars().map(|c| if matches!(c, ',' | '"' | '\n' | '\r') { '_' } else { c }).collect()
 }
 
 /// Read a `results.csv` written for the varied `keys`.
@@ -280,7 +286,8 @@ pub struct SweepSummary {
     pub combinations: Vec<CombinationSummary>,
 }
 
-/// Summarise `rows` (any order) per combination.
+/// Summarise `rows` (any order: they are taken in episode order) per
+/// combination.
 pub fn summarise(
     scenario: &str,
     durations_s: &[f64],
@@ -290,11 +297,14 @@ pub fn summarise(
     combos: &[Vec<(String, String)>],
     rows: &[RunResult],
 ) -> SweepSummary {
+    // Means depend on the order of summation: use episode order always.
+    let mut sorted: Vec<&RunResult> = rows.iter().collect();
+    sorted.sort_by_key(|r| r.episode);
     let combinations = combos
         .iter()
         .enumerate()
         .map(|(c, values)| {
-            let mine: Vec<&RunResult> = rows.iter().filter(|r| r.combination == c).collect();
+            let mine: Vec<&RunResult> = sorted.iter().copied().filter(|r| r.combination == c).collect();
             let col = |f: &dyn Fn(&RunResult) -> f64| -> Vec<f64> { mine.iter().map(|r| f(r)).collect() };
             let n = mine.len() as u64;
             let cycles = col(&|r| f64::from(r.cycles_completed));
