@@ -89,7 +89,10 @@ impl Human {
     pub fn redirect(&mut self, t: f64, target: crate::math::DVec2, speed: f64, resume: bool) {
         let now = self.sample(t);
         let resume_time = self.timeline_at(t);
-        let back = resume.then(|| self.trajectory.sample(resume_time).position);
+        let back = resume.then(|| {
+            let s = self.trajectory.sample(resume_time);
+            (s.position, s.heading)
+        });
         let path = Trajectory::detour(&now, target, speed, back, self.gait);
         self.detour = Some(Detour { start: t, path, resume_at: resume.then_some(resume_time) });
     }
@@ -114,8 +117,15 @@ mod tests {
         let left_at = h.trajectory.sample(4.0).position;
         h.redirect(4.0, DVec2::new(2.0, 2.0), 0.5, true);
         let end1 = 4.0 + h.detour.as_ref().unwrap().path.end_time();
-        // Back where it left the path, and the path's timeline went on from 4 s.
+        // Back where it left the path, facing along it, and the path's
+        // timeline went on from 4 s.
         assert!((h.sample(end1).position - left_at).length() < 1e-9);
+        let heading = h.trajectory.sample(4.0).heading;
+        assert!(crate::math::wrap_angle(h.sample(end1).heading - heading).abs() < 1e-9);
+        // No heading jump where the path is rejoined (turns take time).
+        let steps: Vec<f64> = (0..2000).map(|k| h.sample(end1 - 1.0 + k as f64 * 1e-3).heading).collect();
+        let jump = steps.windows(2).map(|w| crate::math::wrap_angle(w[1] - w[0]).abs()).fold(0.0, f64::max);
+        assert!(jump < 0.01, "heading jumps by {jump} rad in 1 ms");
         let later = end1 + 3.0;
         assert!((h.sample(later).position - h.trajectory.sample(7.0).position).length() < 1e-9);
         assert!(h.sample(later).speed > 0.1, "walking its path again");

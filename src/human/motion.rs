@@ -322,16 +322,18 @@ impl Trajectory {
     }
 
     /// A detour from `from` (the co-worker's state now; time 0 of the
-    /// result): walk to `target` at `speed`, then, when `back` is given,
-    /// walk there. The walk starts from rest, so a detour that begins
-    /// while walking brings the co-worker to a stop first (half a second
-    /// at most).
-    pub fn detour(from: &MotionSample, target: DVec2, speed: f64, back: Option<DVec2>, gait: Gait) -> Self {
+    /// result): walk to `target` at `speed`, then, when `back` (a position
+    /// and a heading, rad) is given, walk there and turn on the spot to
+    /// face that heading, so that the motion it rejoins starts facing the
+    /// right way. The walk starts from rest, so a detour that begins while
+    /// walking brings the co-worker to a stop first (half a second at most).
+    pub fn detour(from: &MotionSample, target: DVec2, speed: f64, back: Option<(DVec2, f64)>, gait: Gait) -> Self {
         let mut b = Builder::from_sample(gait, from);
         b.brake(from);
         b.walk_to(target, speed);
-        if let Some(p) = back {
+        if let Some((p, heading)) = back {
             b.walk_to(p, speed);
+            b.turn_to(heading);
         }
         b.finish()
     }
