@@ -10,9 +10,11 @@
 
 use std::collections::VecDeque;
 
+use crate::control::{SsmScaling, Strategy};
 use crate::geometry::GeometryLevel;
 use crate::math::DVec2;
 use crate::scenario::Scenario;
+use crate::scenario::schema::StrategyKind;
 use crate::sim::{Frame, SimError, World};
 
 /// What the co-worker does after being dragged somewhere.
@@ -56,6 +58,9 @@ pub enum Command {
     SetKpRot(f64),
     /// Distance geometry.
     SetGeometry(GeometryLevel),
+    /// Avoidance strategy, with the scenario's parameters for it
+    /// (`controller.ssm_slow_band`, `ssm_resume_margin`, `predict_time`).
+    SetStrategy(StrategyKind),
     /// Walk the co-worker to a floor point (m).
     DragHuman {
         /// Where to.
@@ -142,6 +147,11 @@ impl Session {
         self.world.params
     }
 
+    /// The live world's avoidance strategy.
+    pub fn live_strategy(&self) -> StrategyKind {
+        self.world.strategy().kind()
+    }
+
     /// The live world's distance geometry level.
     pub fn live_geometry_level(&self) -> GeometryLevel {
         self.world.geometry_level()
@@ -203,10 +213,12 @@ impl Session {
                 if let Ok(world) = World::from_scenario(&self.scenario) {
                     let params = self.world.params;
                     let level = self.world.geometry_level();
+                    let strategy = self.world.strategy();
                     self.world = world;
                     // Keep the user's tuning.
                     self.world.params = params;
                     self.world.set_geometry_level(level);
+                    self.world.set_strategy(strategy);
                 }
                 self.history.clear();
                 self.live.clear();
@@ -225,6 +237,18 @@ impl Session {
             Command::SetLambda(v) if v.is_finite() && v > 0.0 => self.world.params.lambda = v,
             Command::SetKpRot(v) if v.is_finite() && v >= 0.0 => self.world.params.kp_rot = v,
             Command::SetGeometry(level) => self.world.set_geometry_level(level),
+            Command::SetStrategy(kind) if kind != self.world.strategy().kind() => {
+                let c = &self.scenario.file.controller;
+                self.world.set_strategy(match kind {
+                    StrategyKind::Paper => Strategy::Paper,
+                    StrategyKind::MultiPoint => Strategy::MultiPoint,
+                    StrategyKind::SsmScaling => Strategy::SsmScaling(SsmScaling {
+                        slow_band: c.ssm_slow_band,
+                        resume_margin: c.ssm_resume_margin,
+                    }),
+                    StrategyKind::Predictive => Strategy::Predictive { predict_time: c.predict_time },
+                });
+            }
             Command::DragHuman { target, after } if target.is_finite() => {
                 self.resume_from_cursor();
                 self.world.redirect_human(target, self.walk_speed, after == AfterDrag::Continue);
@@ -247,9 +271,13 @@ impl Session {
         {
             let params = self.world.params;
             let level = self.world.geometry_level();
+            let strategy = self.world.strategy();
             self.world = w.clone();
             self.world.params = params;
             self.world.set_geometry_level(level);
+            if self.world.strategy() != strategy {
+                self.world.set_strategy(strategy);
+            }
             self.history.truncate(i + 1);
             let t = self.world.frame().time;
             while self.live.back().is_some_and(|s| s.t > t) {
@@ -392,10 +420,36 @@ mod tests {
     fn restart_keeps_the_tuning() {
         let mut s = session("test1.toml");
         s.apply(Command::SetKRep(2.0));
+        s.apply(Command::SetStrategy(StrategyKind::SsmScaling));
         s.advance(0.2);
         s.apply(Command::Restart);
         assert_eq!(s.world().steps_taken(), 0);
         assert_eq!(s.world().params.k_rep, 2.0);
+        // With the scenario's parameters for the strategy.
+        assert_eq!(
+            s.world().strategy(),
+            Strategy::SsmScaling(SsmScaling { slow_band: 0.5, resume_margin: 0.1 }),
+            "the scenario's defaults"
+        );
+        assert_eq!(s.live_strategy(), StrategyKind::SsmScaling);
+    }
+
+    #[test]
+    fn a_strategy_change_acts_from_the_next_step_like_a_scenario_with_it() {
+        // Switching at t = 0 gives the run of a scenario that names it.
+        let mut s = session("test1.toml");
+        s.apply(Command::SetStrategy(StrategyKind::MultiPoint));
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/test1.toml");
+        let scenario = Scenario::load(&path, &["controller.strategy=multi_point".into()]).unwrap();
+        let mut twin = World::from_scenario(&scenario).unwrap();
+        let mut paper = World::from_scenario(&Scenario::load(&path, &[]).unwrap()).unwrap();
+        for _ in 0..40_000 {
+            s.apply(Command::Step);
+            twin.step();
+            paper.step();
+        }
+        assert_eq!(s.frame().q, twin.frame().q);
+        assert_ne!(s.frame().q, paper.frame().q, "and not the paper's run: the co-worker came within d0");
     }
 
     #[test]

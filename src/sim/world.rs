@@ -282,6 +282,13 @@ impl World {
         self.strategy
     }
 
+    /// Change the avoidance strategy (takes effect at the next step; a
+    /// protective stop in force is lifted).
+    pub fn set_strategy(&mut self, strategy: Strategy) {
+        self.strategy = strategy;
+        self.gate = SsmGate::default();
+    }
+
     /// The SSM parameters.
     pub fn ssm_params(&self) -> &SsmParams {
         &self.ssm

@@ -13,6 +13,7 @@ use glam::Vec2;
 use crate::control::TaskState;
 use crate::geometry::GeometryLevel;
 use crate::render::Overlays;
+use crate::scenario::schema::StrategyKind;
 use crate::session::{AfterDrag, Command, Session};
 
 /// What the user asked for in one frame.
@@ -222,8 +223,6 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
     }
 
     heading(ui, "Controller (from the next step)");
-    ui.label(format!("strategy: {}", world.strategy().kind().name()))
-        .on_hover_text("controller.strategy, set in the scenario or with --set");
     // The live gains (while scrubbing, `world` is a snapshot).
     let p = session.live_params();
     // `Edits`: a value from the scenario outside the range, or with more
@@ -252,6 +251,23 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
     if let Some(v) = slider(ui, p.kp_rot, 0.0..=5.0, "kp_rot (1/s)", "tool orientation hold; 0 = the paper's law") {
         a.commands.push(Command::SetKpRot(v));
     }
+    let live_strategy = session.live_strategy();
+    let mut strategy = live_strategy;
+    egui::ComboBox::from_label("strategy")
+        .selected_text(strategy.name())
+        .show_ui(ui, |ui| {
+            for k in StrategyKind::ALL {
+                ui.selectable_value(&mut strategy, k, k.name());
+            }
+        })
+        .response
+        .on_hover_text(
+            "paper: the closest point; multi_point: every link; ssm_scaling: slow down and stop by the \
+             ISO/TS 15066 margin; predictive: anticipate the co-worker's approach",
+        );
+    if strategy != live_strategy {
+        a.commands.push(Command::SetStrategy(strategy));
+    }
     let live_level = session.live_geometry_level();
     let mut level = live_level;
     egui::ComboBox::from_label("distance geometry")
@@ -276,6 +292,7 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
             Command::SetLambda(c.lambda),
             Command::SetKpRot(c.kp_rot),
             Command::SetGeometry(scenario.geometry),
+            Command::SetStrategy(scenario.strategy.kind()),
         ]);
     }
 
