@@ -8,13 +8,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use safecell::math::quat_of;
 use safecell::recording::{self, RecordingOptions};
 use safecell::render::{BackendChoice, RenderError};
-use safecell::robot::{self, PackageMap, RobotSource, forward_kinematics, frame_jacobian};
+use safecell::robot::PackageMap;
 use safecell::runner;
 use safecell::scenario::Scenario;
 use safecell::sim::World;
@@ -78,7 +77,7 @@ Needs a display (X11 or Wayland); without one it exits with status 2 and says so
   safecell view scenarios/test1.toml --set controller.d0=1.3
   xvfb-run -a safecell view scenarios/test1.toml --exit-after-frames 60 --screenshot out/view.png"
     )]
-    View(ViewArgs),
+    View(cli::view::ViewArgs),
     /// Monte Carlo sweep: many headless runs over co-worker behaviours and varied keys.
     #[command(
         long_about = "Run a scenario headless N times per combination of the --vary values, in parallel: each \
@@ -142,7 +141,7 @@ both in the base frame, one column per actuated joint.",
 safecell kin --robot my_arm.urdf --q 0.1,0.2,0.3 --link forearm --point 0,0,0.25 \
 --package-path my_arm=./my_arm_description"
     )]
-    Kin(KinArgs),
+    Kin(cli::kin::KinArgs),
 }
 
 #[derive(Args, Debug)]
@@ -205,39 +204,6 @@ struct PaperArgs {
 }
 
 #[derive(Args, Debug)]
-struct ViewArgs {
-    /// Scenario file (TOML).
-    scenario: PathBuf,
-    /// Close the window after this many displayed frames (for scripts and tests).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-    exit_after_frames: Option<u64>,
-    /// After --exit-after-frames, write the window to FILE.png and the 3-D view alone to FILE_3d.png.
-    #[arg(long, value_name = "FILE.png", requires = "exit_after_frames")]
-    screenshot: Option<PathBuf>,
-    /// Where the screenshot key writes.
-    #[arg(long, value_name = "DIR", default_value = "out")]
-    out: PathBuf,
-    /// Window size in logical pixels.
-    #[arg(long, value_name = "WxH", default_value = "1280x800", value_parser = parse_size)]
-    size: (u32, u32),
-    /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
-    #[arg(long, value_enum)]
-    backend: Option<BackendChoice>,
-    #[command(flatten)]
-    overrides: Overrides,
-}
-
-fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
-    let err = || format!("\"{s}\" is not a size like 1280x800");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
-    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| err())?, h.trim().parse().map_err(|_| err())?);
-    if !(320..=8192).contains(&w) || !(240..=8192).contains(&h) {
-        return Err(format!("{w}x{h}: the window must be 320x240 to 8192x8192"));
-    }
-    Ok((w, h))
-}
-
-#[derive(Args, Debug)]
 struct PlotArgs {
     /// A trace.csv written by `safecell run`.
     trace: PathBuf,
@@ -274,34 +240,6 @@ struct CheckArgs {
     overrides: Overrides,
 }
 
-#[derive(Args, Debug)]
-struct KinArgs {
-    /// builtin:NAME or a URDF file.
-    #[arg(long, value_name = "builtin:NAME|PATH.urdf")]
-    robot: String,
-    /// Joint positions, comma-separated, one per actuated joint (rad, m).
-    #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
-    q: String,
-    /// Take --q in degrees.
-    #[arg(long)]
-    deg: bool,
-    /// Link whose frame to report [default: the tip link].
-    #[arg(long, value_name = "NAME")]
-    link: Option<String>,
-    /// Point in the link's frame for the Jacobian (m) [default: its origin].
-    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
-    point: Option<String>,
-    /// Base link of the chain [default: the root].
-    #[arg(long, value_name = "NAME")]
-    base: Option<String>,
-    /// Tip link of the chain [default: the single leaf].
-    #[arg(long, value_name = "NAME")]
-    tip: Option<String>,
-    /// Resolve package://NAME/ to DIR (repeatable; ROS_PACKAGE_PATH is also searched).
-    #[arg(long = "package-path", value_name = "NAME=DIR")]
-    package_path: Vec<String>,
-}
-
 /// Mesa's Vulkan loader complains on stderr when XDG_RUNTIME_DIR is unset
 /// (as on a headless server). Point it at a private directory instead.
 fn quiet_vulkan_loader() {
@@ -328,10 +266,10 @@ fn main() -> ExitCode {
         Command::Run(args) => cmd_run(args),
         Command::RenderFrame(args) => cmd_render_frame(args),
         Command::Plot(args) => cmd_plot(args),
-        Command::View(args) => cmd_view(args),
+        Command::View(args) => cli::view::cmd_view(args),
         Command::Paper(args) => cmd_paper(args),
         Command::Check(args) => cmd_check(args),
-        Command::Kin(args) => cmd_kin(args),
+        Command::Kin(args) => cli::kin::cmd_kin(args),
         Command::Sweep(args) => cli::sweep::cmd_sweep(args),
         Command::Merge(args) => cli::sweep::cmd_merge(args),
         Command::Compare(args) => cli::sweep::cmd_compare(args),
@@ -564,55 +502,6 @@ fn cmd_render_frame(args: RenderFrameArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-#[cfg(feature = "viewer")]
-fn cmd_view(args: ViewArgs) -> Result<ExitCode> {
-    use safecell::viewer::{self, ViewOptions, ViewerError};
-    let scenario = match load(&args.scenario, &args.overrides) {
-        Ok(s) => s,
-        Err(messages) => {
-            for m in messages {
-                eprintln!("error: {m}");
-            }
-            return Ok(ExitCode::from(1));
-        }
-    };
-    let options = ViewOptions {
-        backend: args.backend.unwrap_or(scenario.render.backend),
-        exit_after_frames: args.exit_after_frames,
-        screenshot: args.screenshot,
-        out_dir: args.out,
-        size: args.size,
-    };
-    match viewer::run(scenario, options) {
-        Ok(outcome) => {
-            eprintln!("renderer: {}", outcome.adapter);
-            for p in &outcome.screenshots {
-                println!("wrote {}", p.display());
-            }
-            eprintln!("{} frames, t = {:.2} s", outcome.frames, outcome.time);
-            Ok(ExitCode::SUCCESS)
-        }
-        Err(e @ ViewerError::NoDisplay { .. }) => {
-            eprintln!("error: {e}");
-            Ok(ExitCode::from(2))
-        }
-        Err(ViewerError::Render(e @ RenderError::NoAdapter { .. })) => {
-            eprintln!("error: {e}");
-            Ok(ExitCode::from(2))
-        }
-        Err(e) => Err(e.into()),
-    }
-}
-
-#[cfg(not(feature = "viewer"))]
-fn cmd_view(_args: ViewArgs) -> Result<ExitCode> {
-    eprintln!(
-        "error: this safecell was built without the viewer (cargo feature `viewer`); rebuild with \
-         `cargo build --release` (the feature is on by default), or use `safecell run` for frames and video"
-    );
-    Ok(ExitCode::from(2))
-}
-
 fn cmd_check(args: CheckArgs) -> Result<ExitCode> {
     let scenario = match load(&args.scenario, &args.overrides) {
         Ok(s) => s,
@@ -643,73 +532,4 @@ fn cmd_check(args: CheckArgs) -> Result<ExitCode> {
             Ok(ExitCode::from(1))
         }
     }
-}
-
-fn parse_list(what: &str, text: &str) -> Result<Vec<f64>> {
-    text.split(',')
-        .map(|s| {
-            let s = s.trim();
-            s.parse::<f64>().ok().filter(|v| v.is_finite()).with_context(|| format!("{what}: \"{s}\" is not a number"))
-        })
-        .collect()
-}
-
-fn cmd_kin(args: KinArgs) -> Result<ExitCode> {
-    let mut packages = PackageMap::from_env();
-    for (name, dir) in package_entries(&args.package_path)? {
-        packages.insert(name, dir);
-    }
-    let source = RobotSource { model: args.robot.clone(), base_link: args.base, tip_link: args.tip, packages };
-    let model = robot::load(&source, Path::new(""))?;
-    let mut q = parse_list("--q", &args.q)?;
-    if args.deg {
-        if let Some(i) = (0..model.dof()).find(|&i| model.joint(model.dofs()[i]).kind == robot::JointKind::Prismatic) {
-            bail!("--deg: joint \"{}\" is prismatic (metres); give --q in rad and m instead", model.dof_name(i));
-        }
-        q.iter_mut().for_each(|v| *v = v.to_radians());
-    }
-    if q.len() != model.dof() {
-        let names: Vec<_> = (0..model.dof()).map(|i| model.dof_name(i)).collect();
-        bail!("--q has {} values; {} has {} actuated joints ({})", q.len(), model.name, model.dof(), names.join(", "));
-    }
-    let link = match &args.link {
-        Some(name) => model
-            .link_id(name)
-            .with_context(|| format!("--link: unknown link \"{name}\" (links: {})", model.link_names().join(", ")))?,
-        None => model.tip(),
-    };
-    let point_local = match &args.point {
-        Some(text) => {
-            let p = parse_list("--point", text)?;
-            if p.len() != 3 {
-                bail!("--point needs X,Y,Z (3 values), got {}", p.len());
-            }
-            safecell::math::DVec3::new(p[0], p[1], p[2])
-        }
-        None => safecell::math::DVec3::ZERO,
-    };
-    let mut kin = robot::KinematicState::new(&model);
-    forward_kinematics(&model, &q, &mut kin);
-    let pose = kin.link_pose(link);
-    let point = pose.transform_point3(point_local);
-    let n = model.dof();
-    let mut lin = vec![safecell::math::DVec3::ZERO; n];
-    let mut ang = vec![safecell::math::DVec3::ZERO; n];
-    frame_jacobian(&model, &kin, link, point, &mut lin, &mut ang);
-    let rows: Vec<Vec<f64>> =
-        (0..6).map(|r| (0..n).map(|c| if r < 3 { lin[c][r] } else { ang[c][r - 3] }).collect()).collect();
-    let quat = quat_of(pose);
-    let out = serde_json::json!({
-        "robot": model.name,
-        "link": model.link(link).name,
-        "joints": (0..n).map(|i| model.dof_name(i)).collect::<Vec<_>>(),
-        "q": q,
-        "position": pose.translation.to_array(),
-        "quaternion_xyzw": [quat.x, quat.y, quat.z, quat.w],
-        "point_local": point_local.to_array(),
-        "point_world": point.to_array(),
-        "jacobian": rows,
-    });
-    println!("{}", serde_json::to_string_pretty(&out)?);
-    Ok(ExitCode::SUCCESS)
 }

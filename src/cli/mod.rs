@@ -1,3 +1,5 @@
 //! Subcommands of the `safecell` binary that have their own file.
 
+pub mod kin;
 pub mod sweep;
+pub mod view;
