@@ -128,3 +128,24 @@ fn other_strategies_never_scale_and_the_paper_strategy_is_the_default() {
             .unwrap_or_else(|t| panic!("{strategy} scaled at t = {t}"));
     }
 }
+
+#[test]
+fn monitoring_every_link_is_never_less_strict_than_the_closest_point() {
+    // Same motion (the paper strategy ignores the monitor); at every step
+    // the every-link margin is at most the closest-point one, and sometimes
+    // a farther, faster link binds.
+    let closest = scenario("test3_crowded.toml", &["sim.duration=30"]);
+    let every = scenario("test3_crowded.toml", &["sim.duration=30", "safety.monitor=every_link"]);
+    let (mut a, mut b) = (World::from_scenario(&closest).unwrap(), World::from_scenario(&every).unwrap());
+    let mut stricter = 0;
+    for _ in 0..closest.steps {
+        a.step();
+        b.step();
+        let (fa, fb) = (a.frame(), b.frame());
+        assert_eq!(fa.q, fb.q, "the monitor does not change the motion");
+        assert!(fb.ssm.margin <= fa.ssm.margin + 1e-12, "t = {}: {:?} vs {:?}", fa.time, fb.ssm, fa.ssm);
+        stricter += usize::from(fb.ssm.margin < fa.ssm.margin - 1e-6);
+    }
+    // (73 of the 30 000 steps here.)
+    assert!(stricter > 20, "another link was binding in {stricter} steps");
+}

@@ -207,6 +207,11 @@ fn bad_strategy_and_safety_values_are_named() {
         "x.toml: safety.human_speed = -1.6: must be >= 0 (line 2)\nx.toml: safety.reaction_time = -0.1: must be >= 0 (line 3)"
     );
     assert_eq!(load_err("[safety]\nstop_decel = [1, 0]\n"), "x.toml: safety.stop_decel[1] = 0: must be > 0 (line 2)");
+    let msg = load_err("[safety]\nmonitor = \"all\"\n");
+    assert!(
+        msg.starts_with("x.toml: safety.monitor = \"all\": unknown variant `all`, expected `closest` or `every_link`"),
+        "{msg}"
+    );
     let msg = load_err("[safety]\nhuman_sped = 1.6\n");
     assert!(msg.starts_with("x.toml: safety.human_sped = 1.6: unknown field `human_sped`"), "{msg}");
 }

@@ -24,8 +24,10 @@
 //! stop: with `c_i = (J_i q̇_i) · (−S)` the part joint i contributes along
 //! the direction from P_r to P_o, `v_r = Σ_i max(0, c_i)`. (The net speed
 //! Σ c_i can be smaller than what the robot reaches while stopping, when a
-//! joint moving P_r away stops before one moving it closer.) Only P_r is
-//! monitored, not every link.
+//! joint moving P_r away stops before one moving it closer.) By default
+//! only P_r is monitored; with `safety.monitor = "every_link"` the closest
+//! point of every link is, each with its own v_r, and the smallest margin
+//! counts (a far but fast link can then be the binding one).
 //!
 //! The separation is safe while `d_min ≥ S_p`; the margin `d_min − S_p` is
 //! negative when the robot must slow or stop.
@@ -52,6 +54,8 @@ pub struct SsmParams {
     pub sensor_uncertainty: f64,
     /// Z_r: position uncertainty of the robot (m).
     pub robot_uncertainty: f64,
+    /// Monitor the closest point of every link, not only P_r.
+    pub every_link: bool,
 }
 
 /// The SSM figures of one step.
@@ -111,6 +115,7 @@ mod tests {
             intrusion: 0.2,
             sensor_uncertainty: 0.05,
             robot_uncertainty: 0.02,
+            every_link: false,
         }
     }
 

@@ -247,6 +247,21 @@ pub struct SafetySection {
     pub sensor_uncertainty: f64,
     /// Z_r: the robot's position uncertainty (m). Default 0.02.
     pub robot_uncertainty: f64,
+    /// Which robot points are monitored: `closest` (P_r only, default) or
+    /// `every_link` (the closest point of every link, each with its own
+    /// speed; the smallest margin counts).
+    pub monitor: SsmMonitor,
+}
+
+/// `safety.monitor`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SsmMonitor {
+    /// The robot point closest to the co-worker.
+    #[default]
+    Closest,
+    /// The closest point of every link.
+    EveryLink,
 }
 
 impl Default for SafetySection {
@@ -258,6 +273,7 @@ impl Default for SafetySection {
             intrusion: 0.0,
             sensor_uncertainty: 0.05,
             robot_uncertainty: 0.02,
+            monitor: SsmMonitor::Closest,
         }
     }
 }

@@ -44,6 +44,8 @@ pub struct SafetySpec {
     pub sensor_uncertainty: f64,
     /// Z_r (m).
     pub robot_uncertainty: f64,
+    /// Which robot points are monitored.
+    pub monitor: super::schema::SsmMonitor,
 }
 
 /// The co-worker part of a scenario.
@@ -482,6 +484,7 @@ fn safety(c: &mut Checker, s: &SafetySection) -> SafetySpec {
         intrusion: c.nonneg("safety.intrusion", s.intrusion),
         sensor_uncertainty: c.nonneg("safety.sensor_uncertainty", s.sensor_uncertainty),
         robot_uncertainty: c.nonneg("safety.robot_uncertainty", s.robot_uncertainty),
+        monitor: s.monitor,
     }
 }
 

@@ -50,6 +50,8 @@ pub struct World {
     repulsors: Vec<Proximity>,
     /// Scratch: the position Jacobian at P_r.
     pr_jacobian: Vec<DVec3>,
+    /// Scratch: the closest pair of every link (`safety.monitor = "every_link"`).
+    monitored: Vec<Proximity>,
     // ---- the last step's observation (what `frame()` shows) ----
     last: Observation,
 }
@@ -193,6 +195,7 @@ impl World {
             gate: SsmGate::default(),
             repulsors: Vec::new(),
             pr_jacobian: vec![DVec3::ZERO; n],
+            monitored: Vec::new(),
             strategy: scenario.strategy,
             ssm,
             last,
@@ -218,6 +221,16 @@ impl World {
         let tcp = tip.transform_point3(self.tcp_offset);
         obs.proximity = self.distance.min_distance(&self.geometry, obs.kin.link_poses(), &obs.body);
         obs.ssm = monitor(&self.model, &self.ssm, &self.qd_prev, &mut self.pr_jacobian, &obs.kin, &obs.proximity);
+        if self.ssm.every_link {
+            self.monitored.clear();
+            self.distance.per_link(&self.geometry, obs.kin.link_poses(), &obs.body, f64::INFINITY, &mut self.monitored);
+            for p in &self.monitored {
+                let s = monitor(&self.model, &self.ssm, &self.qd_prev, &mut self.pr_jacobian, &obs.kin, p);
+                if s.margin < obs.ssm.margin {
+                    obs.ssm = s;
+                }
+            }
+        }
         let scale = match &self.strategy {
             Strategy::SsmScaling(p) => self.gate.scale(p, obs.ssm.margin),
             _ => 1.0,
@@ -432,6 +445,7 @@ fn ssm_params(scenario: &Scenario, accel: &[f64]) -> Result<SsmParams, SimError>
         intrusion: s.intrusion,
         sensor_uncertainty: s.sensor_uncertainty,
         robot_uncertainty: s.robot_uncertainty,
+        every_link: s.monitor == crate::scenario::schema::SsmMonitor::EveryLink,
     })
 }
 
