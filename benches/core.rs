@@ -109,10 +109,15 @@ fn step(c: &mut Criterion) {
     }
     // The strategies side by side, in the crowded Test 3 at a moment when
     // the co-worker is within d0 of several links.
-    for strategy in ["paper", "multi_point", "ssm_scaling", "predictive"] {
-        let set = format!("controller.strategy={strategy}");
-        let world = world_at("test3_crowded.toml", 8.0, &[&set]);
-        group.bench_function(format!("test3_crowded_{strategy}"), |b| {
+    for (label, set) in [
+        ("paper", "controller.strategy=paper"),
+        ("multi_point", "controller.strategy=multi_point"),
+        ("ssm_scaling", "controller.strategy=ssm_scaling"),
+        ("predictive", "controller.strategy=predictive"),
+        ("paper_monitor_every_link", "safety.monitor=every_link"),
+    ] {
+        let world = world_at("test3_crowded.toml", 8.0, &[set]);
+        group.bench_function(format!("test3_crowded_{label}"), |b| {
             b.iter_batched_ref(
                 || world.clone(),
                 |w| {
