@@ -277,11 +277,25 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", error_text(&err));
             // A missing graphics adapter is the machine's problem, not the input's.
             if is_no_adapter(&err) { ExitCode::from(2) } else { ExitCode::from(1) }
         }
     }
+}
+
+/// The error and its causes, each cause only once: most messages already
+/// name their cause (`FILE: cannot read scenario: No such file ...`).
+fn error_text(err: &anyhow::Error) -> String {
+    let mut text = err.to_string();
+    for cause in err.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
 }
 
 fn is_no_adapter(err: &anyhow::Error) -> bool {

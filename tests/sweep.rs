@@ -161,6 +161,9 @@ fn cli_usage_errors_explain_themselves() {
     assert!(!ok && err.contains("\"paper\" is listed twice"), "{err}");
     let (ok, _, err) = safecell(&["sweep", "scenarios/missing.toml"]);
     assert!(!ok && err.contains("scenarios/missing.toml: cannot read scenario"), "{err}");
+    assert_eq!(err.matches("No such file").count(), 1, "the cause is given once: {err}");
+    let (ok, _, err) = safecell(&["sweep", "scenarios/test3.toml", "--jobs", "0"]);
+    assert!(!ok && err.contains("invalid value '0' for '--jobs <J>': 0 is not in 1..=1024"), "{err}");
     let (ok, _, err) = safecell(&["merge", "--out", "/tmp/x"]);
     assert!(!ok && err.contains("required"), "{err}");
 }

@@ -22,8 +22,8 @@ pub struct RunsArgs {
     #[arg(long, value_name = "SEED", default_value_t = 1)]
     seed: u64,
     /// Worker threads [default: one per core].
-    #[arg(long, value_name = "J", default_value_t = 0)]
-    jobs: usize,
+    #[arg(long, value_name = "J", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    jobs: Option<u16>,
     /// Run only shard I of N (0-based: 0/4 .. 3/4); combine the shards with `safecell merge`.
     #[arg(long, value_name = "I/N", value_parser = parse_shard)]
     shard: Option<Shard>,
@@ -126,7 +126,7 @@ fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> Result<SweepConfi
         runs: a.runs,
         seed: a.seed,
         vary,
-        jobs: a.jobs,
+        jobs: a.jobs.map_or(0, usize::from),
         shard: a.shard.unwrap_or(Shard::ALL),
     })
 }
