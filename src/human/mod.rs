@@ -30,6 +30,19 @@ struct Detour {
     /// Resume the scenario motion afterwards at this time of its own
     /// timeline, or stand at the end of the detour.
     resume_at: Option<f64>,
+    /// Time (s) to get back up to the resumed motion's speed, v / accel.
+    ramp: f64,
+}
+
+impl Detour {
+    /// How far the scenario's timeline has run `u` seconds after the
+    /// detour ends: it starts at rest and speeds up at a constant rate over
+    /// `ramp`, `τ(u) = u² / (2 ramp)`, then runs at real time (`u − ramp/2`),
+    /// so the co-worker does not jump from standing to walking speed. Also
+    /// returns the rate dτ/du.
+    fn warp(&self, u: f64) -> (f64, f64) {
+        if u >= self.ramp { (u - 0.5 * self.ramp, 1.0) } else { (u * u / (2.0 * self.ramp), u / self.ramp) }
+    }
 }
 
 impl Human {
@@ -47,9 +60,13 @@ impl Human {
         match d.resume_at {
             Some(resume) if local >= end => {
                 // Back on the scenario's path: its timeline resumes where it
-                // was left, and the distance walked keeps counting.
-                let mut s = self.trajectory.sample(resume + (local - end));
+                // was left (speeding up from rest), and the distance walked
+                // keeps counting.
+                let (tau, rate) = d.warp(local - end);
+                let mut s = self.trajectory.sample(resume + tau);
                 s.distance += d.path.sample(end).distance - self.trajectory.sample(resume).distance;
+                s.speed *= rate;
+                s.velocity *= rate;
                 s
             }
             _ => d.path.sample(local),
@@ -64,7 +81,7 @@ impl Human {
             Some(d) if t >= d.start => {
                 let end = d.start + d.path.end_time();
                 match d.resume_at {
-                    Some(r) if t >= end => r + (t - end),
+                    Some(r) if t >= end => r + d.warp(t - end).0,
                     Some(r) => r,
                     // It stood wherever it was dragged: the path was left
                     // when that detour began.
@@ -89,12 +106,11 @@ impl Human {
     pub fn redirect(&mut self, t: f64, target: crate::math::DVec2, speed: f64, resume: bool) {
         let now = self.sample(t);
         let resume_time = self.timeline_at(t);
-        let back = resume.then(|| {
-            let s = self.trajectory.sample(resume_time);
-            (s.position, s.heading)
-        });
+        let rejoin = self.trajectory.sample(resume_time);
+        let back = resume.then_some((rejoin.position, rejoin.heading));
         let path = Trajectory::detour(&now, target, speed, back, self.gait);
-        self.detour = Some(Detour { start: t, path, resume_at: resume.then_some(resume_time) });
+        let ramp = if resume && self.gait.accel > 0.0 { rejoin.speed / self.gait.accel } else { 0.0 };
+        self.detour = Some(Detour { start: t, path, resume_at: resume.then_some(resume_time), ramp });
     }
 }
 
@@ -126,8 +142,14 @@ mod tests {
         let steps: Vec<f64> = (0..2000).map(|k| h.sample(end1 - 1.0 + k as f64 * 1e-3).heading).collect();
         let jump = steps.windows(2).map(|w| crate::math::wrap_angle(w[1] - w[0]).abs()).fold(0.0, f64::max);
         assert!(jump < 0.01, "heading jumps by {jump} rad in 1 ms");
+        // Nor a speed jump: it speeds up from rest to the path's speed.
+        let speeds: Vec<f64> = (0..4000).map(|k| h.sample(end1 - 1.0 + k as f64 * 1e-3).speed).collect();
+        let dv = speeds.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+        assert!(dv <= GAIT.accel * 1e-3 + 1e-9, "speed jumps by {dv} m/s in 1 ms");
+        let ramp1 = h.detour.as_ref().unwrap().ramp;
+        assert!(ramp1 > 0.1, "it left the path walking: {ramp1}");
         let later = end1 + 3.0;
-        assert!((h.sample(later).position - h.trajectory.sample(7.0).position).length() < 1e-9);
+        assert!((h.sample(later).position - h.trajectory.sample(7.0 - ramp1 / 2.0).position).length() < 1e-9);
         assert!(h.sample(later).speed > 0.1, "walking its path again");
 
         // A second drag from the path: it comes back to where *that* drag
@@ -136,7 +158,9 @@ mod tests {
         h.redirect(later, DVec2::new(1.0, -2.0), 0.5, true);
         let end2 = later + h.detour.as_ref().unwrap().path.end_time();
         assert!((h.sample(end2).position - on_path).length() < 1e-9, "rewound to the first drag");
-        assert!((h.sample(end2 + 1.0).position - h.trajectory.sample(8.0).position).length() < 1e-9);
+        let d2 = h.detour.as_ref().unwrap();
+        let at = 7.0 - ramp1 / 2.0 + d2.warp(1.0).0;
+        assert!((h.sample(end2 + 1.0).position - h.trajectory.sample(at).position).length() < 1e-9);
     }
 
     #[test]
