@@ -327,6 +327,18 @@ fn load(path: &Path, overrides: &Overrides) -> Result<Scenario, Vec<String>> {
     Ok(scenario)
 }
 
+/// [`load`], or print every problem (each after `prefix`) on stderr and
+/// give `None`: the caller exits with status 1.
+fn load_or_report(path: &Path, overrides: &Overrides, prefix: &str) -> Option<Scenario> {
+    load(path, overrides)
+        .map_err(|messages| {
+            for m in messages {
+                eprintln!("{prefix}{m}");
+            }
+        })
+        .ok()
+}
+
 struct Progress {
     bar: ProgressBar,
     start: Instant,
@@ -367,14 +379,8 @@ impl Progress {
 }
 
 fn cmd_run(args: RunArgs) -> Result<ExitCode> {
-    let scenario = match load(&args.scenario, &args.overrides) {
-        Ok(s) => s,
-        Err(messages) => {
-            for m in messages {
-                eprintln!("error: {m}");
-            }
-            return Ok(ExitCode::from(1));
-        }
+    let Some(scenario) = load_or_report(&args.scenario, &args.overrides, "error: ") else {
+        return Ok(ExitCode::from(1));
     };
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.scenario));
     let interactive = std::io::stdout().is_terminal() && std::io::stderr().is_terminal() && !args.quiet;
@@ -499,14 +505,8 @@ fn cmd_plot(args: PlotArgs) -> Result<ExitCode> {
 }
 
 fn cmd_render_frame(args: RenderFrameArgs) -> Result<ExitCode> {
-    let scenario = match load(&args.scenario, &args.overrides) {
-        Ok(s) => s,
-        Err(messages) => {
-            for m in messages {
-                eprintln!("error: {m}");
-            }
-            return Ok(ExitCode::from(1));
-        }
+    let Some(scenario) = load_or_report(&args.scenario, &args.overrides, "error: ") else {
+        return Ok(ExitCode::from(1));
     };
     let backend = args.backend.unwrap_or(scenario.render.backend);
     let adapter =
@@ -517,14 +517,8 @@ fn cmd_render_frame(args: RenderFrameArgs) -> Result<ExitCode> {
 }
 
 fn cmd_check(args: CheckArgs) -> Result<ExitCode> {
-    let scenario = match load(&args.scenario, &args.overrides) {
-        Ok(s) => s,
-        Err(messages) => {
-            for m in messages {
-                eprintln!("{m}");
-            }
-            return Ok(ExitCode::from(1));
-        }
+    let Some(scenario) = load_or_report(&args.scenario, &args.overrides, "") else {
+        return Ok(ExitCode::from(1));
     };
     match World::from_scenario(&scenario) {
         Ok(world) => {

@@ -114,11 +114,7 @@ fn default_out(kind: &str, scenario: &Path) -> PathBuf {
 }
 
 fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> Result<SweepConfig> {
-    let packages = a
-        .package_path
-        .iter()
-        .map(|p| safecell::robot::PackageMap::parse_entry(p).map_err(|e| anyhow::anyhow!("--package-path: {e}")))
-        .collect::<Result<Vec<_>>>()?;
+    let packages = crate::package_entries(&a.package_path)?;
     Ok(SweepConfig {
         scenario,
         overrides: a.set.clone(),

@@ -11,7 +11,7 @@ use safecell::render::RenderError;
 
 use crate::Overrides;
 #[cfg(feature = "viewer")]
-use crate::load;
+use crate::load_or_report;
 
 #[derive(Args, Debug)]
 pub struct ViewArgs {
@@ -49,14 +49,8 @@ fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
 #[cfg(feature = "viewer")]
 pub fn cmd_view(args: ViewArgs) -> Result<ExitCode> {
     use safecell::viewer::{self, ViewOptions, ViewerError};
-    let scenario = match load(&args.scenario, &args.overrides) {
-        Ok(s) => s,
-        Err(messages) => {
-            for m in messages {
-                eprintln!("error: {m}");
-            }
-            return Ok(ExitCode::from(1));
-        }
+    let Some(scenario) = load_or_report(&args.scenario, &args.overrides, "error: ") else {
+        return Ok(ExitCode::from(1));
     };
     let options = ViewOptions {
         backend: args.backend.unwrap_or(scenario.render.backend),

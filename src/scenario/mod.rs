@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 pub use render_spec::RenderSpec;
 pub use schema::ScenarioFile;
-pub use validate::{HomePose, HumanSpec, LayoutSpec, RobotSpec, SafetySpec, SwitchSpec, TaskSpec};
+pub use validate::{HomePose, HumanSpec, LayoutSpec, RobotSpec, SwitchSpec, TaskSpec};
 
 use crate::control::FieldParams;
 use crate::geometry::GeometryLevel;
@@ -49,7 +49,7 @@ pub struct Scenario {
     /// Avoidance strategy.
     pub strategy: crate::control::Strategy,
     /// SSM monitoring parameters.
-    pub safety: SafetySpec,
+    pub safety: schema::SafetySection,
     /// Co-worker.
     pub human: HumanSpec,
     /// Task.

@@ -27,27 +27,6 @@ pub struct RobotSpec {
     pub drive_time_constant: f64,
 }
 
-/// The `[safety]` part of a scenario: the SSM parameters, with the stop
-/// decelerations as written (resolved against the robot when the world is
-/// built; `None`: the robot's acceleration limits).
-#[derive(Debug, Clone, PartialEq)]
-pub struct SafetySpec {
-    /// v_h (m/s).
-    pub human_speed: f64,
-    /// T_r (s).
-    pub reaction_time: f64,
-    /// Stop decelerations (rad/s² or m/s²).
-    pub stop_decel: Option<OneOrMany>,
-    /// C (m).
-    pub intrusion: f64,
-    /// Z_d (m).
-    pub sensor_uncertainty: f64,
-    /// Z_r (m).
-    pub robot_uncertainty: f64,
-    /// Which robot points are monitored.
-    pub monitor: super::schema::SsmMonitor,
-}
-
 /// The co-worker part of a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HumanSpec {
@@ -465,7 +444,9 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
     })
 }
 
-fn safety(c: &mut Checker, s: &SafetySection) -> SafetySpec {
+/// `[safety]`, checked; the stop decelerations are matched to the robot
+/// when the world is built.
+fn safety(c: &mut Checker, s: &SafetySection) -> SafetySection {
     match &s.stop_decel {
         Some(OneOrMany::One(v)) => {
             c.positive("safety.stop_decel", *v);
@@ -477,15 +458,12 @@ fn safety(c: &mut Checker, s: &SafetySection) -> SafetySpec {
         }
         None => {}
     }
-    SafetySpec {
-        human_speed: c.nonneg("safety.human_speed", s.human_speed),
-        reaction_time: c.nonneg("safety.reaction_time", s.reaction_time),
-        stop_decel: s.stop_decel.clone(),
-        intrusion: c.nonneg("safety.intrusion", s.intrusion),
-        sensor_uncertainty: c.nonneg("safety.sensor_uncertainty", s.sensor_uncertainty),
-        robot_uncertainty: c.nonneg("safety.robot_uncertainty", s.robot_uncertainty),
-        monitor: s.monitor,
-    }
+    c.nonneg("safety.human_speed", s.human_speed);
+    c.nonneg("safety.reaction_time", s.reaction_time);
+    c.nonneg("safety.intrusion", s.intrusion);
+    c.nonneg("safety.sensor_uncertainty", s.sensor_uncertainty);
+    c.nonneg("safety.robot_uncertainty", s.robot_uncertainty);
+    s.clone()
 }
 
 const DEFAULT_CONVEYOR: Conveyor = Conveyor { start: DVec2::ZERO, end: DVec2::X, height: 0.8, width: 0.5, speed: 0.25 };

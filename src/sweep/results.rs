@@ -307,7 +307,7 @@ pub fn summarise(
             let mine: Vec<&RunResult> = sorted.iter().copied().filter(|r| r.combination == c).collect();
             let col = |f: &dyn Fn(&RunResult) -> f64| -> Vec<f64> { mine.iter().map(|r| f(r)).collect() };
             let n = mine.len() as u64;
-            let cycles = col(&|r| f64::from(r.cycles_completed));
+            let cycles = Stats::of(&col(&|r| f64::from(r.cycles_completed)));
             let duration_s = durations_s.get(c).copied().unwrap_or(0.0);
             let minutes = duration_s / 60.0;
             CombinationSummary {
@@ -320,8 +320,8 @@ pub fn summarise(
                 ssm_violation: Rate::of(mine.iter().filter(|r| r.violated_ssm()).count() as u64, n),
                 time_below_sp_s: Stats::of(&col(&|r| r.time_below_sp_s)),
                 worst_ssm_margin_m: Stats::of(&col(&|r| r.worst_ssm_margin_m)),
-                cycles_per_minute: if minutes > 0.0 { Stats::of(&cycles).mean / minutes } else { 0.0 },
-                cycles_completed: Stats::of(&cycles),
+                cycles_per_minute: if minutes > 0.0 { cycles.mean / minutes } else { 0.0 },
+                cycles_completed: cycles,
                 avoidance_time_s: Stats::of(&col(&|r| r.avoidance_time_s)),
                 protective_stop_time_s: Stats::of(&col(&|r| r.protective_stop_time_s)),
             }
