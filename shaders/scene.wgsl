@@ -157,7 +157,3 @@ fn fs_shell(in: VertexOut) -> @location(0) vec4<f32> {
     let alpha = in.color.a * (0.25 + 1.75 * rim);
     return vec4<f32>(in.color.rgb * alpha, alpha);
 }
-
-// Depth-only pre-pass of the shell: no colour output.
-@fragment
-fn fs_depth_only() {}

@@ -6,6 +6,7 @@
 //! * [`mesh`]: unit primitives and robot meshes in shared buffers.
 //! * [`scene`]: the static cell and the per-frame draw list.
 //! * [`props`]: the co-worker, conveyors and furniture as instances.
+//! * [`shell`]: the d0 envelope as one convex mesh.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
 //! * [`camera`]: presets and custom cameras.
 //! * [`orbit`]: the interactive orbit camera and floor picking.
@@ -21,6 +22,7 @@ pub mod orbit;
 pub mod pipelines;
 pub mod props;
 pub mod scene;
+pub mod shell;
 pub mod target;
 
 use glam::{Mat4, Vec3};
@@ -103,7 +105,17 @@ pub struct Renderer {
     hud: Option<hud::Hud>,
     instances: wgpu::Buffer,
     instance_capacity: usize,
+    shell_vertices: wgpu::Buffer,
+    shell_indices: wgpu::Buffer,
+    shell_index_count: u32,
     list: DrawList,
+}
+
+/// A frame's draw list as uploaded: instanced runs of (pass, mesh) and the
+/// instance index of the envelope, when it is drawn.
+struct Prepared {
+    groups: Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)>,
+    shell: Option<u32>,
 }
 
 const CLEAR: wgpu::Color = wgpu::Color { r: 0.42, g: 0.48, b: 0.55, a: 1.0 };
@@ -136,6 +148,21 @@ impl Renderer {
             .then(|| hud::Hud::new(device, &gpu.queue, settings.msaa, [settings.width, settings.height]));
         let instance_capacity = 1024;
         let instances = Self::instance_buffer(device, instance_capacity);
+        let shell_vertices = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("envelope vertices"),
+            size: (scene.shell().vertex_count() * std::mem::size_of::<mesh::Vertex>()) as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let shell_indices = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("envelope indices"),
+                contents: bytemuck::cast_slice(scene.shell().indices()),
+                usage: wgpu::BufferUsages::INDEX,
+            },
+        );
+        let shell_index_count = scene.shell().indices().len() as u32;
         let renderer = Self {
             gpu,
             target,
@@ -146,6 +173,9 @@ impl Renderer {
             hud,
             instances,
             instance_capacity,
+            shell_vertices,
+            shell_indices,
+            shell_index_count,
             list: DrawList::default(),
         };
         match renderer.gpu.take_error() {
@@ -219,8 +249,8 @@ impl Renderer {
         hud: Option<&HudText>,
         dst: &wgpu::Texture,
     ) -> Result<(), RenderError> {
-        let groups = self.prepare(frame, overlays);
-        self.render_view(&groups, true, camera, hud, Dest::Texture(dst))
+        let prepared = self.prepare(frame, overlays);
+        self.render_view(&prepared, true, camera, hud, Dest::Texture(dst))
     }
 
     fn globals(&self, camera: &Camera) -> GlobalsRaw {
@@ -271,28 +301,31 @@ impl Renderer {
         overlays: &OverlayState,
         views: &mut [View<'_>],
     ) -> Result<(), RenderError> {
-        let groups = self.prepare(frame, overlays);
+        let prepared = self.prepare(frame, overlays);
         for (k, view) in views.iter_mut().enumerate() {
-            self.render_view(&groups, k == 0, view.camera, view.hud, Dest::Pixels(view.out))?;
+            self.render_view(&prepared, k == 0, view.camera, view.hud, Dest::Pixels(view.out))?;
         }
         Ok(())
     }
 
     /// Build and upload the draw list of a frame; returns its instanced
-    /// draws as contiguous runs of (pass, mesh).
-    fn prepare(
-        &mut self,
-        frame: &Frame<'_>,
-        overlays: &OverlayState,
-    ) -> Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)> {
+    /// draws as contiguous runs of (pass, mesh), and the envelope.
+    fn prepare(&mut self, frame: &Frame<'_>, overlays: &OverlayState) -> Prepared {
         scene::build(&self.scene, frame, &self.settings.overlays, overlays, &mut self.list);
         self.list.items.sort_by_key(|(pass, mesh, _)| (*pass, *mesh));
-        let n = self.list.items.len();
-        if n > self.instance_capacity {
-            self.instance_capacity = n.next_power_of_two();
+        let mut raw: Vec<scene::InstanceRaw> = self.list.items.iter().map(|(_, _, i)| *i).collect();
+        let shell = match self.list.shell {
+            Some(instance) if !self.list.shell_vertices.is_empty() => {
+                raw.push(instance);
+                self.gpu.queue.write_buffer(&self.shell_vertices, 0, bytemuck::cast_slice(&self.list.shell_vertices));
+                Some(raw.len() as u32 - 1)
+            }
+            _ => None,
+        };
+        if raw.len() > self.instance_capacity {
+            self.instance_capacity = raw.len().next_power_of_two();
             self.instances = Self::instance_buffer(&self.gpu.device, self.instance_capacity);
         }
-        let raw: Vec<scene::InstanceRaw> = self.list.items.iter().map(|(_, _, i)| *i).collect();
         self.gpu.queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&raw));
         let mut groups: Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)> = Vec::new();
         for (i, (pass, mesh, _)) in self.list.items.iter().enumerate() {
@@ -301,12 +334,12 @@ impl Renderer {
                 _ => groups.push((*pass, *mesh, i as u32..i as u32 + 1)),
             }
         }
-        groups
+        Prepared { groups, shell }
     }
 
     fn render_view(
         &mut self,
-        groups: &[(Pass, mesh::MeshId, std::ops::Range<u32>)],
+        prepared: &Prepared,
         with_shadow_pass: bool,
         camera: &Camera,
         hud: Option<&HudText>,
@@ -317,7 +350,7 @@ impl Renderer {
         let device = &self.gpu.device;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let draw = |pass: &mut wgpu::RenderPass<'_>, which: &dyn Fn(Pass) -> bool| {
-            for (p, mesh, range) in groups {
+            for (p, mesh, range) in &prepared.groups {
                 if which(*p) {
                     let r = self.meshes.ranges[mesh.0];
                     pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, range.clone());
@@ -348,7 +381,7 @@ impl Renderer {
             draw(&mut pass, &|p| matches!(p, Pass::Caster | Pass::MeshCaster));
         }
         let size = [self.settings.width, self.settings.height];
-        let prepared = match (self.hud.as_mut(), hud) {
+        let hud_prepared = match (self.hud.as_mut(), hud) {
             (Some(h), Some(text)) => Some(h.prepare(device, queue, &mut encoder, size, text)),
             _ => None,
         };
@@ -368,15 +401,18 @@ impl Renderer {
             draw(&mut pass, &|p| matches!(p, Pass::Caster | Pass::Receiver | Pass::Overlay));
             pass.set_pipeline(&self.pipelines.lit_two_sided);
             draw(&mut pass, &|p| p == Pass::MeshCaster);
-            pass.set_pipeline(&self.pipelines.shell_depth);
-            draw(&mut pass, &|p| p == Pass::Shell);
-            pass.set_pipeline(&self.pipelines.shell_color);
-            draw(&mut pass, &|p| p == Pass::Shell);
-            if let (Some(h), Some(p)) = (self.hud.as_mut(), prepared.as_ref()) {
+            if let Some(instance) = prepared.shell {
+                // One convex mesh, back faces culled: a single blended layer.
+                pass.set_pipeline(&self.pipelines.shell);
+                pass.set_vertex_buffer(0, self.shell_vertices.slice(..));
+                pass.set_index_buffer(self.shell_indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..self.shell_index_count, 0, instance..instance + 1);
+            }
+            if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
                 h.paint(&mut pass, p);
             }
         }
-        if let (Some(h), Some(p)) = (self.hud.as_mut(), prepared) {
+        if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared) {
             h.release(p);
         }
         match dest {

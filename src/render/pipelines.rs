@@ -43,10 +43,9 @@ pub struct Pipelines {
     pub lit_two_sided: wgpu::RenderPipeline,
     /// Depth-only shadow casters.
     pub shadow: wgpu::RenderPipeline,
-    /// Shell depth pre-pass (no colour).
-    pub shell_depth: wgpu::RenderPipeline,
-    /// Shell colour pass (depth equal, blended).
-    pub shell_color: wgpu::RenderPipeline,
+    /// The translucent d0 envelope: a convex mesh, back faces culled,
+    /// blended over the opaque scene, depth tested but not written.
+    pub shell: wgpu::RenderPipeline,
     /// Group 0 of the scene passes (uniforms, shadow map, sampler).
     pub bind_group: wgpu::BindGroup,
     /// Group 0 of the shadow pass (uniforms only: the map is being written).
@@ -189,15 +188,14 @@ impl Pipelines {
         let (all, less) = (wgpu::ColorWrites::ALL, wgpu::CompareFunction::Less);
         let lit = make("lit", back, "fs_main", None, all, true, less);
         let lit_two_sided = make("lit two-sided", None, "fs_main", None, all, true, less);
-        let shell_depth = make("shell depth", back, "fs_depth_only", None, wgpu::ColorWrites::empty(), true, less);
-        let shell_color = make(
-            "shell colour",
+        let shell = make(
+            "shell",
             back,
             "fs_shell",
             Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
             wgpu::ColorWrites::ALL,
             false,
-            wgpu::CompareFunction::Equal,
+            less,
         );
         let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow"),
@@ -221,16 +219,6 @@ impl Pipelines {
             multiview_mask: None,
             cache: None,
         });
-        Self {
-            lit,
-            lit_two_sided,
-            shadow,
-            shell_depth,
-            shell_color,
-            bind_group,
-            shadow_bind_group,
-            globals,
-            shadow_view,
-        }
+        Self { lit, lit_two_sided, shadow, shell, bind_group, shadow_bind_group, globals, shadow_view }
     }
 }

@@ -11,6 +11,7 @@ use glam::{Mat3, Mat4, Quat, Vec3};
 
 use super::mesh::{self, MeshData, MeshId};
 use super::props;
+use super::shell::ShellMesh;
 use crate::control::{Conveyor, ObjectState, PickPlaceConfig};
 use crate::math::{DAffine3, DVec3};
 use crate::robot::{Geometry, LinkId, RobotModel};
@@ -99,8 +100,6 @@ pub enum Pass {
     Receiver,
     /// Unlit overlays drawn over the lit scene.
     Overlay,
-    /// The translucent safety shell.
-    Shell,
 }
 
 /// Linear RGBA from sRGB components.
@@ -182,6 +181,7 @@ pub struct SceneStatic {
     trajectory: Vec<Vec3>,
     tables: Vec<Table>,
     d0: f32,
+    shell: ShellMesh,
 }
 
 /// Placement of a unit cylinder (radius 1, length 1 along Z) between `a`
@@ -328,6 +328,7 @@ impl SceneStatic {
                 trajectory,
                 tables: tables.to_vec(),
                 d0: d0 as f32,
+                shell: ShellMesh::new(3),
             },
             meshes,
         )
@@ -338,17 +339,28 @@ impl SceneStatic {
         self.d0
     }
 
+    /// The fixed directions and triangles of the d0 envelope mesh.
+    pub fn shell(&self) -> &ShellMesh {
+        &self.shell
+    }
+
     /// Set d0 (for live tuning).
     pub fn set_d0(&mut self, d0: f64) {
         self.d0 = d0 as f32;
     }
 }
 
-/// A draw list: instances with their mesh and pass, in any order.
+/// A draw list: instances with their mesh and pass, in any order, and the
+/// d0 envelope when it is drawn.
 #[derive(Debug, Default, Clone)]
 pub struct DrawList {
     /// `(pass, mesh, instance)`.
     pub items: Vec<(Pass, MeshId, InstanceRaw)>,
+    /// The envelope's vertices this frame (world, m), over the triangles of
+    /// [`SceneStatic::shell`]; empty when it is not drawn.
+    pub shell_vertices: Vec<mesh::Vertex>,
+    /// The envelope's colour and material (identity placement).
+    pub shell: Option<InstanceRaw>,
 }
 
 impl DrawList {
@@ -360,7 +372,7 @@ impl DrawList {
     pub(super) fn capsule(&mut self, prims: &Primitives, pass: Pass, c: (Vec3, Vec3, f32), look: ([f32; 4], Material)) {
         let (a, b, r) = c;
         let (color, material) = look;
-        let sph = if pass == Pass::Shell { prims.coarse_sphere } else { prims.sphere };
+        let sph = prims.sphere;
         if (b - a).length() > 1e-6 {
             self.add(pass, prims.cylinder, cylinder_between(a, b, r), color, material);
         }
@@ -402,6 +414,8 @@ impl OverlayState {
 /// Build the draw list of one frame.
 pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state: &OverlayState, list: &mut DrawList) {
     list.items.clear();
+    list.shell_vertices.clear();
+    list.shell = None;
     let p = &scene.prims;
     // Floor with its grid.
     list.add(
@@ -479,9 +493,12 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
     }
     if overlays.envelope {
         let color = if d < d0 { [1.0, 0.45, 0.08, 0.22] } else { [0.30, 0.60, 1.0, 0.16] };
-        for (a, b, r) in props::envelope_capsules(frame.body) {
-            list.capsule(p, Pass::Shell, (a, b, r + d0), (color, Material::Shell));
-        }
+        // The convex hull of the enclosing capsules grown by d0: it contains
+        // every point within d0 of the body.
+        let spheres: Vec<(Vec3, f32)> =
+            props::envelope_capsules(frame.body).iter().flat_map(|&(a, b, r)| [(a, r + d0), (b, r + d0)]).collect();
+        scene.shell.vertices(&spheres, &mut list.shell_vertices);
+        list.shell = Some(InstanceRaw::new(Mat4::IDENTITY, color, Material::Shell));
     }
 }
 
