@@ -20,7 +20,7 @@ use safecell::output::compare::{Tolerance, compare, diff_image};
 use safecell::output::frames::write_png;
 use safecell::recording::{render_frame, renderer_with};
 use safecell::render::gpu::Preference;
-use safecell::render::{BackendChoice, Gpu, HudText, OverlayState, RenderError};
+use safecell::render::{BackendChoice, Camera, Gpu, HudText, OverlayState, RenderError};
 use safecell::scenario::Scenario;
 use safecell::sim::World;
 
@@ -244,6 +244,57 @@ fn a_reused_renderer_draws_a_frame_the_same_after_another() {
     renderer.render(&frame_a, &overlays, &camera, Some(&text(ta, "iso", d)), &mut again).unwrap();
     assert!(first != other);
     assert!(first == again, "the renderer's history changed the frame");
+}
+
+/// A run reuses each camera's background between frames
+/// (`safecell::render::background`); every frame must still equal the one
+/// drawn from scratch, sample for sample, while the robot, the co-worker,
+/// the objects and their shadows move — with shadows and MSAA, through two
+/// cameras alternating as in a multi-camera run, and at 1× MSAA.
+#[test]
+fn frames_over_a_cached_background_equal_frames_drawn_from_scratch() {
+    for (file, cameras, extra, seconds) in [
+        ("test3.toml", ["iso", "top"], "render.msaa=4", 40.0),
+        ("test1.toml", ["front", "side"], "render.msaa=1", 12.0),
+    ] {
+        let scenario = Scenario::load(
+            &root().join("scenarios").join(file),
+            &[format!("render.width={WIDTH}"), format!("render.height={HEIGHT}"), extra.to_string()],
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        let mut world = World::from_scenario(&scenario).expect("world");
+        let gpu = || software_gpu().unwrap_or_else(|e| panic!("{e}"));
+        let mut cached = renderer_with(&scenario, &world, gpu()).unwrap_or_else(|e| panic!("{e}"));
+        let mut scratch = renderer_with(&scenario, &world, gpu()).unwrap_or_else(|e| panic!("{e}"));
+        scratch.set_background_cache(false);
+        let cameras = cameras.map(|c| Camera::preset(c).expect("preset"));
+        let overlays = OverlayState::default();
+        let every = (0.4 / scenario.dt).round() as u64;
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let mut frames = 0;
+        while world.time() < seconds {
+            for _ in 0..every {
+                world.step();
+            }
+            let frame = world.frame();
+            for camera in &cameras {
+                cached.render(&frame, &overlays, camera, None, &mut a).expect("render");
+                scratch.render(&frame, &overlays, camera, None, &mut b).expect("render");
+                if a != b {
+                    let name = format!("cached_{}_t{:.1}", file.trim_end_matches(".toml"), frame.time);
+                    let dir = failures_dir();
+                    write_png(&dir.join(format!("{name}.new.png")), WIDTH, HEIGHT, &a).unwrap();
+                    write_png(&dir.join(format!("{name}.scratch.png")), WIDTH, HEIGHT, &b).unwrap();
+                    panic!(
+                        "{file} at t = {:.1} s: the cached background changed the frame (see {name}.*.png)",
+                        frame.time
+                    );
+                }
+                frames += 1;
+            }
+        }
+        assert!(frames > 50, "{frames} frames compared");
+    }
 }
 
 /// The comparison must catch what a user would notice.

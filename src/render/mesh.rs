@@ -186,6 +186,8 @@ pub struct MeshLibrary {
     pub indices: wgpu::Buffer,
     /// Ranges by [`MeshId`].
     pub ranges: Vec<MeshRange>,
+    /// Axis-aligned bounds (min, max) in each mesh's own frame, by [`MeshId`].
+    pub bounds: Vec<(glam::Vec3, glam::Vec3)>,
     /// Total triangles (for statistics).
     pub triangles: usize,
 }
@@ -206,6 +208,15 @@ impl MeshLibrary {
             vertices.extend_from_slice(&m.vertices);
             indices.extend_from_slice(&m.indices);
         }
+        let bounds = meshes
+            .iter()
+            .map(|m| {
+                m.vertices.iter().fold((glam::Vec3::INFINITY, glam::Vec3::NEG_INFINITY), |(lo, hi), v| {
+                    let p = glam::Vec3::from(v.position);
+                    (lo.min(p), hi.max(p))
+                })
+            })
+            .collect();
         let triangles = indices.len() / 3;
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("mesh vertices"),
@@ -217,7 +228,7 @@ impl MeshLibrary {
             contents: bytemuck::cast_slice(&indices),
             usage: wgpu::BufferUsages::INDEX,
         });
-        Self { vertices, indices, ranges, triangles }
+        Self { vertices, indices, ranges, bounds, triangles }
     }
 }
 

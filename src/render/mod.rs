@@ -5,6 +5,7 @@
 //! * [`target`]: MSAA colour + depth targets, resolve, padded readback.
 //! * [`mesh`]: unit primitives and robot meshes in shared buffers.
 //! * [`scene`]: the static cell and the per-frame draw list.
+//! * [`background`]: each fixed camera's background, drawn once and reused.
 //! * [`props`]: the co-worker, conveyors and furniture as instances.
 //! * [`shell`]: the d0 envelope as one convex mesh.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
@@ -14,6 +15,7 @@
 //!
 //! The renderer only reads [`Frame`]s; it never touches the simulation.
 
+pub mod background;
 pub mod camera;
 pub mod gpu;
 pub mod hud;
@@ -34,6 +36,7 @@ pub use orbit::{OrbitCamera, floor_point};
 pub use scene::{DrawList, OverlayState, Overlays, Pass, SceneStatic};
 
 use crate::sim::Frame;
+use background::{Background, BackgroundCache, Lookup};
 use mesh::MeshLibrary;
 use pipelines::{GlobalsRaw, Pipelines, SHADOW_SIZE};
 use target::Target;
@@ -109,6 +112,7 @@ pub struct Renderer {
     shell_indices: wgpu::Buffer,
     shell_index_count: u32,
     list: DrawList,
+    backgrounds: BackgroundCache,
 }
 
 /// A frame's draw list as uploaded: instanced runs of (pass, mesh) and the
@@ -177,6 +181,7 @@ impl Renderer {
             shell_indices,
             shell_index_count,
             list: DrawList::default(),
+            backgrounds: BackgroundCache::default(),
         };
         match renderer.gpu.take_error() {
             Some(e) => Err(RenderError::Gpu(e)),
@@ -210,7 +215,15 @@ impl Renderer {
 
     /// The static scene (e.g. to change d0 live).
     pub fn scene_mut(&mut self) -> &mut SceneStatic {
+        self.backgrounds.clear();
         &mut self.scene
+    }
+
+    /// Reuse each fixed camera's background between frames (the default;
+    /// see [`background`]) or draw every frame from scratch. The pixels are
+    /// the same either way.
+    pub fn set_background_cache(&mut self, on: bool) {
+        self.backgrounds.set_enabled(on);
     }
 
     /// The overlays drawn from the next frame on.
@@ -231,6 +244,7 @@ impl Renderer {
         }
         if (width, height) != (self.settings.width, self.settings.height) {
             self.target = Target::new(&self.gpu.device, width, height, self.settings.msaa);
+            self.backgrounds.clear();
             self.settings.width = width;
             self.settings.height = height;
         }
@@ -345,25 +359,30 @@ impl Renderer {
         hud: Option<&HudText>,
         dest: Dest<'_>,
     ) -> Result<(), RenderError> {
-        let queue = &self.gpu.queue;
-        queue.write_buffer(&self.pipelines.globals, 0, bytemuck::bytes_of(&self.globals(camera)));
-        let device = &self.gpu.device;
+        let globals = self.globals(camera);
+        self.gpu.queue.write_buffer(&self.pipelines.globals, 0, bytemuck::bytes_of(&globals));
+        let lookup = self.backgrounds.lookup(camera);
+        let built = (lookup == Lookup::Build).then(|| self.target.background_textures(&self.gpu.device));
+        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        let draw = |pass: &mut wgpu::RenderPass<'_>, which: &dyn Fn(Pass) -> bool| {
-            for (p, mesh, range) in &prepared.groups {
+        let draw_in = |pass: &mut wgpu::RenderPass<'_>, which: &dyn Fn(Pass) -> bool, reverse: bool| {
+            let mut groups: Box<dyn Iterator<Item = _>> =
+                if reverse { Box::new(prepared.groups.iter().rev()) } else { Box::new(prepared.groups.iter()) };
+            for (p, mesh, range) in &mut groups {
                 if which(*p) {
                     let r = self.meshes.ranges[mesh.0];
                     pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, range.clone());
                 }
             }
         };
+        let draw = |pass: &mut wgpu::RenderPass<'_>, which: &dyn Fn(Pass) -> bool| draw_in(pass, which, false);
         let bind = |pass: &mut wgpu::RenderPass<'_>, group: &wgpu::BindGroup| {
             pass.set_bind_group(0, group, &[]);
             pass.set_vertex_buffer(0, self.meshes.vertices.slice(..));
             pass.set_vertex_buffer(1, self.instances.slice(..));
             pass.set_index_buffer(self.meshes.indices.slice(..), wgpu::IndexFormat::Uint32);
         };
-        if self.settings.shadows && with_shadow_pass {
+        let shadow_pass = |encoder: &mut wgpu::CommandEncoder, which: &dyn Fn(Pass) -> bool| {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow"),
                 color_attachments: &[],
@@ -378,27 +397,104 @@ impl Renderer {
             });
             pass.set_pipeline(&self.pipelines.shadow);
             bind(&mut pass, &self.pipelines.shadow_bind_group);
-            draw(&mut pass, &|p| matches!(p, Pass::Caster | Pass::MeshCaster));
+            draw(&mut pass, which);
+        };
+        if let Some((color, depth)) = &built {
+            // The fixed part, shaded against the fixed casters' shadows only.
+            if self.settings.shadows {
+                shadow_pass(&mut encoder, &|p| p.casts() && !p.moves());
+            }
+            let (color, depth) = (color.create_view(&Default::default()), depth.create_view(&Default::default()));
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("background"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &color,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(CLEAR), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipelines.lit);
+            bind(&mut pass, &self.pipelines.bind_group);
+            draw(&mut pass, &|p| p.is_background());
         }
+        // The shadow map of this frame: every caster (shared by the views of
+        // a frame unless a background was just built over it).
+        if self.settings.shadows && (with_shadow_pass || built.is_some()) {
+            shadow_pass(&mut encoder, &|p| p.casts());
+        }
+        let background = match lookup {
+            Lookup::Use(i) => {
+                let b = self.backgrounds.get(i);
+                Some((&b.color, &b.depth))
+            }
+            Lookup::Build => built.as_ref().map(|(c, d)| (c, d)),
+            Lookup::Draw => None,
+        };
         let size = [self.settings.width, self.settings.height];
+        let rects = match background {
+            Some((color, depth)) => {
+                self.target.copy_background(&mut encoder, color, depth);
+                if self.settings.shadows {
+                    let view_proj = Mat4::from_cols_array_2d(&globals.view_proj);
+                    background::shadow_rects(
+                        &self.list.items,
+                        &self.meshes.bounds,
+                        view_proj,
+                        KEY_DIR.normalize(),
+                        size,
+                    )
+                } else {
+                    Vec::new()
+                }
+            }
+            None => Vec::new(),
+        };
         let hud_prepared = match (self.hud.as_mut(), hud) {
             (Some(h), Some(text)) => Some(h.prepare(device, queue, &mut encoder, size, text)),
             _ => None,
         };
         {
+            let fresh = background.is_none();
             let mut pass = encoder
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("scene"),
-                    color_attachments: &[Some(self.target.color_attachment(CLEAR))],
-                    depth_stencil_attachment: Some(self.target.depth_attachment()),
+                    color_attachments: &[Some(self.target.color_attachment(fresh.then_some(CLEAR)))],
+                    depth_stencil_attachment: Some(self.target.depth_attachment(fresh)),
                     timestamp_writes: None,
                     occlusion_query_set: None,
                     multiview_mask: None,
                 })
                 .forget_lifetime();
-            pass.set_pipeline(&self.pipelines.lit);
             bind(&mut pass, &self.pipelines.bind_group);
-            draw(&mut pass, &|p| matches!(p, Pass::Caster | Pass::Receiver | Pass::Overlay));
+            if fresh {
+                pass.set_pipeline(&self.pipelines.lit);
+                draw(&mut pass, &|p| p != Pass::MeshCaster);
+            } else {
+                // Fixed surfaces where moving shadows may fall, shaded again
+                // against the full shadow map, then what moves. With test
+                // `Equal` the last surface drawn wins a depth tie (a leg
+                // standing on the floor), with `Less` the first: drawing in
+                // reverse order keeps the winner of the first drawing.
+                if !rects.is_empty() {
+                    pass.set_pipeline(&self.pipelines.lit_reshade);
+                    for r in &rects {
+                        pass.set_scissor_rect(r[0], r[1], r[2], r[3]);
+                        draw_in(&mut pass, &|p| p.is_background(), true);
+                    }
+                    pass.set_scissor_rect(0, 0, size[0], size[1]);
+                }
+                pass.set_pipeline(&self.pipelines.lit);
+                draw(&mut pass, &|p| !p.is_background() && p != Pass::MeshCaster);
+            }
             pass.set_pipeline(&self.pipelines.lit_two_sided);
             draw(&mut pass, &|p| p == Pass::MeshCaster);
             if let Some(instance) = prepared.shell {
@@ -411,6 +507,9 @@ impl Renderer {
             if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
                 h.paint(&mut pass, p);
             }
+        }
+        if let Some((color, depth)) = built {
+            self.backgrounds.insert(Background { camera: *camera, color, depth });
         }
         if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared) {
             h.release(p);

@@ -39,6 +39,9 @@ pub struct GlobalsRaw {
 pub struct Pipelines {
     /// Lit opaque meshes.
     pub lit: wgpu::RenderPipeline,
+    /// Lit opaque meshes drawn again over their own depth (test `Equal`, no
+    /// depth write): fixed surfaces re-shaded under moving shadows.
+    pub lit_reshade: wgpu::RenderPipeline,
     /// Lit opaque meshes without back-face culling (robot meshes).
     pub lit_two_sided: wgpu::RenderPipeline,
     /// Depth-only shadow casters.
@@ -187,6 +190,7 @@ impl Pipelines {
         let back = Some(wgpu::Face::Back);
         let (all, less) = (wgpu::ColorWrites::ALL, wgpu::CompareFunction::Less);
         let lit = make("lit", back, "fs_main", None, all, true, less);
+        let lit_reshade = make("lit re-shade", back, "fs_main", None, all, false, wgpu::CompareFunction::Equal);
         let lit_two_sided = make("lit two-sided", None, "fs_main", None, all, true, less);
         let shell = make(
             "shell",
@@ -219,6 +223,6 @@ impl Pipelines {
             multiview_mask: None,
             cache: None,
         });
-        Self { lit, lit_two_sided, shadow, shell, bind_group, shadow_bind_group, globals, shadow_view }
+        Self { lit, lit_reshade, lit_two_sided, shadow, shell, bind_group, shadow_bind_group, globals, shadow_view }
     }
 }

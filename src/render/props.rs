@@ -104,7 +104,7 @@ pub(super) fn furniture(list: &mut DrawList, p: &Primitives, t: &Table) {
     let (l, w, h) = (t.size.x, t.size.y, t.size.z);
     let top = 0.04f32.min(h * 0.5);
     list.add(
-        Pass::Caster,
+        Pass::Fixed,
         p.cube,
         Mat4::from_scale_rotation_translation(Vec3::new(l, w, top), rot, centre + Vec3::Z * (h - top * 0.5)),
         srgb(0.62, 0.55, 0.46, 1.0),
@@ -114,7 +114,7 @@ pub(super) fn furniture(list: &mut DrawList, p: &Primitives, t: &Table) {
     for (sx, sy) in [(-1.0f32, -1.0f32), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
         let offset = rot * Vec3::new(sx * (l * 0.5 - leg), sy * (w * 0.5 - leg), (h - top) * 0.5);
         list.add(
-            Pass::Caster,
+            Pass::Fixed,
             p.cube,
             Mat4::from_scale_rotation_translation(Vec3::new(leg, leg, h - top), rot, centre + offset),
             srgb(0.30, 0.31, 0.33, 1.0),
@@ -135,7 +135,7 @@ pub(super) fn conveyor(list: &mut DrawList, p: &Primitives, c: &Conveyor, t: f32
     let belt_color = srgb(0.16, 0.16, 0.17, 1.0);
     let rib_spacing = 0.12;
     list.add(
-        Pass::Caster,
+        Pass::Belt,
         p.cube,
         Mat4::from_scale_rotation_translation(Vec3::new(len, w, 0.04), rot, at(len * 0.5, 0.0, h - 0.02)),
         belt_color,
@@ -143,7 +143,7 @@ pub(super) fn conveyor(list: &mut DrawList, p: &Primitives, c: &Conveyor, t: f32
     );
     for side in [-1.0f32, 1.0] {
         list.add(
-            Pass::Caster,
+            Pass::Fixed,
             p.cube,
             Mat4::from_scale_rotation_translation(
                 Vec3::new(len + 0.1, 0.05, 0.13),
@@ -155,7 +155,7 @@ pub(super) fn conveyor(list: &mut DrawList, p: &Primitives, c: &Conveyor, t: f32
         );
         for x in [0.12, len - 0.12] {
             list.add(
-                Pass::Caster,
+                Pass::Fixed,
                 p.cube,
                 Mat4::from_scale_rotation_translation(
                     Vec3::new(0.06, 0.06, h - 0.1),
@@ -169,7 +169,7 @@ pub(super) fn conveyor(list: &mut DrawList, p: &Primitives, c: &Conveyor, t: f32
     }
     for x in [0.0, len] {
         list.add(
-            Pass::Caster,
+            Pass::Fixed,
             p.cylinder,
             cylinder_between(at(x, -w * 0.5, h - 0.05), at(x, w * 0.5, h - 0.05), 0.05),
             rail_color,

@@ -28,6 +28,11 @@ pub struct InstanceRaw {
 }
 
 impl InstanceRaw {
+    /// The placement (mesh frame → world).
+    pub fn model(&self) -> Mat4 {
+        Mat4::from_cols_array_2d(&self.model)
+    }
+
     /// The instance buffer layout.
     pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<InstanceRaw>() as wgpu::BufferAddress,
@@ -39,7 +44,7 @@ impl InstanceRaw {
         ],
     };
 
-    fn new(model: Mat4, color: [f32; 4], material: Material) -> Self {
+    pub(crate) fn new(model: Mat4, color: [f32; 4], material: Material) -> Self {
         let n = Mat3::from_mat4(model).inverse().transpose();
         let col = |v: Vec3| [v.x, v.y, v.z, 0.0];
         Self {
@@ -88,18 +93,43 @@ impl Material {
     }
 }
 
-/// Which pass an instance belongs to.
+/// Which pass an instance belongs to. The order is the drawing order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Pass {
-    /// Lit geometry that also casts a shadow.
-    Caster,
-    /// Lit robot meshes: drawn without back-face culling, since URDF meshes
-    /// are often open or inconsistently wound.
-    MeshCaster,
-    /// Lit geometry that receives but does not cast (the floor).
+    /// Fixed lit geometry that casts a shadow (conveyor frames, rollers,
+    /// furniture): part of a view's cached background.
+    Fixed,
+    /// Fixed lit geometry that receives but does not cast (the floor): part
+    /// of the cached background.
     Receiver,
+    /// Fixed geometry whose surface moves (conveyor belts): its shadow never
+    /// changes, but it is drawn every frame.
+    Belt,
+    /// Moving lit geometry that casts a shadow (robot primitives, the
+    /// co-worker, objects).
+    Caster,
+    /// Moving lit robot meshes: drawn without back-face culling, since URDF
+    /// meshes are often open or inconsistently wound.
+    MeshCaster,
     /// Unlit overlays drawn over the lit scene.
     Overlay,
+}
+
+impl Pass {
+    /// Drawn into the shadow map.
+    pub fn casts(self) -> bool {
+        !matches!(self, Pass::Receiver | Pass::Overlay)
+    }
+
+    /// Part of the fixed background of a view.
+    pub fn is_background(self) -> bool {
+        matches!(self, Pass::Fixed | Pass::Receiver)
+    }
+
+    /// Moves, and with it its shadow.
+    pub fn moves(self) -> bool {
+        matches!(self, Pass::Caster | Pass::MeshCaster)
+    }
 }
 
 /// Linear RGBA from sRGB components.

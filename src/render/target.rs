@@ -4,6 +4,9 @@
 //! HUD draw into it) resolved at the end of the pass into a single-sample
 //! one, copied into a mappable buffer whose rows are padded to 256 bytes as
 //! wgpu requires and unpadded on the way out.
+//!
+//! A frame either starts from a clear or from a copy of a view's cached
+//! background (colour and depth at the same size and sample count).
 
 use super::RenderError;
 
@@ -21,9 +24,10 @@ pub struct Target {
     pub height: u32,
     /// MSAA sample count (1 or 4).
     pub samples: u32,
-    msaa_view: Option<wgpu::TextureView>,
+    msaa: Option<(wgpu::Texture, wgpu::TextureView)>,
     resolved: wgpu::Texture,
     resolved_view: wgpu::TextureView,
+    depth: wgpu::Texture,
     depth_view: wgpu::TextureView,
     readback: wgpu::Buffer,
     padded_row: u32,
@@ -45,19 +49,16 @@ impl Target {
                 view_formats: &[],
             })
         };
-        let msaa_view = (samples > 1).then(|| {
-            texture("msaa colour", COLOR_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
-                .create_view(&Default::default())
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST;
+        let msaa = (samples > 1).then(|| {
+            let t = texture("msaa colour", COLOR_FORMAT, samples, attachment);
+            let v = t.create_view(&Default::default());
+            (t, v)
         });
-        let resolved = texture(
-            "resolved colour",
-            COLOR_FORMAT,
-            1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
+        let resolved = texture("resolved colour", COLOR_FORMAT, 1, attachment | wgpu::TextureUsages::COPY_SRC);
         let resolved_view = resolved.create_view(&Default::default());
-        let depth_view = texture("depth", DEPTH_FORMAT, samples, wgpu::TextureUsages::RENDER_ATTACHMENT)
-            .create_view(&Default::default());
+        let depth = texture("depth", DEPTH_FORMAT, samples, attachment);
+        let depth_view = depth.create_view(&Default::default());
         let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -65,14 +66,50 @@ impl Target {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        Self { width, height, samples, msaa_view, resolved, resolved_view, depth_view, readback, padded_row }
+        Self { width, height, samples, msaa, resolved, resolved_view, depth, depth_view, readback, padded_row }
+    }
+
+    /// A colour and a depth texture like this target's (size, format,
+    /// samples) to render a background into and copy from.
+    pub fn background_textures(&self, device: &wgpu::Device) -> (wgpu::Texture, wgpu::Texture) {
+        let make = |label, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: self.samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        (make("background colour", COLOR_FORMAT), make("background depth", DEPTH_FORMAT))
+    }
+
+    /// Record copies of a background (from [`Target::background_textures`])
+    /// into the colour and depth this target draws into; the pass then
+    /// loads them instead of clearing.
+    pub fn copy_background(&self, encoder: &mut wgpu::CommandEncoder, color: &wgpu::Texture, depth: &wgpu::Texture) {
+        let whole = |texture| wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        };
+        let size = wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 };
+        let dst = self.msaa.as_ref().map_or(&self.resolved, |(t, _)| t);
+        encoder.copy_texture_to_texture(whole(color), whole(dst), size);
+        encoder.copy_texture_to_texture(whole(depth), whole(&self.depth), size);
     }
 
     /// The colour attachment of the 3-D pass (MSAA resolving into the
-    /// single-sample texture, or that texture directly).
-    pub fn color_attachment(&self, clear: wgpu::Color) -> wgpu::RenderPassColorAttachment<'_> {
-        let ops = wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store };
-        match &self.msaa_view {
+    /// single-sample texture, or that texture directly), cleared to `clear`
+    /// or, with `None`, loaded (after [`Target::copy_background`]).
+    pub fn color_attachment(&self, clear: Option<wgpu::Color>) -> wgpu::RenderPassColorAttachment<'_> {
+        let load = clear.map_or(wgpu::LoadOp::Load, wgpu::LoadOp::Clear);
+        let ops = wgpu::Operations { load, store: wgpu::StoreOp::Store };
+        match self.msaa.as_ref().map(|(_, v)| v) {
             Some(msaa) => wgpu::RenderPassColorAttachment {
                 view: msaa,
                 depth_slice: None,
@@ -88,11 +125,13 @@ impl Target {
         }
     }
 
-    /// The depth attachment of the 3-D pass.
-    pub fn depth_attachment(&self) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+    /// The depth attachment of the 3-D pass: cleared to the far plane, or
+    /// loaded.
+    pub fn depth_attachment(&self, clear: bool) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+        let load = if clear { wgpu::LoadOp::Clear(1.0) } else { wgpu::LoadOp::Load };
         wgpu::RenderPassDepthStencilAttachment {
             view: &self.depth_view,
-            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+            depth_ops: Some(wgpu::Operations { load, store: wgpu::StoreOp::Discard }),
             stencil_ops: None,
         }
     }

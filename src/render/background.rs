@@ -1,0 +1,306 @@
+//! The fixed part of a view, rendered once per camera and reused.
+//!
+//! A recorded run looks at the cell from fixed cameras, and most of each
+//! frame does not move: the floor, the conveyor frames, the tables
+//! ([`Pass::is_background`]). For such a camera the renderer draws that part
+//! once into a colour and a depth texture of the target's size and sample
+//! count, shaded against a shadow map of the fixed casters only, and starts
+//! every later frame by copying them into the target instead of clearing it.
+//! What moves is drawn over them as before.
+//!
+//! Moving casters (robot, co-worker, objects: [`Pass::moves`]) throw moving
+//! shadows onto the fixed surfaces. Those surfaces are drawn again, shaded
+//! against the full shadow map with depth test `Equal` (so only where they
+//! are the visible surface), inside screen rectangles that bound every point
+//! a moving caster can darken: each caster's world box, grown by a margin
+//! for the shadow filter, swept away from the key light down to the floor
+//! (z = 0, the lowest receiver) and projected ([`shadow_rects`]). A frame
+//! made so equals the one drawn from scratch, sample for sample
+//! (tests/snapshots.rs).
+//!
+//! A background is built the second time a camera is seen, so single
+//! frames and a camera being dragged in the viewer never pay for one.
+
+use glam::{Mat4, Vec3, Vec4Swizzles};
+
+use super::Camera;
+use super::mesh::MeshId;
+use super::scene::{InstanceRaw, Pass};
+
+/// Cameras whose backgrounds are kept (a run with more cameras than this
+/// draws the extra ones from scratch).
+pub const CAPACITY: usize = 4;
+
+/// World margin around each moving caster's box (m): covers the shadow
+/// filter's footprint (±1.5 texels of 6.5 mm) and the normal offset (1 cm)
+/// several times over.
+const MARGIN: f32 = 0.05;
+
+/// A view's background: its camera and textures.
+#[derive(Debug)]
+pub struct Background {
+    /// The camera it was drawn from.
+    pub camera: Camera,
+    /// Colour, the target's format and sample count.
+    pub color: wgpu::Texture,
+    /// Depth, the target's format and sample count.
+    pub depth: wgpu::Texture,
+}
+
+/// What to do for a view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Lookup {
+    /// Draw from scratch.
+    Draw,
+    /// Build the background now, then draw over it.
+    Build,
+    /// Draw over background `i`.
+    Use(usize),
+}
+
+/// Backgrounds by camera, and the cameras seen recently.
+#[derive(Debug, Default)]
+pub struct BackgroundCache {
+    entries: Vec<Background>,
+    seen: Vec<Camera>,
+    disabled: bool,
+}
+
+impl BackgroundCache {
+    /// Turn caching off (every frame drawn from scratch) or back on.
+    pub fn set_enabled(&mut self, on: bool) {
+        self.disabled = !on;
+        if !on {
+            self.clear();
+        }
+    }
+
+    /// Forget every background (size or scene changed).
+    pub fn clear(&mut self) {
+        self.entries.clear();
+        self.seen.clear();
+    }
+
+    /// Decide for a view from `camera`, and remember having seen it.
+    pub fn lookup(&mut self, camera: &Camera) -> Lookup {
+        if self.disabled {
+            return Lookup::Draw;
+        }
+        if let Some(i) = self.entries.iter().position(|b| b.camera == *camera) {
+            return Lookup::Use(i);
+        }
+        if self.seen.contains(camera) {
+            return Lookup::Build;
+        }
+        self.seen.push(*camera);
+        if self.seen.len() > CAPACITY {
+            self.seen.remove(0);
+        }
+        Lookup::Draw
+    }
+
+    /// Keep a freshly built background; returns its index.
+    pub fn insert(&mut self, background: Background) -> usize {
+        if self.entries.len() == CAPACITY {
+            self.entries.remove(0);
+        }
+        self.entries.push(background);
+        self.entries.len() - 1
+    }
+
+    /// Background `i`.
+    pub fn get(&self, i: usize) -> &Background {
+        &self.entries[i]
+    }
+}
+
+/// A scissor rectangle in pixels: x, y (from the top left), width, height.
+pub type Rect = [u32; 4];
+
+/// The screen rectangles, for an image of `size` pixels seen through
+/// `view_proj` (world → clip), outside which no moving caster among `items`
+/// can shade a fixed surface under a key light from direction `to_light`
+/// (unit, towards the light). `bounds` are the meshes' own boxes by
+/// [`MeshId`]. Overlapping rectangles are merged; when a swept box reaches
+/// behind the camera, or the light is too low to bound the sweep, the whole
+/// image is one rectangle.
+pub fn shadow_rects(
+    items: &[(Pass, MeshId, InstanceRaw)],
+    bounds: &[(Vec3, Vec3)],
+    view_proj: Mat4,
+    to_light: Vec3,
+    size: [u32; 2],
+) -> Vec<Rect> {
+    let full = vec![[0, 0, size[0], size[1]]];
+    if to_light.z < 0.05 {
+        return full;
+    }
+    let (w, h) = (size[0] as f32, size[1] as f32);
+    let mut rects: Vec<[f32; 4]> = Vec::new();
+    for (pass, mesh, instance) in items {
+        if !pass.moves() {
+            continue;
+        }
+        let Some(&(lo, hi)) = bounds.get(mesh.0) else { return full };
+        let model = instance.model();
+        let (mut wlo, mut whi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for k in 0..8 {
+            let local = Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            );
+            let p = model.transform_point3(local);
+            wlo = wlo.min(p);
+            whi = whi.max(p);
+        }
+        wlo -= Vec3::splat(MARGIN);
+        whi += Vec3::splat(MARGIN);
+        let mut r = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+        for k in 0..16 {
+            let mut p = Vec3::new(
+                if k & 1 == 0 { wlo.x } else { whi.x },
+                if k & 2 == 0 { wlo.y } else { whi.y },
+                if k & 4 == 0 { wlo.z } else { whi.z },
+            );
+            if k & 8 != 0 && p.z > 0.0 {
+                // Where the ray from the light through p meets the floor.
+                p -= to_light * (p.z / to_light.z);
+            }
+            let clip = view_proj * p.extend(1.0);
+            if clip.w < 1e-3 {
+                return full;
+            }
+            let ndc = clip.xy() / clip.w;
+            let (x, y) = ((ndc.x + 1.0) * 0.5 * w, (1.0 - ndc.y) * 0.5 * h);
+            r = [r[0].min(x), r[1].min(y), r[2].max(x), r[3].max(y)];
+        }
+        // A pixel of slack for the rasteriser's rounding.
+        let r = [(r[0] - 1.0).max(0.0), (r[1] - 1.0).max(0.0), (r[2] + 1.0).min(w), (r[3] + 1.0).min(h)];
+        if r[0] < r[2] && r[1] < r[3] {
+            rects.push(r);
+        }
+    }
+    // Merge overlapping rectangles until none overlap.
+    let mut merged = true;
+    while merged {
+        merged = false;
+        'outer: for i in 0..rects.len() {
+            for j in i + 1..rects.len() {
+                let (a, b) = (rects[i], rects[j]);
+                if a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3] {
+                    rects[i] = [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])];
+                    rects.swap_remove(j);
+                    merged = true;
+                    break 'outer;
+                }
+            }
+        }
+    }
+    rects
+        .into_iter()
+        .map(|r| {
+            let (x0, y0) = (r[0].floor() as u32, r[1].floor() as u32);
+            let (x1, y1) = ((r[2].ceil() as u32).min(size[0]), (r[3].ceil() as u32).min(size[1]));
+            [x0, y0, x1.saturating_sub(x0), y1.saturating_sub(y0)]
+        })
+        .filter(|r| r[2] > 0 && r[3] > 0)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::scene::Material;
+
+    fn camera() -> Camera {
+        Camera::preset("iso").unwrap()
+    }
+
+    fn cube_at(pass: Pass, centre: Vec3, size: f32) -> (Pass, MeshId, InstanceRaw) {
+        let model = Mat4::from_scale_rotation_translation(Vec3::splat(size), glam::Quat::IDENTITY, centre);
+        (pass, MeshId(0), InstanceRaw::new(model, [1.0; 4], Material::Lit))
+    }
+
+    const UNIT: [(Vec3, Vec3); 1] = [(Vec3::splat(-0.5), Vec3::splat(0.5))];
+
+    fn inside(r: &Rect, x: f32, y: f32) -> bool {
+        x >= r[0] as f32 && y >= r[1] as f32 && x <= (r[0] + r[2]) as f32 && y <= (r[1] + r[3]) as f32
+    }
+
+    #[test]
+    fn the_rectangle_holds_the_caster_and_its_shadow_on_the_floor() {
+        let size = [640, 360];
+        let vp = camera().view_projection(640.0 / 360.0);
+        let light = Vec3::new(0.38, -0.42, 0.82).normalize();
+        let centre = Vec3::new(1.5, 0.5, 1.2);
+        let rects = shadow_rects(&[cube_at(Pass::Caster, centre, 0.3)], &UNIT, vp, light, size);
+        assert_eq!(rects.len(), 1);
+        let project = |p: Vec3| {
+            let c = vp * p.extend(1.0);
+            ((c.x / c.w + 1.0) * 0.5 * 640.0, (1.0 - c.y / c.w) * 0.5 * 360.0)
+        };
+        // Every corner of the cube, and where the light through each meets
+        // the floor, is inside.
+        for k in 0..8 {
+            let p = centre
+                + Vec3::new(
+                    if k & 1 == 0 { -0.15 } else { 0.15 },
+                    if k & 2 == 0 { -0.15 } else { 0.15 },
+                    if k & 4 == 0 { -0.15 } else { 0.15 },
+                );
+            let floor = p - light * (p.z / light.z);
+            for q in [p, floor] {
+                let (x, y) = project(q);
+                assert!(inside(&rects[0], x, y), "{q} at ({x}, {y}) outside {:?}", rects[0]);
+            }
+        }
+        // And it is far from the whole image.
+        assert!(rects[0][2] * rects[0][3] < 640 * 360 / 4, "{:?}", rects[0]);
+    }
+
+    #[test]
+    fn fixed_geometry_needs_no_rectangle_and_overlaps_merge() {
+        let size = [640, 360];
+        let vp = camera().view_projection(640.0 / 360.0);
+        let light = Vec3::new(0.38, -0.42, 0.82).normalize();
+        let fixed = [cube_at(Pass::Fixed, Vec3::new(1.0, 0.0, 0.5), 0.5), cube_at(Pass::Belt, Vec3::ZERO, 0.5)];
+        assert!(shadow_rects(&fixed, &UNIT, vp, light, size).is_empty());
+        let two = [
+            cube_at(Pass::Caster, Vec3::new(1.0, 0.0, 1.0), 0.2),
+            cube_at(Pass::MeshCaster, Vec3::new(1.1, 0.05, 1.05), 0.2),
+        ];
+        assert_eq!(shadow_rects(&two, &UNIT, vp, light, size).len(), 1);
+        let apart = [
+            cube_at(Pass::Caster, Vec3::new(0.0, 2.0, 0.2), 0.1),
+            cube_at(Pass::Caster, Vec3::new(2.5, -2.0, 0.2), 0.1),
+        ];
+        assert_eq!(shadow_rects(&apart, &UNIT, vp, light, size).len(), 2);
+    }
+
+    #[test]
+    fn a_caster_behind_the_camera_or_a_grazing_light_redraws_everything() {
+        let size = [640, 360];
+        let cam = camera();
+        let vp = cam.view_projection(640.0 / 360.0);
+        let behind = cam.eye + (cam.eye - cam.target).normalize() * 0.5;
+        let light = Vec3::new(0.38, -0.42, 0.82).normalize();
+        let full = vec![[0, 0, 640, 360]];
+        assert_eq!(shadow_rects(&[cube_at(Pass::Caster, behind, 0.2)], &UNIT, vp, light, size), full);
+        let low = Vec3::new(1.0, 0.0, 0.01).normalize();
+        assert_eq!(shadow_rects(&[cube_at(Pass::Caster, Vec3::new(1.0, 0.0, 1.0), 0.2)], &UNIT, vp, low, size), full);
+    }
+
+    #[test]
+    fn a_camera_gets_a_background_the_second_time_it_is_seen() {
+        let mut cache = BackgroundCache::default();
+        let (a, mut b) = (camera(), camera());
+        b.eye.x += 0.1;
+        assert_eq!(cache.lookup(&a), Lookup::Draw);
+        assert_eq!(cache.lookup(&b), Lookup::Draw);
+        assert_eq!(cache.lookup(&a), Lookup::Build);
+        cache.set_enabled(false);
+        assert_eq!(cache.lookup(&a), Lookup::Draw);
+        assert_eq!(cache.lookup(&a), Lookup::Draw);
+    }
+}
