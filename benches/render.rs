@@ -22,6 +22,7 @@ fn bench_frames(c: &mut Criterion) {
     group.measurement_time(std::time::Duration::from_secs(4));
     let variants: &[(&str, &[&str])] = &[
         ("test3_1280x720_msaa4_shadows", &[]),
+        ("test3_1280x720_msaa4_shadows_from_scratch", &[]),
         ("test3_640x480_msaa4_shadows", &["render.width=640", "render.height=480"]),
         ("test3_1280x720_msaa1_shadows", &["render.msaa=1"]),
         ("test3_1280x720_msaa4_noshadows", &["render.shadows=false"]),
@@ -36,6 +37,8 @@ fn bench_frames(c: &mut Criterion) {
             world.step();
         }
         let mut renderer = renderer_for(&scenario, &world, BackendChoice::Auto).expect("a graphics adapter");
+        // Every frame drawn whole, as before the background cache.
+        renderer.set_background_cache(!label.ends_with("from_scratch"));
         let camera = scenario.render.cameras[0].1;
         let frame = world.frame();
         let mut overlays = OverlayState::default();

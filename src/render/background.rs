@@ -18,8 +18,10 @@
 //! made so equals the one drawn from scratch, sample for sample
 //! (tests/snapshots.rs).
 //!
-//! A background is built the second time a camera is seen, so single
-//! frames and a camera being dragged in the viewer never pay for one.
+//! A background is built the second time a camera is seen with the same
+//! fixed content (a hash of the fixed instances, so anything declared fixed
+//! that moves after all only costs the cache, never a wrong pixel), so
+//! single frames and a camera being dragged in the viewer never pay for one.
 
 use glam::{Mat4, Vec3, Vec4Swizzles};
 
@@ -36,11 +38,31 @@ pub const CAPACITY: usize = 4;
 /// several times over.
 const MARGIN: f32 = 0.05;
 
-/// A view's background: its camera and textures.
+/// What a background depends on: the camera, and the fixed instances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Key {
+    /// The camera.
+    pub camera: Camera,
+    /// [`content_hash`] of the frame's instances.
+    pub content: u64,
+}
+
+/// A hash of the fixed instances ([`Pass::is_background`]) among `items`.
+pub fn content_hash(items: &[(Pass, MeshId, InstanceRaw)]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for (pass, mesh, instance) in items.iter().filter(|(p, _, _)| p.is_background()) {
+        (*pass, mesh.0).hash(&mut h);
+        bytemuck::bytes_of(instance).hash(&mut h);
+    }
+    h.finish()
+}
+
+/// A view's background: what it was drawn for, and its textures.
 #[derive(Debug)]
 pub struct Background {
-    /// The camera it was drawn from.
-    pub camera: Camera,
+    /// The camera and content it was drawn for.
+    pub key: Key,
     /// Colour, the target's format and sample count.
     pub color: wgpu::Texture,
     /// Depth, the target's format and sample count.
@@ -62,7 +84,7 @@ pub enum Lookup {
 #[derive(Debug, Default)]
 pub struct BackgroundCache {
     entries: Vec<Background>,
-    seen: Vec<Camera>,
+    seen: Vec<Key>,
     disabled: bool,
 }
 
@@ -81,18 +103,18 @@ impl BackgroundCache {
         self.seen.clear();
     }
 
-    /// Decide for a view from `camera`, and remember having seen it.
-    pub fn lookup(&mut self, camera: &Camera) -> Lookup {
+    /// Decide for a view, and remember having seen it.
+    pub fn lookup(&mut self, key: &Key) -> Lookup {
         if self.disabled {
             return Lookup::Draw;
         }
-        if let Some(i) = self.entries.iter().position(|b| b.camera == *camera) {
+        if let Some(i) = self.entries.iter().position(|b| b.key == *key) {
             return Lookup::Use(i);
         }
-        if self.seen.contains(camera) {
+        if self.seen.contains(key) {
             return Lookup::Build;
         }
-        self.seen.push(*camera);
+        self.seen.push(*key);
         if self.seen.len() > CAPACITY {
             self.seen.remove(0);
         }
@@ -121,7 +143,7 @@ pub type Rect = [u32; 4];
 /// `view_proj` (world → clip), outside which no moving caster among `items`
 /// can shade a fixed surface under a key light from direction `to_light`
 /// (unit, towards the light). `bounds` are the meshes' own boxes by
-/// [`MeshId`]. Overlapping rectangles are merged; when a swept box reaches
+/// [`MeshId`]. Rectangles are merged where that draws no more pixels; when a swept box reaches
 /// behind the camera, or the light is too low to bound the sweep, the whole
 /// image is one rectangle.
 pub fn shadow_rects(
@@ -181,15 +203,19 @@ pub fn shadow_rects(
             rects.push(r);
         }
     }
-    // Merge overlapping rectangles until none overlap.
+    // Merge two rectangles wherever their bounding rectangle is no larger
+    // than the two drawn apart (overlaps would be drawn twice), until no
+    // such pair is left.
+    let area = |r: [f32; 4]| (r[2] - r[0]) * (r[3] - r[1]);
     let mut merged = true;
     while merged {
         merged = false;
         'outer: for i in 0..rects.len() {
             for j in i + 1..rects.len() {
                 let (a, b) = (rects[i], rects[j]);
-                if a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3] {
-                    rects[i] = [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])];
+                let union = [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])];
+                if area(union) <= area(a) + area(b) {
+                    rects[i] = union;
                     rects.swap_remove(j);
                     merged = true;
                     break 'outer;
@@ -292,15 +318,27 @@ mod tests {
     }
 
     #[test]
-    fn a_camera_gets_a_background_the_second_time_it_is_seen() {
+    fn a_view_gets_a_background_the_second_time_it_is_seen() {
         let mut cache = BackgroundCache::default();
-        let (a, mut b) = (camera(), camera());
-        b.eye.x += 0.1;
+        let a = Key { camera: camera(), content: 1 };
+        let mut b = a;
+        b.camera.eye.x += 0.1;
+        let moved = Key { content: 2, ..a };
         assert_eq!(cache.lookup(&a), Lookup::Draw);
         assert_eq!(cache.lookup(&b), Lookup::Draw);
+        assert_eq!(cache.lookup(&moved), Lookup::Draw);
         assert_eq!(cache.lookup(&a), Lookup::Build);
         cache.set_enabled(false);
         assert_eq!(cache.lookup(&a), Lookup::Draw);
         assert_eq!(cache.lookup(&a), Lookup::Draw);
+    }
+
+    #[test]
+    fn the_content_hash_sees_fixed_instances_only() {
+        let base = [cube_at(Pass::Fixed, Vec3::ZERO, 1.0), cube_at(Pass::Caster, Vec3::ZERO, 1.0)];
+        let robot_moved = [base[0], cube_at(Pass::Caster, Vec3::X, 1.0)];
+        let table_moved = [cube_at(Pass::Fixed, Vec3::X, 1.0), base[1]];
+        assert_eq!(content_hash(&base), content_hash(&robot_moved));
+        assert_ne!(content_hash(&base), content_hash(&table_moved));
     }
 }

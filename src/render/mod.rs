@@ -120,6 +120,8 @@ pub struct Renderer {
 struct Prepared {
     groups: Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)>,
     shell: Option<u32>,
+    /// [`background::content_hash`] of the fixed instances.
+    content: u64,
 }
 
 const CLEAR: wgpu::Color = wgpu::Color { r: 0.42, g: 0.48, b: 0.55, a: 1.0 };
@@ -348,7 +350,7 @@ impl Renderer {
                 _ => groups.push((*pass, *mesh, i as u32..i as u32 + 1)),
             }
         }
-        Prepared { groups, shell }
+        Prepared { groups, shell, content: background::content_hash(&self.list.items) }
     }
 
     fn render_view(
@@ -361,7 +363,8 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         let globals = self.globals(camera);
         self.gpu.queue.write_buffer(&self.pipelines.globals, 0, bytemuck::bytes_of(&globals));
-        let lookup = self.backgrounds.lookup(camera);
+        let key = background::Key { camera: *camera, content: prepared.content };
+        let lookup = self.backgrounds.lookup(&key);
         let built = (lookup == Lookup::Build).then(|| self.target.background_textures(&self.gpu.device));
         let (device, queue) = (&self.gpu.device, &self.gpu.queue);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
@@ -509,7 +512,7 @@ impl Renderer {
             }
         }
         if let Some((color, depth)) = built {
-            self.backgrounds.insert(Background { camera: *camera, color, depth });
+            self.backgrounds.insert(Background { key, color, depth });
         }
         if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared) {
             h.release(p);
