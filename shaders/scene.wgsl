@@ -41,7 +41,9 @@ struct InstanceIn {
 };
 
 struct VertexOut {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: fixed surfaces are drawn again over their own depth (test
+    // `Equal`) by another pipeline, which needs bit-identical positions.
+    @invariant @builtin(position) clip: vec4<f32>,
     @location(0) world_pos: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) color: vec4<f32>,

@@ -294,6 +294,11 @@ fn frames_over_a_cached_background_equal_frames_drawn_from_scratch() {
             }
         }
         assert!(frames > 50, "{frames} frames compared");
+        // The comparison above means something only if the cache was used
+        // (it is off on GL, see safecell::render::background).
+        if cached.adapter().backend != wgpu::Backend::Gl {
+            assert_eq!(cached.cached_backgrounds(), 2, "one background per camera");
+        }
     }
 }
 

@@ -35,7 +35,9 @@ impl std::fmt::Debug for PngPool {
     }
 }
 
-/// Encode one RGBA8 image as PNG (fast compression, adaptive filter).
+/// Encode one RGBA8 image as PNG: fast compression with the `Sub` filter.
+/// On a 720p Test 3 frame that takes half the time of the adaptive filter
+/// (2.6 ms against 5.3 ms) for a file 1 % larger (467 kB against 462 kB).
 pub fn encode_png(
     width: u32,
     height: u32,
@@ -46,7 +48,7 @@ pub fn encode_png(
     let encoder = image::codecs::png::PngEncoder::new_with_quality(
         out,
         image::codecs::png::CompressionType::Fast,
-        image::codecs::png::FilterType::Adaptive,
+        image::codecs::png::FilterType::Sub,
     );
     encoder.write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
 }

@@ -18,6 +18,10 @@
 //! made so equals the one drawn from scratch, sample for sample
 //! (tests/snapshots.rs).
 //!
+//! Not on wgpu's GL backend, where copies into a multisampled target and
+//! the `Equal` re-draw both fail (see `backgrounds_supported` in
+//! render/mod.rs): there every frame is drawn from scratch.
+//!
 //! A background is built the second time a camera is seen with the same
 //! fixed content (a hash of the fixed instances, so anything declared fixed
 //! that moves after all only costs the cache, never a wrong pixel), so
@@ -128,6 +132,16 @@ impl BackgroundCache {
         }
         self.entries.push(background);
         self.entries.len() - 1
+    }
+
+    /// Number of backgrounds kept.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// No background kept.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
     }
 
     /// Background `i`.

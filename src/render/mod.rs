@@ -113,6 +113,17 @@ pub struct Renderer {
     shell_index_count: u32,
     list: DrawList,
     backgrounds: BackgroundCache,
+    /// Whether this adapter and sample count allow background copies.
+    cacheable: bool,
+}
+
+/// Whether backgrounds can be cached: not on wgpu's GL backend, where
+/// (wgpu 30 on llvmpipe) a multisampled target that accepts copies draws
+/// nothing, and at 1× the fixed surfaces drawn again with depth test
+/// `Equal` never pass, so moving shadows vanish from them. GL draws every
+/// frame from scratch.
+fn backgrounds_supported(adapter: &wgpu::AdapterInfo) -> bool {
+    adapter.backend != wgpu::Backend::Gl
 }
 
 /// A frame's draw list as uploaded: instanced runs of (pass, mesh) and the
@@ -145,7 +156,8 @@ impl Renderer {
             return Err(RenderError::TooLarge { width: settings.width, height: settings.height, max });
         }
         let device = &gpu.device;
-        let target = Target::new(device, settings.width, settings.height, settings.msaa);
+        let cacheable = backgrounds_supported(&gpu.info);
+        let target = Target::new(device, settings.width, settings.height, settings.msaa, cacheable);
         let pipelines = Pipelines::new(device, settings.msaa);
         let meshes = MeshLibrary::new(device, meshes);
         let hud = settings
@@ -169,7 +181,7 @@ impl Renderer {
             },
         );
         let shell_index_count = scene.shell().indices().len() as u32;
-        let renderer = Self {
+        let mut renderer = Self {
             gpu,
             target,
             pipelines,
@@ -184,7 +196,9 @@ impl Renderer {
             shell_index_count,
             list: DrawList::default(),
             backgrounds: BackgroundCache::default(),
+            cacheable,
         };
+        renderer.backgrounds.set_enabled(cacheable);
         match renderer.gpu.take_error() {
             Some(e) => Err(RenderError::Gpu(e)),
             None => Ok(renderer),
@@ -225,7 +239,12 @@ impl Renderer {
     /// see [`background`]) or draw every frame from scratch. The pixels are
     /// the same either way.
     pub fn set_background_cache(&mut self, on: bool) {
-        self.backgrounds.set_enabled(on);
+        self.backgrounds.set_enabled(on && self.cacheable);
+    }
+
+    /// Number of camera backgrounds currently cached.
+    pub fn cached_backgrounds(&self) -> usize {
+        self.backgrounds.len()
     }
 
     /// The overlays drawn from the next frame on.
@@ -245,7 +264,8 @@ impl Renderer {
             return Err(RenderError::TooLarge { width, height, max });
         }
         if (width, height) != (self.settings.width, self.settings.height) {
-            self.target = Target::new(&self.gpu.device, width, height, self.settings.msaa);
+            let cacheable = backgrounds_supported(&self.gpu.info);
+            self.target = Target::new(&self.gpu.device, width, height, self.settings.msaa, cacheable);
             self.backgrounds.clear();
             self.settings.width = width;
             self.settings.height = height;

@@ -34,8 +34,9 @@ pub struct Target {
 }
 
 impl Target {
-    /// Allocate the textures and the readback buffer.
-    pub fn new(device: &wgpu::Device, width: u32, height: u32, samples: u32) -> Self {
+    /// Allocate the textures and the readback buffer; with `copyable`, the
+    /// colour and depth drawn into accept copies (of a background).
+    pub fn new(device: &wgpu::Device, width: u32, height: u32, samples: u32, copyable: bool) -> Self {
         let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         let texture = |label, format, samples, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
@@ -49,7 +50,11 @@ impl Target {
                 view_formats: &[],
             })
         };
-        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST;
+        let attachment = if copyable {
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST
+        } else {
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+        };
         let msaa = (samples > 1).then(|| {
             let t = texture("msaa colour", COLOR_FORMAT, samples, attachment);
             let v = t.create_view(&Default::default());
