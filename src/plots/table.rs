@@ -1,6 +1,11 @@
 //! Reading `trace.csv` back: numeric columns as `f64` vectors, the text
-//! columns (`link`, `part`, `state`) as strings.
+//! columns (`link`, `part`, `state`) as codes into a small dictionary each.
+//!
+//! The file is read line by line and text values are stored once, so the
+//! table costs about 8 bytes per numeric cell (a 120 s Test 3 at 1 ms:
+//! ~50 MB) and never holds the file's text.
 
+use std::io::BufRead;
 use std::path::Path;
 
 use super::PlotError;
@@ -10,7 +15,8 @@ use super::PlotError;
 pub struct TraceTable {
     names: Vec<String>,
     numeric: Vec<Vec<f64>>,
-    text: Vec<Vec<String>>,
+    /// Per text column: the distinct values, and each row's index into them.
+    text: Vec<(Vec<String>, Vec<u32>)>,
     is_text: Vec<bool>,
 }
 
@@ -19,15 +25,40 @@ const TEXT_COLUMNS: [&str; 3] = ["link", "part", "state"];
 impl TraceTable {
     /// Read a trace file.
     pub fn read(path: &Path) -> Result<Self, PlotError> {
-        let text =
-            std::fs::read_to_string(path).map_err(|source| PlotError::Read { path: path.to_path_buf(), source })?;
-        Self::parse(&text).map_err(|reason| PlotError::Trace { path: path.to_path_buf(), reason })
+        let io = |source| PlotError::Read { path: path.to_path_buf(), source };
+        let format = |reason| PlotError::Trace { path: path.to_path_buf(), reason };
+        let mut reader = std::io::BufReader::new(std::fs::File::open(path).map_err(io)?);
+        let mut line = String::new();
+        let mut table: Option<Self> = None;
+        let mut row = 0;
+        loop {
+            line.clear();
+            if reader.read_line(&mut line).map_err(io)? == 0 {
+                break;
+            }
+            let text = line.trim_end_matches(['\n', '\r']);
+            match table.as_mut() {
+                None => table = Some(Self::with_header(text).map_err(format)?),
+                Some(t) => {
+                    row += 1;
+                    t.push_row(row, text).map_err(format)?;
+                }
+            }
+        }
+        table.ok_or_else(|| "the file is empty".to_string()).and_then(Self::finish).map_err(format)
     }
 
     /// Parse CSV text in the trace's format.
     pub fn parse(text: &str) -> Result<Self, String> {
         let mut lines = text.lines();
-        let header = lines.next().ok_or("the file is empty")?;
+        let mut table = Self::with_header(lines.next().ok_or("the file is empty")?)?;
+        for (row, line) in lines.enumerate() {
+            table.push_row(row + 1, line)?;
+        }
+        table.finish()
+    }
+
+    fn with_header(header: &str) -> Result<Self, String> {
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         for required in ["t", "d_min", "tcp_x", "tcp_y", "human_x", "human_y", "state"] {
             if !names.iter().any(|n| n == required) {
@@ -35,37 +66,55 @@ impl TraceTable {
             }
         }
         let is_text: Vec<bool> = names.iter().map(|n| TEXT_COLUMNS.contains(&n.as_str())).collect();
-        let mut numeric = vec![Vec::new(); names.len()];
-        let mut strings = vec![Vec::new(); names.len()];
-        for (row, line) in lines.enumerate() {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let mut count = 0;
-            for (i, field) in line.split(',').enumerate() {
-                if i >= names.len() {
-                    return Err(format!("line {}: more fields than columns", row + 2));
-                }
-                if is_text[i] {
-                    strings[i].push(field.to_string());
-                } else if field.is_empty() {
-                    numeric[i].push(f64::NAN);
-                } else {
-                    let v = field.parse::<f64>().map_err(|_| {
-                        format!("line {}: column \"{}\": \"{field}\" is not a number", row + 2, names[i])
-                    })?;
-                    numeric[i].push(v);
-                }
-                count += 1;
-            }
-            if count != names.len() {
-                return Err(format!("line {}: {count} fields, the header has {}", row + 2, names.len()));
-            }
+        Ok(Self {
+            numeric: vec![Vec::new(); names.len()],
+            text: vec![(Vec::new(), Vec::new()); names.len()],
+            names,
+            is_text,
+        })
+    }
+
+    /// Add data row `row` (1-based; line `row + 1` of the file).
+    fn push_row(&mut self, row: usize, line: &str) -> Result<(), String> {
+        if line.trim().is_empty() {
+            return Ok(());
         }
-        if numeric[0].is_empty() {
+        let mut count = 0;
+        for (i, field) in line.split(',').enumerate() {
+            if i >= self.names.len() {
+                return Err(format!("line {}: more fields than columns", row + 1));
+            }
+            if self.is_text[i] {
+                let (values, codes) = &mut self.text[i];
+                let code = match values.iter().position(|v| v == field) {
+                    Some(k) => k,
+                    None => {
+                        values.push(field.to_string());
+                        values.len() - 1
+                    }
+                };
+                codes.push(code as u32);
+            } else if field.is_empty() {
+                self.numeric[i].push(f64::NAN);
+            } else {
+                let v = field.parse::<f64>().map_err(|_| {
+                    format!("line {}: column \"{}\": \"{field}\" is not a number", row + 1, self.names[i])
+                })?;
+                self.numeric[i].push(v);
+            }
+            count += 1;
+        }
+        if count != self.names.len() {
+            return Err(format!("line {}: {count} fields, the header has {}", row + 1, self.names.len()));
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Result<Self, String> {
+        if self.is_empty() {
             return Err("the trace has a header but no rows".into());
         }
-        Ok(Self { names, numeric, text: strings, is_text })
+        Ok(self)
     }
 
     fn index(&self, name: &str) -> Option<usize> {
@@ -77,14 +126,21 @@ impl TraceTable {
         self.index(name).filter(|&i| !self.is_text[i]).map(|i| self.numeric[i].as_slice())
     }
 
-    /// A text column.
-    pub fn text(&self, name: &str) -> Option<&[String]> {
-        self.index(name).filter(|&i| self.is_text[i]).map(|i| self.text[i].as_slice())
+    /// A text column, one value per row.
+    pub fn text(&self, name: &str) -> Option<Vec<&str>> {
+        self.index(name).filter(|&i| self.is_text[i]).map(|i| {
+            let (values, codes) = &self.text[i];
+            codes.iter().map(|&c| values[c as usize].as_str()).collect()
+        })
     }
 
     /// Rows.
     pub fn len(&self) -> usize {
-        self.numeric.first().map_or(0, Vec::len)
+        match self.is_text.first() {
+            Some(true) => self.text[0].1.len(),
+            Some(false) => self.numeric[0].len(),
+            None => 0,
+        }
     }
 
     /// Whether there are no rows.
@@ -115,5 +171,29 @@ mod tests {
         assert!(TraceTable::parse("a,b\n1,2\n").unwrap_err().contains("no column \"t\""));
         let bad = TraceTable::parse("t,d_min,tcp_x,tcp_y,human_x,human_y,state\n0,x,1,1,1,1,hold\n").unwrap_err();
         assert_eq!(bad, "line 2: column \"d_min\": \"x\" is not a number");
+        let short = TraceTable::parse("t,d_min,tcp_x,tcp_y,human_x,human_y,state\n0,1,1,1,1,1,hold\n0,1\n");
+        assert_eq!(short.unwrap_err(), "line 3: 2 fields, the header has 7");
+        assert_eq!(
+            TraceTable::parse("t,d_min,tcp_x,tcp_y,human_x,human_y,state\n").unwrap_err(),
+            "the trace has a header but no rows"
+        );
+    }
+
+    #[test]
+    fn reading_a_file_equals_parsing_its_text() {
+        let text = "t,q1,d_min,tcp_x,tcp_y,human_x,human_y,state\r\n0,1,2,3,4,5,6,hold\r\n0.1,1,,3,4,5,6,avoid\r\n";
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trace.csv");
+        std::fs::write(&path, text).unwrap();
+        let read = TraceTable::read(&path).unwrap();
+        let parsed = TraceTable::parse(text).unwrap();
+        assert_eq!(read.len(), 2);
+        assert_eq!(read.text("state"), parsed.text("state"));
+        assert_eq!(read.text("state").unwrap(), ["hold", "avoid"]);
+        assert_eq!(read.column("q1"), parsed.column("q1"));
+        assert!(read.column("d_min").unwrap()[1].is_nan());
+        std::fs::write(&path, "").unwrap();
+        let empty = TraceTable::read(&path).unwrap_err().to_string();
+        assert!(empty.contains("the file is empty"), "{empty}");
     }
 }
