@@ -42,7 +42,8 @@
 //! ## Limitations
 //!
 //! * On a machine without a GPU, rendering runs on Mesa's software
-//!   rasterisers at about 11 frames/s for 1280×720 with 4× MSAA.
+//!   rasterisers at about 15 frames/s for 1280×720 with 4× MSAA (lavapipe;
+//!   12 on llvmpipe).
 //! * Distances are between the robot and the co-worker only: the conveyors,
 //!   the carried object and the robot itself (self-collision) are not
 //!   obstacles.

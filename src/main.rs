@@ -436,12 +436,17 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
         println!("wrote {} and {}", outcome.trace_path.display(), outcome.summary_path.display());
         if let Some(r) = &outcome.recording {
             let secs = outcome.summary.wall_time_s.max(1e-9);
+            let rate = r.frames as f64 / secs;
+            let images = if r.cameras.len() > 1 {
+                format!(" ({:.1} images/s)", rate * r.cameras.len() as f64)
+            } else {
+                String::new()
+            };
             println!(
-                "rendered {} frames x {} camera(s) ({}) at {:.1} frames/s",
+                "rendered {} frames x {} camera(s) ({}) at {rate:.1} frames/s{images}",
                 r.frames,
                 r.cameras.len(),
                 r.cameras.join(", "),
-                (r.frames * r.cameras.len() as u64) as f64 / secs
             );
             for d in &r.frame_dirs {
                 println!("wrote {}/", d.display());
