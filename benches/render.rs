@@ -51,6 +51,7 @@ fn bench_frames(c: &mut Criterion) {
             d_min: frame.proximity.distance,
             d0: 1.0,
             f_rep: frame.terms.f_rep,
+            ssm: Some((frame.ssm.s_p, frame.ssm.margin)),
             cycles: Some(frame.cycles),
             camera: "iso".into(),
         };

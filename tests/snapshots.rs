@@ -109,6 +109,7 @@ fn render(shot: &Shot, change: Change) -> Vec<u8> {
         d_min: frame.proximity.distance,
         d0: world.params.d0,
         f_rep: frame.terms.f_rep,
+        ssm: Some((frame.ssm.s_p, frame.ssm.margin)),
         cycles: world.task().pick_place_config().map(|_| frame.cycles),
         camera: shot.camera.to_string(),
     };
@@ -226,6 +227,7 @@ fn a_reused_renderer_draws_a_frame_the_same_after_another() {
         d_min: d,
         d0: 1.0,
         f_rep: 0.0,
+        ssm: Some((0.4, d - 0.4)),
         cycles: Some(1),
         camera: camera.into(),
     };

@@ -1,5 +1,6 @@
 //! The text HUD, drawn with egui inside the main (multisampled) pass:
-//! scenario name, time, task state, d_min and f_rep.
+//! scenario name, time, task state, d_min, the ISO/TS 15066 protective
+//! distance S_p and its margin, and f_rep.
 //!
 //! The HUD must depend on its text only, never on what was drawn before:
 //! animations are off, the panel sits at a fixed position, the camera label
@@ -25,6 +26,9 @@ pub struct HudText {
     pub d0: f64,
     /// f_rep (m/s).
     pub f_rep: f64,
+    /// ISO/TS 15066 speed and separation monitoring: the protective
+    /// separation distance S_p and the margin d_min − S_p (m), when shown.
+    pub ssm: Option<(f64, f64)>,
     /// Completed cycles, for pick and place.
     pub cycles: Option<u32>,
     /// Camera name.
@@ -82,6 +86,7 @@ impl Hud {
             d_min: 0.0,
             d0: 1.0,
             f_rep: 0.0,
+            ssm: None,
             cycles: None,
             camera: String::new(),
         };
@@ -189,6 +194,14 @@ fn panel(ctx: &egui::Context, t: &HudText) {
                         ui.label(mono(t.state.to_uppercase().replace('_', " "), state_color).strong());
                     });
                     ui.label(mono(format!("d_min = {:6.3} m   (d0 = {:.2} m)", t.d_min, t.d0), dist_color));
+                    if let Some((s_p, margin)) = t.ssm {
+                        let color = if margin < 0.0 {
+                            egui::Color32::from_rgb(255, 70, 60)
+                        } else {
+                            egui::Color32::from_rgb(190, 160, 255)
+                        };
+                        ui.label(mono(format!("S_p   = {s_p:6.3} m   (margin {margin:+.3} m)"), color));
+                    }
                     ui.label(mono(format!("f_rep = {:6.3} m/s", t.f_rep), grey));
                     if let Some(c) = t.cycles {
                         ui.label(mono(format!("cycles = {c}"), grey));

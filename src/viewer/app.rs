@@ -379,6 +379,7 @@ fn hud_text(session: &Session, ui: &UiState) -> HudText {
         d_min: f.proximity.distance,
         d0: f.d0,
         f_rep: f.terms.f_rep,
+        ssm: Some((f.ssm.s_p, f.ssm.margin)),
         cycles: session.world().task().pick_place_config().map(|_| f.cycles),
         camera: ui.camera.and_then(|i| ui.cameras.get(i).cloned()).unwrap_or_else(|| "orbit".into()),
     }
