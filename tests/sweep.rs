@@ -168,6 +168,47 @@ fn cli_usage_errors_explain_themselves() {
     assert!(!ok && err.contains("required"), "{err}");
 }
 
+/// An interrupted sweep leaves its journal; `--resume` runs only what is
+/// missing and gives the results of an uninterrupted sweep, bit for bit.
+#[test]
+fn an_interrupted_sweep_resumes_to_the_same_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (full, cut) = (tmp.path().join("full"), tmp.path().join("cut"));
+    let args = |dir: &Path, seed: &str, extra: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = ["sweep", "scenarios/test3.toml", "--runs", "4", "--seed", seed, "--jobs", "2"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        a.extend(["--set", "sim.duration=2.5", "--vary", "controller.d0=0.8,1.2", "-q", "--out"].map(String::from));
+        a.push(dir.display().to_string());
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |a: Vec<String>| safecell(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let (ok, _, err) = run(args(&full, "42", &[]));
+    assert!(ok, "{err}");
+    assert!(!full.join(sweep::journal::ROWS).exists(), "a finished sweep removes its journal");
+    // What an interruption after three runs (finished out of order, the
+    // last row cut short) leaves behind.
+    let csv = read(full.join("results.csv"));
+    let lines: Vec<&str> = csv.lines().collect();
+    std::fs::create_dir_all(&cut).unwrap();
+    let journal = format!("{}\n{}\n{}\n{}\n{}", lines[0], lines[6], lines[1], lines[3], &lines[8][..10]);
+    std::fs::write(cut.join(sweep::journal::ROWS), journal).unwrap();
+    std::fs::copy(full.join("sweep.json"), cut.join(sweep::journal::META)).unwrap();
+
+    let (ok, _, err) = run(args(&cut, "42", &[]));
+    assert!(!ok, "without --resume the journal is not overwritten");
+    assert!(err.contains("holds an interrupted sweep (3 of 8 runs finished): add --resume to continue it"), "{err}");
+    let (ok, _, err) = run(args(&cut, "7", &["--resume"]));
+    assert!(!ok && err.contains("cannot resume: the interrupted sweep there differs in --seed"), "{err}");
+    let (ok, _, err) = run(args(&cut, "42", &["--resume"]));
+    assert!(ok, "{err}");
+    assert_eq!(read(cut.join("results.csv")), csv);
+    assert_eq!(read(cut.join("summary.json")), read(full.join("summary.json")));
+    assert!(!cut.join(sweep::journal::ROWS).exists() && !cut.join(sweep::journal::META).exists());
+}
+
 #[test]
 fn compare_runs_every_strategy_on_the_same_co_workers() {
     let tmp = tempfile::tempdir().unwrap();

@@ -47,7 +47,7 @@ spec:
               --runs 1000 --seed 1 --jobs 4
               --shard "${JOB_COMPLETION_INDEX}/16"
               --out "/results/test3/shard-${JOB_COMPLETION_INDEX}"
-              --quiet
+              --resume --quiet
           resources:
             requests:
               cpu: "4"

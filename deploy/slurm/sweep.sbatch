@@ -47,5 +47,6 @@ index=$((SLURM_ARRAY_TASK_ID - min))
     --jobs "${SLURM_CPUS_PER_TASK:-1}" \
     --shard "$index/$shards" \
     --out "$out/shard-$index" \
+    --resume \
     --quiet \
     "$@"

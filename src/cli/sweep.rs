@@ -36,6 +36,10 @@ pub struct RunsArgs {
     /// Print nothing but errors and the final table.
     #[arg(long, short)]
     quiet: bool,
+    /// Continue an interrupted sweep in the output folder: run only the runs its journal
+    /// (results.partial.csv) lacks. Needs the same scenario and arguments.
+    #[arg(long)]
+    resume: bool,
 }
 
 /// `safecell sweep`.
@@ -128,7 +132,8 @@ fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> Result<SweepConfi
 }
 
 /// Run a plan with a progress bar over runs; print where the files went.
-fn execute(plan: &SweepPlan, out: &Path, quiet: bool) -> Result<Written> {
+fn execute(plan: &SweepPlan, out: &Path, args: &RunsArgs) -> Result<Written> {
+    let quiet = args.quiet;
     let meta = plan.meta();
     let episodes = meta.episodes;
     if !quiet {
@@ -163,15 +168,30 @@ fn execute(plan: &SweepPlan, out: &Path, quiet: bool) -> Result<Written> {
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
+    // Every finished run goes to the journal first: an interrupted sweep
+    // resumes from there (--resume).
+    let (journal, done) = sweep::journal::Journal::open(out, meta, args.resume)?;
+    let resumed = done.len() as u64;
+    if resumed > 0 && !quiet {
+        eprintln!("resuming: {resumed} of {episodes} runs were finished before");
+    }
+    bar.set_position(resumed);
+    bar.reset_eta();
     let start = Instant::now();
-    let rows = plan.run(&|| bar.inc(1))?;
+    let rows = plan.run_remaining(done, &|r| {
+        journal.append(r)?;
+        bar.inc(1);
+        Ok(())
+    })?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     let written = plan.write(out, &rows)?;
+    journal.finish()?;
+    let ran = episodes - resumed;
     if !quiet {
         eprintln!(
-            "{episodes} runs in {secs:.1} s ({:.2} runs/s); wrote {}, {} and {} plots",
-            episodes as f64 / secs.max(1e-9),
+            "{ran} runs in {secs:.1} s ({:.2} runs/s); wrote {}, {} and {} plots",
+            ran as f64 / secs.max(1e-9),
             written.results.display(),
             written.summary.display(),
             written.plots.len() / 2
@@ -184,7 +204,7 @@ fn execute(plan: &SweepPlan, out: &Path, quiet: bool) -> Result<Written> {
 pub fn cmd_sweep(args: SweepArgs) -> Result<ExitCode> {
     let out = args.out.clone().unwrap_or_else(|| default_out("sweep", &args.scenario));
     let plan = SweepPlan::new(config(args.scenario, args.vary, &args.runs)?)?;
-    let written = execute(&plan, &out, args.runs.quiet)?;
+    let written = execute(&plan, &out, &args.runs)?;
     println!("{}", sweep::table_markdown(&written.summary_data));
     Ok(ExitCode::SUCCESS)
 }
@@ -204,7 +224,7 @@ pub fn cmd_compare(args: CompareArgs) -> Result<ExitCode> {
         anyhow::bail!("--set controller.strategy: compare sets the strategy itself; use --strategies");
     }
     let plan = SweepPlan::new(config(args.scenario, vec![vary], &args.runs)?)?;
-    let written = execute(&plan, &out, args.runs.quiet)?;
+    let written = execute(&plan, &out, &args.runs)?;
     let table = sweep::table_markdown(&written.summary_data);
     let doc = format!(
         "# {}: strategies compared\n\nThe same {} co-worker behaviours (seed {}) for every strategy.\n\n{table}\n\

@@ -17,13 +17,15 @@
 //! ordered by episode index.
 
 pub mod figures;
+pub mod journal;
+pub mod meta;
 pub mod plan;
 pub mod results;
 
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::human::MotionSpec;
 use crate::output::OutputError;
@@ -31,6 +33,7 @@ use crate::output::atomic::write_atomic;
 use crate::plots::PlotError;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::{SimError, World};
+pub use meta::SweepMeta;
 pub use plan::{Shard, Vary, run_seed};
 pub use results::{CombinationSummary, Rate, RunResult, Stats, SweepSummary};
 
@@ -108,6 +111,21 @@ pub enum SweepError {
     /// The shards given do not make one sweep.
     #[error("{0}")]
     Shards(String),
+    /// The output folder holds the journal of an interrupted sweep.
+    #[error(
+        "{dir} holds an interrupted sweep ({done} of {total} runs finished): add --resume to continue it, or \
+         remove {dir}/{rows} to start over",
+        dir = dir.display(),
+        rows = journal::ROWS
+    )]
+    Interrupted {
+        /// The output folder.
+        dir: PathBuf,
+        /// Runs finished.
+        done: u64,
+        /// Runs in the sweep (or shard).
+        total: u64,
+    },
     /// Writing failed.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -138,68 +156,6 @@ pub struct SweepConfig {
     pub jobs: usize,
     /// The part of the sweep to run here.
     pub shard: Shard,
-}
-
-/// `sweep.json`: what a results folder holds, to merge shards safely.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepMeta {
-    /// Version of safecell that ran it.
-    pub safecell_version: String,
-    /// Scenario file as given.
-    pub scenario_file: String,
-    /// Scenario name.
-    pub scenario_name: String,
-    /// FNV-1a 64 of the scenario file's text.
-    pub scenario_fingerprint: String,
-    /// `--set` overrides.
-    pub set: Vec<String>,
-    /// Runs per combination.
-    pub runs: u64,
-    /// Seed.
-    pub seed: u64,
-    /// Varied keys.
-    pub vary: Vec<Vary>,
-    /// Simulated time of each combination's runs (s).
-    pub durations_s: Vec<f64>,
-    /// Per combination: whether the co-worker's motion is random (then
-    /// seeded per run; otherwise every run of it is the same).
-    pub random_motion: Vec<bool>,
-    /// A digest of the robot's kinematics, limits and collision proxies
-    /// (rounded to 1e-9), so shards run against different robot files do
-    /// not merge.
-    pub robot_fingerprint: String,
-    /// N of `--shard I/N`.
-    pub shard_count: u32,
-    /// The shard indices whose runs this folder holds.
-    pub shards: Vec<u32>,
-    /// Episodes of the whole sweep.
-    pub episodes_total: u64,
-    /// Episodes in this folder.
-    pub episodes: u64,
-}
-
-impl SweepMeta {
-    fn same_sweep(&self, other: &SweepMeta) -> Option<&'static str> {
-        if self.scenario_fingerprint != other.scenario_fingerprint {
-            Some("scenario file content")
-        } else if self.set != other.set {
-            Some("--set overrides")
-        } else if self.runs != other.runs {
-            Some("--runs")
-        } else if self.seed != other.seed {
-            Some("--seed")
-        } else if self.vary != other.vary {
-            Some("--vary")
-        } else if self.shard_count != other.shard_count {
-            Some("shard count N")
-        } else if self.safecell_version != other.safecell_version {
-            Some("safecell version")
-        } else if self.robot_fingerprint != other.robot_fingerprint {
-            Some("robot (kinematics, limits or collision geometry)")
-        } else {
-            None
-        }
-    }
 }
 
 /// A validated sweep, ready to run.
@@ -291,6 +247,21 @@ impl SweepPlan {
     /// `progress` after each (from any thread). Results are in episode
     /// order whatever the threads do.
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<Vec<RunResult>, SweepError> {
+        self.run_remaining(Vec::new(), &|_| {
+            progress();
+            Ok(())
+        })
+    }
+
+    /// Run the episodes of this shard that `done` (results of an earlier,
+    /// interrupted run: see [`journal`]) lacks, handing each result to
+    /// `finished` as it comes (from any thread; an error stops the sweep).
+    /// Returns every result of the shard, in episode order.
+    pub fn run_remaining(
+        &self,
+        done: Vec<RunResult>,
+        finished: &(dyn Fn(&RunResult) -> Result<(), SweepError> + Sync),
+    ) -> Result<Vec<RunResult>, SweepError> {
         let jobs = if self.config.jobs == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
@@ -301,17 +272,21 @@ impl SweepPlan {
             .thread_name(|i| format!("sweep-{i}"))
             .build()
             .map_err(|e| SweepError::Threads { jobs, message: e.to_string() })?;
-        let (first, step) = (u64::from(self.config.shard.index), u64::from(self.config.shard.count));
-        pool.install(|| {
-            (0..self.meta.episodes)
-                .into_par_iter()
-                .map(|k| {
-                    let r = self.run_episode(first + k * step);
-                    progress();
-                    r
+        let mut done = done;
+        done.sort_by_key(|r| r.episode);
+        let todo: Vec<u64> = self.episodes().filter(|e| done.binary_search_by_key(e, |r| r.episode).is_err()).collect();
+        let fresh: Vec<RunResult> = pool.install(|| {
+            todo.into_par_iter()
+                .map(|e| {
+                    let r = self.run_episode(e)?;
+                    finished(&r)?;
+                    Ok(r)
                 })
-                .collect()
-        })
+                .collect::<Result<_, SweepError>>()
+        })?;
+        done.extend(fresh);
+        done.sort_by_key(|r| r.episode);
+        Ok(done)
     }
 
     /// One episode: a pure function of the plan and `e`.

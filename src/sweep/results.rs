@@ -84,24 +84,32 @@ pub fn header(keys: &[String]) -> String {
 pub fn to_csv(keys: &[String], rows: &[RunResult]) -> String {
     let mut out = header(keys);
     out.push('\n');
-    let mut f = ryu::Buffer::new();
     for r in rows {
-        let mut cells: Vec<String> = vec![r.episode.to_string(), r.combination.to_string(), r.run.to_string()];
-        cells.extend(r.values.iter().cloned());
-        cells.push(r.seed.map(|s| s.to_string()).unwrap_or_default());
-        cells.push(f.format(r.min_distance_m).to_string());
-        cells.push(r.collision_steps.to_string());
-        cells.push(f.format(r.time_below_sp_s).to_string());
-        cells.push(f.format(r.worst_ssm_margin_m).to_string());
-        cells.push(r.cycles_completed.to_string());
-        cells.push(f.format(r.avoidance_time_s).to_string());
-        cells.push(f.format(r.protective_stop_time_s).to_string());
-        cells.push(label(&r.min_distance_link));
-        cells.push(label(&r.min_distance_part));
-        out.push_str(&cells.join(","));
-        out.push('\n');
+        out.push_str(&row_line(r));
     }
     out
+}
+
+/// One row of `results.csv`, with its line break. Numbers are written in
+/// their shortest round-trip form, so reading a row back gives the same
+/// bits.
+pub fn row_line(r: &RunResult) -> String {
+    let mut f = ryu::Buffer::new();
+    let mut cells: Vec<String> = vec![r.episode.to_string(), r.combination.to_string(), r.run.to_string()];
+    cells.extend(r.values.iter().cloned());
+    cells.push(r.seed.map(|s| s.to_string()).unwrap_or_default());
+    cells.push(f.format(r.min_distance_m).to_string());
+    cells.push(r.collision_steps.to_string());
+    cells.push(f.format(r.time_below_sp_s).to_string());
+    cells.push(f.format(r.worst_ssm_margin_m).to_string());
+    cells.push(r.cycles_completed.to_string());
+    cells.push(f.format(r.avoidance_time_s).to_string());
+    cells.push(f.format(r.protective_stop_time_s).to_string());
+    cells.push(label(&r.min_distance_link));
+    cells.push(label(&r.min_distance_part));
+    let mut line = cells.join(",");
+    line.push('\n');
+    line
 }
 
 /// A name as a CSV cell: commas, quotes and line breaks (possible in URDF
@@ -113,6 +121,11 @@ fn label(name: &str) -> String {
 /// Read a `results.csv` written for the varied `keys`.
 pub fn read_csv(path: &Path, keys: &[String]) -> Result<Vec<RunResult>, SweepError> {
     let text = std::fs::read_to_string(path).map_err(|source| SweepError::Read { path: path.into(), source })?;
+    parse_csv(&text, path, keys)
+}
+
+/// Parse the text of a `results.csv` (read from `path`, for messages).
+pub fn parse_csv(text: &str, path: &Path, keys: &[String]) -> Result<Vec<RunResult>, SweepError> {
     let bad = |line: usize, reason: String| SweepError::Results { path: path.into(), line, reason };
     let mut lines = text.lines();
     let expected = header(keys);

@@ -1,0 +1,122 @@
+//! The journal of a sweep in progress, so that an interrupted sweep loses
+//! nothing: `DIR/sweep.partial.json` (the plan's [`SweepMeta`]) and
+//! `DIR/results.partial.csv` (the header of `results.csv`, then one row per
+//! finished run, appended and flushed as runs finish, in any order).
+//!
+//! A sweep that finds a journal in its folder stops and asks for
+//! `--resume` (which runs only the missing episodes against the same plan)
+//! or for the journal to be removed; a finished sweep removes it after
+//! `results.csv` and the rest are written. A row cut short by the
+//! interruption is dropped and its run done again. Resumed or not, the
+//! results are the same bit for bit: every run is a pure function of the
+//! plan and its episode number, and rows read back give the same numbers.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use super::results::{self, RunResult};
+use super::{SweepError, SweepMeta};
+use crate::output::OutputError;
+use crate::output::atomic::write_atomic;
+
+/// File name of the journal's rows.
+pub const ROWS: &str = "results.partial.csv";
+/// File name of the journal's plan.
+pub const META: &str = "sweep.partial.json";
+
+/// An open journal: rows are appended to it from any thread.
+#[derive(Debug)]
+pub struct Journal {
+    rows: PathBuf,
+    meta: PathBuf,
+    file: Mutex<std::fs::File>,
+}
+
+impl Journal {
+    /// Open the journal of `meta`'s sweep in `dir`: a new one, or with
+    /// `resume` the one an interrupted run of the same plan left, whose
+    /// finished runs are returned (in episode order).
+    pub fn open(dir: &Path, meta: &SweepMeta, resume: bool) -> Result<(Self, Vec<RunResult>), SweepError> {
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| SweepError::Output(OutputError::Io { path, source })
+        };
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        let (rows_path, meta_path) = (dir.join(ROWS), dir.join(META));
+        let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
+        let mut done = Vec::new();
+        let mut kept = format!("{}\n", results::header(&keys));
+        if rows_path.exists() {
+            let text = std::fs::read_to_string(&rows_path)
+                .map_err(|source| SweepError::Read { path: rows_path.clone(), source })?;
+            // A last line without its line break was cut by the interruption.
+            let complete = &text[..text.rfind('\n').map_or(0, |i| i + 1)];
+            let rows = if complete.is_empty() { Vec::new() } else { results::parse_csv(complete, &rows_path, &keys)? };
+            if !resume {
+                return Err(SweepError::Interrupted {
+                    dir: dir.to_path_buf(),
+                    done: rows.len() as u64,
+                    total: meta.episodes,
+                });
+            }
+            let theirs: SweepMeta = std::fs::read(&meta_path)
+                .map_err(|source| SweepError::Read { path: meta_path.clone(), source })
+                .and_then(|bytes| {
+                    serde_json::from_slice(&bytes)
+                        .map_err(|e| SweepError::Meta { path: meta_path.clone(), reason: e.to_string() })
+                })?;
+            if theirs != *meta {
+                let what = meta.same_sweep(&theirs).unwrap_or("shard or robot");
+                return Err(SweepError::Meta {
+                    path: meta_path,
+                    reason: format!(
+                        "cannot resume: the interrupted sweep there differs in {what}; run the same command \
+                         again, or remove {ROWS} to start over"
+                    ),
+                });
+            }
+            let mine = |e: u64| e < meta.episodes_total && e % u64::from(meta.shard_count) == u64::from(meta.shards[0]);
+            for r in rows {
+                if !mine(r.episode) {
+                    return Err(SweepError::Results {
+                        path: rows_path,
+                        line: 0,
+                        reason: format!("episode {} is not one of this sweep's", r.episode),
+                    });
+                }
+                if !done.iter().any(|d: &RunResult| d.episode == r.episode) {
+                    kept.push_str(&results::row_line(&r));
+                    done.push(r);
+                }
+            }
+            done.sort_by_key(|r| r.episode);
+        } else {
+            write_atomic(&meta_path, &super::pretty(meta))?;
+        }
+        // Start the file again from what was kept (no torn line, no
+        // duplicates), then append.
+        write_atomic(&rows_path, kept.as_bytes())?;
+        let file = std::fs::OpenOptions::new().append(true).open(&rows_path).map_err(io(&rows_path))?;
+        Ok((Self { rows: rows_path, meta: meta_path, file: Mutex::new(file) }, done))
+    }
+
+    /// Record a finished run (written and flushed before returning).
+    pub fn append(&self, r: &RunResult) -> Result<(), SweepError> {
+        let line = results::row_line(r);
+        let mut file = self.file.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        file.write_all(line.as_bytes())
+            .and_then(|()| file.flush())
+            .map_err(|source| SweepError::Output(OutputError::Io { path: self.rows.clone(), source }))
+    }
+
+    /// The sweep's outputs are written: remove the journal.
+    pub fn finish(self) -> Result<(), SweepError> {
+        drop(self.file);
+        for path in [&self.rows, &self.meta] {
+            std::fs::remove_file(path)
+                .map_err(|source| SweepError::Output(OutputError::Io { path: path.clone(), source }))?;
+        }
+        Ok(())
+    }
+}
