@@ -207,6 +207,15 @@ fn an_interrupted_sweep_resumes_to_the_same_results() {
     assert_eq!(read(cut.join("results.csv")), csv);
     assert_eq!(read(cut.join("summary.json")), read(full.join("summary.json")));
     assert!(!cut.join(sweep::journal::ROWS).exists() && !cut.join(sweep::journal::META).exists());
+    // Resuming a finished sweep runs nothing and changes nothing.
+    let mut again = args(&cut, "42", &["--resume"]);
+    again.retain(|a| a != "-q");
+    let (ok, _, err) = run(again);
+    assert!(
+        ok && err.contains("resuming: 8 of 8 runs were finished before") && err.contains("nothing left to run"),
+        "{err}"
+    );
+    assert_eq!(read(cut.join("results.csv")), csv);
 }
 
 #[test]

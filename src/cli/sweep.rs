@@ -189,9 +189,13 @@ fn execute(plan: &SweepPlan, out: &Path, args: &RunsArgs) -> Result<Written> {
     journal.finish()?;
     let ran = episodes - resumed;
     if !quiet {
+        let timing = if ran == 0 {
+            "nothing left to run".to_string()
+        } else {
+            format!("{ran} runs in {secs:.1} s ({:.2} runs/s)", ran as f64 / secs.max(1e-9))
+        };
         eprintln!(
-            "{ran} runs in {secs:.1} s ({:.2} runs/s); wrote {}, {} and {} plots",
-            ran as f64 / secs.max(1e-9),
+            "{timing}; wrote {}, {} and {} plots",
             written.results.display(),
             written.summary.display(),
             written.plots.len() / 2

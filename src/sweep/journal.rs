@@ -4,8 +4,9 @@
 //! finished run, appended and flushed as runs finish, in any order).
 //!
 //! A sweep that finds a journal in its folder stops and asks for
-//! `--resume` (which runs only the missing episodes against the same plan)
-//! or for the journal to be removed; a finished sweep removes it after
+//! `--resume` (which runs only the missing episodes against the same plan;
+//! in a folder that holds the same sweep finished, none) or for the journal
+//! to be removed; a finished sweep removes it after
 //! `results.csv` and the rest are written. A row cut short by the
 //! interruption is dropped and its run done again. Resumed or not, the
 //! results are the same bit for bit: every run is a pure function of the
@@ -31,6 +32,14 @@ pub struct Journal {
     rows: PathBuf,
     meta: PathBuf,
     file: Mutex<std::fs::File>,
+}
+
+/// The rows of a finished sweep of exactly `meta` in `dir`, if it holds
+/// one (`sweep.json` equal, `results.csv` complete).
+fn finished(dir: &Path, meta: &SweepMeta, keys: &[String]) -> Option<Vec<RunResult>> {
+    let theirs: SweepMeta = serde_json::from_slice(&std::fs::read(dir.join("sweep.json")).ok()?).ok()?;
+    let rows = results::read_csv(&dir.join("results.csv"), keys).ok()?;
+    (theirs == *meta && rows.len() as u64 == meta.episodes).then_some(rows)
 }
 
 impl Journal {
@@ -92,6 +101,15 @@ impl Journal {
             }
             done.sort_by_key(|r| r.episode);
         } else {
+            // With --resume, a folder that already holds this very sweep,
+            // finished, counts as fully done (a compare resumed after its
+            // first strategies finished).
+            if resume && let Some(rows) = finished(dir, meta, &keys) {
+                for r in &rows {
+                    kept.push_str(&results::row_line(r));
+                }
+                done = rows;
+            }
             write_atomic(&meta_path, &super::pretty(meta))?;
         }
         // Start the file again from what was kept (no torn line, no
