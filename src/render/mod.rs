@@ -113,7 +113,7 @@ pub struct Renderer {
     shell_index_count: u32,
     list: DrawList,
     backgrounds: BackgroundCache,
-    /// Whether this adapter and sample count allow background copies.
+    /// Whether this adapter allows background copies ([`backgrounds_supported`]).
     cacheable: bool,
 }
 
@@ -264,8 +264,7 @@ impl Renderer {
             return Err(RenderError::TooLarge { width, height, max });
         }
         if (width, height) != (self.settings.width, self.settings.height) {
-            let cacheable = backgrounds_supported(&self.gpu.info);
-            self.target = Target::new(&self.gpu.device, width, height, self.settings.msaa, cacheable);
+            self.target = Target::new(&self.gpu.device, width, height, self.settings.msaa, self.cacheable);
             self.backgrounds.clear();
             self.settings.width = width;
             self.settings.height = height;

@@ -151,7 +151,7 @@ pub struct Primitives {
     pub thin_cylinder: MeshId,
     /// Unit sphere, smooth.
     pub sphere: MeshId,
-    /// Unit sphere, coarse (shell, markers).
+    /// Unit sphere, coarse (markers).
     pub coarse_sphere: MeshId,
 }
 
@@ -402,14 +402,13 @@ impl DrawList {
     pub(super) fn capsule(&mut self, prims: &Primitives, pass: Pass, c: (Vec3, Vec3, f32), look: ([f32; 4], Material)) {
         let (a, b, r) = c;
         let (color, material) = look;
-        let sph = prims.sphere;
         if (b - a).length() > 1e-6 {
             self.add(pass, prims.cylinder, cylinder_between(a, b, r), color, material);
         }
         for c in [a, b] {
             self.add(
                 pass,
-                sph,
+                prims.sphere,
                 Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::IDENTITY, c),
                 color,
                 material,

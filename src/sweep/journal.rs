@@ -38,7 +38,9 @@ pub struct Journal {
 /// one (`sweep.json` equal, `results.csv` complete).
 fn finished(dir: &Path, meta: &SweepMeta, keys: &[String]) -> Option<Vec<RunResult>> {
     let theirs: SweepMeta = serde_json::from_slice(&std::fs::read(dir.join("sweep.json")).ok()?).ok()?;
-    let rows = results::read_csv(&dir.join("results.csv"), keys).ok()?;
+    let path = dir.join("results.csv");
+    let rows = results::read_csv(&path, keys).ok()?;
+    super::check_rows(meta, &rows, &path).ok()?;
     (theirs == *meta && rows.len() as u64 == meta.episodes).then_some(rows)
 }
 
@@ -85,15 +87,8 @@ impl Journal {
                     ),
                 });
             }
-            let mine = |e: u64| e < meta.episodes_total && e % u64::from(meta.shard_count) == u64::from(meta.shards[0]);
+            super::check_rows(meta, &rows, &rows_path)?;
             for r in rows {
-                if !mine(r.episode) {
-                    return Err(SweepError::Results {
-                        path: rows_path,
-                        line: 0,
-                        reason: format!("episode {} is not one of this sweep's", r.episode),
-                    });
-                }
                 if !done.iter().any(|d: &RunResult| d.episode == r.episode) {
                     kept.push_str(&results::row_line(&r));
                     done.push(r);

@@ -467,6 +467,36 @@ fn pretty<T: Serialize>(v: &T) -> Vec<u8> {
     out
 }
 
+/// Check that every row of `rows` (read from `path`) is one the sweep of
+/// `meta` computes: an episode of its shards, with that episode's
+/// combination, run, varied values and seed.
+fn check_rows(meta: &SweepMeta, rows: &[RunResult], path: &Path) -> Result<(), SweepError> {
+    let combos = plan::combinations(&meta.vary);
+    for (i, r) in rows.iter().enumerate() {
+        let (e, count) = (r.episode, u64::from(meta.shard_count.max(1)));
+        let combo = combos.get(r.combination);
+        let random = meta.random_motion.get(r.combination).copied().unwrap_or(false);
+        let ok = e < meta.episodes_total
+            && meta.shards.iter().any(|s| e % count == u64::from(*s))
+            && r.combination as u64 == e / meta.runs.max(1)
+            && r.run == e % meta.runs.max(1)
+            && combo.is_some_and(|c| c.iter().map(|(_, v)| v).eq(r.values.iter()))
+            && r.seed == random.then(|| run_seed(meta.seed, r.run));
+        if !ok {
+            return Err(SweepError::Results {
+                path: path.to_path_buf(),
+                line: i + 2,
+                reason: format!(
+                    "episode {e} (combination {}, run {}) does not match this shard's sweep: its index, values \
+                     or seed were changed",
+                    r.combination, r.run
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Combine the shard folders `dirs` into `out`: the same `results.csv`
 /// and `summary.json` as the unsharded sweep. Every shard of the sweep
 /// must be there exactly once, all from the same scenario and arguments.
@@ -479,31 +509,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
         let meta: SweepMeta = serde_json::from_str(&text)
             .map_err(|e| SweepError::Meta { path: path.clone(), reason: format!("not a safecell sweep.json: {e}") })?;
         let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
-        let combos = plan::combinations(&meta.vary);
         let mine = results::read_csv(&dir.join("results.csv"), &keys)?;
-        let results_path = dir.join("results.csv");
-        for (i, r) in mine.iter().enumerate() {
-            let (e, count) = (r.episode, u64::from(meta.shard_count.max(1)));
-            let combo = combos.get(r.combination);
-            let random = meta.random_motion.get(r.combination).copied().unwrap_or(false);
-            let ok = e < meta.episodes_total
-                && meta.shards.iter().any(|s| e % count == u64::from(*s))
-                && r.combination as u64 == e / meta.runs.max(1)
-                && r.run == e % meta.runs.max(1)
-                && combo.is_some_and(|c| c.iter().map(|(_, v)| v).eq(r.values.iter()))
-                && r.seed == random.then(|| run_seed(meta.seed, r.run));
-            if !ok {
-                return Err(SweepError::Results {
-                    path: results_path,
-                    line: i + 2,
-                    reason: format!(
-                        "episode {e} (combination {}, run {}) does not match this shard's sweep: its index, values \
-                         or seed were changed",
-                        r.combination, r.run
-                    ),
-                });
-            }
-        }
+        check_rows(&meta, &mine, &dir.join("results.csv"))?;
         if mine.len() as u64 != meta.episodes {
             return Err(SweepError::Meta {
                 path,
