@@ -1,6 +1,9 @@
 // safecell scene shader: lit meshes with a shadowed key light, a procedural
 // floor grid, moving conveyor belts, unlit overlays and a translucent
-// safety shell. Colours are linear; the render target is sRGB.
+// safety shell. Colours are computed linear and written sRGB-encoded
+// (`encode`): the target is plain `Rgba8Unorm`, so blending and the MSAA
+// resolve happen on encoded values, as on most displays' pipelines, and
+// llvmpipe converts nothing per sample.
 
 struct Globals {
     view_proj: mat4x4<f32>,
@@ -72,6 +75,19 @@ fn vs_shadow(v: VertexIn, i: InstanceIn) -> @builtin(position) vec4<f32> {
     return globals.light_view_proj * model * vec4<f32>(v.position, 1.0);
 }
 
+// Linear → sRGB transfer function (IEC 61966-2-1), per channel: the
+// linear toe exactly, the power segment by I. Taylor's fit in square roots
+// (within 0.25 of an 8-bit step of 1.055 x^(1/2.4) − 0.055; a software
+// rasteriser's pow is a log and an exp per channel and pixel).
+fn encode(c: vec3<f32>) -> vec3<f32> {
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    let s1 = sqrt(x);
+    let s2 = sqrt(s1);
+    let s3 = sqrt(s2);
+    let curve = clamp(0.662002687 * s1 + 0.684122060 * s2 - 0.323583601 * s3 - 0.0225411470 * x, vec3<f32>(0.0), vec3<f32>(1.0));
+    return select(curve, x * 12.92, x <= vec3<f32>(0.0031308));
+}
+
 // Fraction of the key light reaching `p` (1 = lit), 3x3 PCF.
 fn shadow_factor(p: vec3<f32>, n: vec3<f32>) -> f32 {
     if (globals.light_dir.w < 0.5) {
@@ -97,7 +113,15 @@ fn shadow_factor(p: vec3<f32>, n: vec3<f32>) -> f32 {
     return sum * 0.25;
 }
 
-fn shade(base: vec3<f32>, p: vec3<f32>, n_in: vec3<f32>, shininess: f32, specular: f32) -> vec3<f32> {
+// Blinn-Phong lobe max(n·h, 0)^e for the two exponents in use, by
+// repeated squaring: `glossy` gives e = 24, otherwise e = 8.
+fn lobe(n_dot_h: f32, glossy: bool) -> f32 {
+    let x2 = max(n_dot_h, 0.0) * max(n_dot_h, 0.0);
+    let x8 = x2 * x2 * x2 * x2;
+    return select(x8, x8 * x8 * x8, glossy);
+}
+
+fn shade(base: vec3<f32>, p: vec3<f32>, n_in: vec3<f32>, glossy: bool, specular: f32) -> vec3<f32> {
     let v = normalize(globals.camera_pos.xyz - p);
     // Light two-sided surfaces (open meshes) from the side the camera sees.
     var n = n_in;
@@ -106,9 +130,15 @@ fn shade(base: vec3<f32>, p: vec3<f32>, n_in: vec3<f32>, shininess: f32, specula
     }
     let l = globals.light_dir.xyz;
     let h = normalize(l + v);
-    let lit = shadow_factor(p, n);
-    let key = max(dot(n, l), 0.0) * lit;
-    let spec = pow(max(dot(n, h), 0.0), shininess) * specular * lit * step(0.0, dot(n, l));
+    let n_dot_l = dot(n, l);
+    // Surfaces facing away from the key light get none of it: the shadow
+    // map is only looked up where it matters.
+    var lit = 0.0;
+    if (n_dot_l > 0.0) {
+        lit = shadow_factor(p, n);
+    }
+    let key = max(n_dot_l, 0.0) * lit;
+    let spec = lobe(dot(n, h), glossy) * specular * lit;
     let fill = max(dot(n, globals.fill_dir.xyz), 0.0);
     let ambient = mix(globals.ambient_ground.rgb, globals.ambient_sky.rgb, n.z * 0.5 + 0.5);
     return base * (ambient + globals.key_color.rgb * key + globals.fill_color.rgb * fill)
@@ -127,7 +157,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let kind = i32(in.material.x + 0.5);
     var base = in.color.rgb;
     if (kind == 3) {
-        return vec4<f32>(base, 1.0);
+        return vec4<f32>(encode(base), 1.0);
     }
     if (kind == 1) {
         // Conveyor belt: ribs across the local X axis, moving with the belt.
@@ -144,9 +174,8 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
         let fade = clamp(1.6 - dist / 12.0, 0.0, 1.0);
         base = mix(base, base * 0.62, max(minor * 0.35, major * 0.8) * fade);
     }
-    let shininess = select(24.0, 8.0, kind == 2);
     let specular = select(0.25, 0.05, kind == 2);
-    return vec4<f32>(shade(base, in.world_pos, in.normal, shininess, specular), 1.0);
+    return vec4<f32>(encode(shade(base, in.world_pos, in.normal, kind != 2, specular)), 1.0);
 }
 
 // Translucent shell (the d0 envelope): brighter at grazing angles so the
@@ -155,7 +184,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
 fn fs_shell(in: VertexOut) -> @location(0) vec4<f32> {
     let v = normalize(globals.camera_pos.xyz - in.world_pos);
     let facing = abs(dot(normalize(in.normal), v));
-    let rim = pow(1.0 - facing, 3.0);
+    let rim = (1.0 - facing) * (1.0 - facing) * (1.0 - facing);
     let alpha = in.color.a * (0.25 + 1.75 * rim);
-    return vec4<f32>(in.color.rgb * alpha, alpha);
+    return vec4<f32>(encode(in.color.rgb) * alpha, alpha);
 }

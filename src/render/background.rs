@@ -9,12 +9,13 @@
 //! What moves is drawn over them as before.
 //!
 //! Moving casters (robot, co-worker, objects: [`Pass::moves`]) throw moving
-//! shadows onto the fixed surfaces. Those surfaces are drawn again, shaded
-//! against the full shadow map with depth test `Equal` (so only where they
-//! are the visible surface), inside screen rectangles that bound every point
-//! a moving caster can darken: each caster's world box, grown by a margin
-//! for the shadow filter, swept away from the key light down to the floor
-//! (z = 0, the lowest receiver) and projected ([`shadow_rects`]). A frame
+//! shadows onto the fixed surfaces. After what moves is drawn, those
+//! surfaces are drawn again, shaded against the full shadow map with depth
+//! test `Equal` (so only where they are still the visible surface), inside
+//! screen rectangles that bound every point a moving caster can darken:
+//! each caster's world box, grown by a margin for the shadow filter, swept
+//! away from the key light down to the floor (z = 0, the lowest receiver)
+//! and projected ([`shadow_rects`]). A frame
 //! made so equals the one drawn from scratch, sample for sample
 //! (tests/snapshots.rs).
 //!

@@ -1,4 +1,9 @@
-//! The text HUD, drawn with egui inside the main (multisampled) pass:
+//! The text HUD, drawn with egui in a pass of its own over the resolved
+//! (single-sample) image, after the scene: egui anti-aliases its shapes and
+//! glyphs itself, and at 4× MSAA the software rasteriser blended every
+//! glyph four times over.
+//!
+//! It shows:
 //! scenario name, time, task state, d_min, the ISO/TS 15066 protective
 //! distance S_p and its margin, and f_rep.
 //!
@@ -7,7 +12,7 @@
 //! is painted at an explicit anchor, and the one-off invisible "sizing"
 //! pass egui makes for a new area is spent at construction.
 
-use super::target::{COLOR_FORMAT, DEPTH_FORMAT};
+use super::target::COLOR_FORMAT;
 
 /// What the HUD shows.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,14 +66,15 @@ impl std::fmt::Debug for PreparedHud {
 }
 
 impl Hud {
-    /// A HUD renderer for the main pass (`samples` MSAA, with depth).
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, samples: u32, size: [u32; 2]) -> Self {
+    /// A HUD renderer for a single-sample pass without depth over the
+    /// resolved image ([`super::target::Target::overlay_attachment`]).
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, size: [u32; 2]) -> Self {
         let renderer = egui_wgpu::Renderer::new(
             device,
             COLOR_FORMAT,
             egui_wgpu::RendererOptions {
-                msaa_samples: samples,
-                depth_stencil_format: Some(DEPTH_FORMAT),
+                msaa_samples: 1,
+                depth_stencil_format: None,
                 dithering: false,
                 ..Default::default()
             },

@@ -119,6 +119,51 @@ pub fn unit_cylinder(segments: u32) -> MeshData {
     m
 }
 
+/// The side of [`unit_cylinder`] alone (radius 1, Z from −0.5 to 0.5, no
+/// caps): the middle of a capsule.
+pub fn unit_tube(segments: u32) -> MeshData {
+    let mut m = MeshData::default();
+    for k in 0..=segments {
+        let a = std::f32::consts::TAU * k as f32 / segments as f32;
+        let (c, s) = (a.cos(), a.sin());
+        m.push([c, s, -0.5], [c, s, 0.0]);
+        m.push([c, s, 0.5], [c, s, 0.0]);
+    }
+    for k in 0..segments {
+        let (a, d) = (2 * k, 2 * k + 1);
+        let (b, c) = (a + 2, d + 2);
+        m.indices.extend([a, b, c, a, c, d]);
+    }
+    m
+}
+
+/// The upper half (z ≥ 0) of [`unit_sphere`], open at the equator: a
+/// capsule's end. `rings` counts the rings from the pole to the equator.
+pub fn unit_hemisphere(segments: u32, rings: u32) -> MeshData {
+    let mut m = MeshData::default();
+    for r in 0..=rings {
+        let theta = std::f32::consts::FRAC_PI_2 * r as f32 / rings as f32;
+        let (st, ct) = theta.sin_cos();
+        for k in 0..=segments {
+            let phi = std::f32::consts::TAU * k as f32 / segments as f32;
+            let p = [st * phi.cos(), st * phi.sin(), ct];
+            m.push(p, p);
+        }
+    }
+    let row = segments + 1;
+    for r in 0..rings {
+        for k in 0..segments {
+            let a = r * row + k;
+            let b = a + row;
+            if r > 0 {
+                m.indices.extend([a, b, a + 1]);
+            }
+            m.indices.extend([a + 1, b, b + 1]);
+        }
+    }
+    m
+}
+
 /// A UV sphere of radius 1.
 pub fn unit_sphere(segments: u32, rings: u32) -> MeshData {
     let mut m = MeshData::default();
@@ -252,5 +297,52 @@ mod tests {
         closed_and_outward(&unit_cylinder(16));
         closed_and_outward(&unit_sphere(16, 8));
         closed_and_outward(&unit_quad());
+        closed_and_outward(&unit_tube(16));
+        closed_and_outward(&unit_hemisphere(16, 4));
+    }
+
+    /// A capsule assembled as the renderer does (a tube and two
+    /// hemispheres of the same segment count) is closed: after welding
+    /// coincident positions, every directed edge has exactly one opposite.
+    #[test]
+    fn tube_and_hemispheres_close_a_capsule() {
+        use glam::{Mat4, Quat, Vec3};
+        let segments = 20;
+        let parts = [
+            (unit_tube(segments), Mat4::from_scale(Vec3::new(1.0, 1.0, 2.0))),
+            (unit_hemisphere(segments, 6), Mat4::from_translation(Vec3::Z)),
+            (
+                unit_hemisphere(segments, 6),
+                Mat4::from_rotation_translation(Quat::from_rotation_x(std::f32::consts::PI), -Vec3::Z),
+            ),
+        ];
+        let mut welded: Vec<[i64; 3]> = Vec::new();
+        let mut id = |p: Vec3| {
+            let key = (p * 1e4).round().as_i64vec3().to_array();
+            welded.iter().position(|k| *k == key).unwrap_or_else(|| {
+                welded.push(key);
+                welded.len() - 1
+            })
+        };
+        let mut edges = std::collections::HashMap::<(usize, usize), i32>::new();
+        let mut triangles = 0;
+        for (mesh, place) in &parts {
+            for t in mesh.indices.chunks(3) {
+                let v: Vec<usize> =
+                    t.iter().map(|&i| id(place.transform_point3(mesh.vertices[i as usize].position.into()))).collect();
+                assert!(v[0] != v[1] && v[1] != v[2] && v[2] != v[0], "degenerate triangle {t:?}");
+                triangles += 1;
+                for k in 0..3 {
+                    *edges.entry((v[k], v[(k + 1) % 3])).or_default() += 1;
+                }
+            }
+        }
+        for (&(a, b), &n) in &edges {
+            assert_eq!(n, 1, "edge {a}->{b} used {n} times");
+            assert_eq!(edges.get(&(b, a)), Some(&1), "edge {a}->{b} has no opposite: a hole");
+        }
+        // Half the triangles of a capped cylinder and two whole spheres.
+        let old = unit_cylinder(segments).triangles() + 2 * unit_sphere(segments, 12).triangles();
+        assert!(2 * triangles <= old + 100, "{triangles} triangles vs {old}");
     }
 }

@@ -135,7 +135,9 @@ struct Prepared {
     content: u64,
 }
 
-const CLEAR: wgpu::Color = wgpu::Color { r: 0.42, g: 0.48, b: 0.55, a: 1.0 };
+/// The background behind the cell: linear (0.42, 0.48, 0.55) sRGB-encoded,
+/// as the target stores encoded values ([`target::COLOR_FORMAT`]).
+const CLEAR: wgpu::Color = wgpu::Color { r: 0.679_976, g: 0.722_027, b: 0.767_376, a: 1.0 };
 /// Direction towards the key light (front-left, high).
 const KEY_DIR: Vec3 = Vec3::new(0.38, -0.42, 0.82);
 /// Centre of the cell the shadow map covers (m).
@@ -160,10 +162,7 @@ impl Renderer {
         let target = Target::new(device, settings.width, settings.height, settings.msaa, cacheable);
         let pipelines = Pipelines::new(device, settings.msaa);
         let meshes = MeshLibrary::new(device, meshes);
-        let hud = settings
-            .overlays
-            .hud
-            .then(|| hud::Hud::new(device, &gpu.queue, settings.msaa, [settings.width, settings.height]));
+        let hud = settings.overlays.hud.then(|| hud::Hud::new(device, &gpu.queue, [settings.width, settings.height]));
         let instance_capacity = 1024;
         let instances = Self::instance_buffer(device, instance_capacity);
         let shell_vertices = device.create_buffer(&wgpu::BufferDescriptor {
@@ -500,12 +499,22 @@ impl Renderer {
             if fresh {
                 pass.set_pipeline(&self.pipelines.lit);
                 draw(&mut pass, &|p| p != Pass::MeshCaster);
+                pass.set_pipeline(&self.pipelines.lit_two_sided);
+                draw(&mut pass, &|p| p == Pass::MeshCaster);
             } else {
-                // Fixed surfaces where moving shadows may fall, shaded again
-                // against the full shadow map, then what moves. With test
-                // `Equal` the last surface drawn wins a depth tie (a leg
-                // standing on the floor), with `Less` the first: drawing in
-                // reverse order keeps the winner of the first drawing.
+                // What moves, then the fixed surfaces where moving shadows
+                // may fall, shaded again against the full shadow map with
+                // depth test `Equal`: only where they are still the nearest
+                // surface, so what moves in front of them costs no shading.
+                // Ties go as when drawn from scratch, where the fixed part
+                // comes first and `Less` keeps the first surface drawn: a
+                // moving surface never passes a tie with the copied depth,
+                // and among fixed surfaces `Equal` keeps the last drawn, so
+                // they are drawn in reverse order.
+                pass.set_pipeline(&self.pipelines.lit);
+                draw(&mut pass, &|p| !p.is_background() && p != Pass::MeshCaster);
+                pass.set_pipeline(&self.pipelines.lit_two_sided);
+                draw(&mut pass, &|p| p == Pass::MeshCaster);
                 if !rects.is_empty() {
                     pass.set_pipeline(&self.pipelines.lit_reshade);
                     for r in &rects {
@@ -514,11 +523,7 @@ impl Renderer {
                     }
                     pass.set_scissor_rect(0, 0, size[0], size[1]);
                 }
-                pass.set_pipeline(&self.pipelines.lit);
-                draw(&mut pass, &|p| !p.is_background() && p != Pass::MeshCaster);
             }
-            pass.set_pipeline(&self.pipelines.lit_two_sided);
-            draw(&mut pass, &|p| p == Pass::MeshCaster);
             if let Some(instance) = prepared.shell {
                 // One convex mesh, back faces culled: a single blended layer.
                 pass.set_pipeline(&self.pipelines.shell);
@@ -526,9 +531,19 @@ impl Renderer {
                 pass.set_index_buffer(self.shell_indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..self.shell_index_count, 0, instance..instance + 1);
             }
-            if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
-                h.paint(&mut pass, p);
-            }
+        }
+        if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("hud"),
+                    color_attachments: &[Some(self.target.overlay_attachment())],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                })
+                .forget_lifetime();
+            h.paint(&mut pass, p);
         }
         if let Some((color, depth)) = built {
             self.backgrounds.insert(Background { key, color, depth });

@@ -153,7 +153,22 @@ pub struct Primitives {
     pub sphere: MeshId,
     /// Unit sphere, coarse (markers).
     pub coarse_sphere: MeshId,
+    /// Unit tube (a cylinder's side, segment count of the hemisphere): a
+    /// capsule's middle.
+    pub tube: MeshId,
+    /// Unit hemisphere (z ≥ 0): a capsule's end.
+    pub hemisphere: MeshId,
 }
+
+/// Segments around a capsule, shared by its tube and hemispheres so that
+/// their rims meet vertex for vertex.
+const CAPSULE_SEGMENTS: u32 = 20;
+
+/// How far a capsule's tube reaches into each hemisphere, as a fraction of
+/// the radius: the two meshes overlap instead of meeting at one rim, where
+/// rounding in their separate transforms could open pinholes. The tube's
+/// rim then stands proud of the sphere by 5·10⁻⁷ r.
+const TUBE_OVERLAP: f32 = 1e-3;
 
 /// Which overlays to draw.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -223,6 +238,29 @@ pub(super) fn cylinder_between(a: Vec3, b: Vec3, r: f32) -> Mat4 {
     Mat4::from_scale_rotation_translation(Vec3::new(r, r, len.max(1e-6)), rot, (a + b) * 0.5)
 }
 
+/// The meshes and placements that draw the capsule of axis `a`–`b` and
+/// radius `r`: a tube and a hemisphere at each end (about half the
+/// triangles of a capped cylinder and two spheres, which the software
+/// rasteriser's single-threaded vertex stage pays for twice a frame, once
+/// for the shadow map), or one sphere when the axis is a point.
+pub(super) fn capsule_parts(prims: &Primitives, a: Vec3, b: Vec3, r: f32) -> Vec<(MeshId, Mat4)> {
+    let d = b - a;
+    let len = d.length();
+    if len <= 1e-6 {
+        return vec![(prims.sphere, Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::IDENTITY, a))];
+    }
+    let axis = d / len;
+    let overlap = axis * (TUBE_OVERLAP * r);
+    let end = |c: Vec3, out: Vec3| {
+        Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::from_rotation_arc(Vec3::Z, out), c)
+    };
+    vec![
+        (prims.tube, cylinder_between(a - overlap, b + overlap, r)),
+        (prims.hemisphere, end(b, axis)),
+        (prims.hemisphere, end(a, -axis)),
+    ]
+}
+
 fn to_mat4(p: &DAffine3) -> Mat4 {
     Mat4::from(p.as_affine3a())
 }
@@ -247,6 +285,8 @@ impl SceneStatic {
             mesh::unit_cylinder(8),
             mesh::unit_sphere(20, 12),
             mesh::unit_sphere(14, 8),
+            mesh::unit_tube(CAPSULE_SEGMENTS),
+            mesh::unit_hemisphere(CAPSULE_SEGMENTS, 6),
         ];
         let prims = Primitives {
             cube: MeshId(0),
@@ -255,6 +295,8 @@ impl SceneStatic {
             thin_cylinder: MeshId(3),
             sphere: MeshId(4),
             coarse_sphere: MeshId(5),
+            tube: MeshId(6),
+            hemisphere: MeshId(7),
         };
         let mut robot = Vec::new();
         let mut uploaded: Vec<((*const crate::robot::model::TriangleMesh, usize), MeshId)> = Vec::new();
@@ -280,19 +322,9 @@ impl SceneStatic {
                         push(&mut robot, prims.sphere, origin * Mat4::from_scale(Vec3::splat(*radius as f32)))
                     }
                     Geometry::Capsule { radius, length } => {
-                        let (r, l) = (*radius as f32, *length as f32);
-                        push(&mut robot, prims.cylinder, origin * Mat4::from_scale(Vec3::new(r, r, l)));
-                        for z in [-0.5 * l, 0.5 * l] {
-                            push(
-                                &mut robot,
-                                prims.sphere,
-                                origin
-                                    * Mat4::from_scale_rotation_translation(
-                                        Vec3::splat(r),
-                                        Quat::IDENTITY,
-                                        Vec3::new(0.0, 0.0, z),
-                                    ),
-                            );
+                        let half = Vec3::Z * (0.5 * *length as f32);
+                        for (mesh, local) in capsule_parts(&prims, -half, half, *radius as f32) {
+                            push(&mut robot, mesh, origin * local);
                         }
                     }
                     Geometry::Mesh(m) => {
@@ -398,21 +430,12 @@ impl DrawList {
         self.items.push((pass, mesh, InstanceRaw::new(model, color, material)));
     }
 
-    /// A capsule as a cylinder and two spheres, all with the same look.
+    /// A capsule ([`capsule_parts`]), all parts with the same look.
     pub(super) fn capsule(&mut self, prims: &Primitives, pass: Pass, c: (Vec3, Vec3, f32), look: ([f32; 4], Material)) {
         let (a, b, r) = c;
         let (color, material) = look;
-        if (b - a).length() > 1e-6 {
-            self.add(pass, prims.cylinder, cylinder_between(a, b, r), color, material);
-        }
-        for c in [a, b] {
-            self.add(
-                pass,
-                prims.sphere,
-                Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::IDENTITY, c),
-                color,
-                material,
-            );
+        for (mesh, model) in capsule_parts(prims, a, b, r) {
+            self.add(pass, mesh, model, color, material);
         }
     }
 

@@ -1,7 +1,8 @@
 //! Offscreen render targets and readback.
 //!
-//! Colour: an sRGB `Rgba8UnormSrgb` multisampled texture (the scene and the
-//! HUD draw into it) resolved at the end of the pass into a single-sample
+//! Colour: an `Rgba8Unorm` multisampled texture holding sRGB-encoded values
+//! (the scene's shaders encode their output, egui writes its gamma-space
+//! colours), resolved at the end of the pass into a single-sample
 //! one, copied into a mappable buffer whose rows are padded to 256 bytes as
 //! wgpu requires and unpadded on the way out.
 //!
@@ -10,8 +11,11 @@
 
 use super::RenderError;
 
-/// Colour format of every target.
-pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Colour format of every target. Not `Rgba8UnormSrgb`: the values are
+/// sRGB-encoded by the shaders instead, so blending and the resolve work on
+/// encoded values and the software rasteriser converts nothing per sample
+/// (an sRGB target made a 4× MSAA frame ~20 % slower on llvmpipe).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Depth format of the main pass and the shadow map.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -130,6 +134,17 @@ impl Target {
         }
     }
 
+    /// The colour attachment of a pass over the finished (resolved) image,
+    /// such as the HUD's: loads it, single-sample, no depth.
+    pub fn overlay_attachment(&self) -> wgpu::RenderPassColorAttachment<'_> {
+        wgpu::RenderPassColorAttachment {
+            view: &self.resolved_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+        }
+    }
+
     /// The depth attachment of the 3-D pass: cleared to the far plane, or
     /// loaded.
     pub fn depth_attachment(&self, clear: bool) -> wgpu::RenderPassDepthStencilAttachment<'_> {
@@ -163,7 +178,7 @@ impl Target {
     }
 
     /// Record a copy of the resolved image into `dst` (same size, a format
-    /// copy-compatible with sRGB RGBA8, `COPY_DST`).
+    /// `Rgba8Unorm` or `Rgba8UnormSrgb`, `COPY_DST`).
     pub fn copy_to(&self, encoder: &mut wgpu::CommandEncoder, dst: &wgpu::Texture) {
         let whole = |texture| wgpu::TexelCopyTextureInfo {
             texture,
