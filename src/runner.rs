@@ -160,7 +160,8 @@ pub fn run_to_dir(
     }
     let plots_start = Instant::now();
     let plots = if options.plots {
-        let table = crate::plots::TraceTable::read(&trace_path)?;
+        // At most PLOT_ROWS rows: memory stays flat however long the run.
+        let table = crate::plots::TraceTable::read_at_most(&trace_path, crate::plots::PLOT_ROWS)?;
         crate::plots::write_plots(&table, &crate::plots::PlotContext::from_summary(&summary), &out_dir.join("plots"))?
     } else {
         Vec::new()

@@ -28,7 +28,7 @@ use crate::output::atomic::write_atomic;
 use crate::output::frames::write_png;
 use crate::sim::{ConveyorOutline, Summary};
 use figures::Figure;
-pub use table::TraceTable;
+pub use table::{PLOT_ROWS, TraceTable};
 
 /// Plotting failures.
 #[derive(Debug, thiserror::Error)]
@@ -175,7 +175,7 @@ pub fn write_plots(table: &TraceTable, ctx: &PlotContext, dir: &Path) -> Result<
 /// Redraw the plots of a trace file. `summary.json` beside it, when there,
 /// supplies the title, joint limits and conveyors.
 pub fn plot_trace(trace: &Path, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    let table = TraceTable::read(trace)?;
+    let table = TraceTable::read_at_most(trace, table::PLOT_ROWS)?;
     let summary_path = trace.with_file_name("summary.json");
     let ctx = std::fs::read_to_string(&summary_path)
         .ok()

@@ -3,7 +3,9 @@
 //!
 //! The file is read line by line and text values are stored once, so the
 //! table costs about 8 bytes per numeric cell (a 120 s Test 3 at 1 ms:
-//! ~50 MB) and never holds the file's text.
+//! ~50 MB) and never holds the file's text. For drawing, [`TraceTable::read_at_most`]
+//! caps the rows, so that plotting a long run costs what plotting
+//! [`PLOT_ROWS`] rows does.
 
 use std::io::BufRead;
 use std::path::Path;
@@ -21,6 +23,11 @@ pub struct TraceTable {
 }
 
 const TEXT_COLUMNS: [&str; 3] = ["link", "part", "state"];
+
+/// The most rows the plots read ([`TraceTable::read_at_most`]): every row
+/// of a run of up to 200 s at 1 ms, about 75 MB for the 46 columns of the
+/// FANUC's trace.
+pub const PLOT_ROWS: usize = 200_000;
 
 impl TraceTable {
     /// Read a trace file.
@@ -43,6 +50,71 @@ impl TraceTable {
                     row += 1;
                     t.push_row(row, text).map_err(format)?;
                 }
+            }
+        }
+        table.ok_or_else(|| "the file is empty".to_string()).and_then(Self::finish).map_err(format)
+    }
+
+    /// Read a trace file keeping at most `max_rows` rows (≥ 1): all of them
+    /// when there are no more; otherwise the file's rows are cut into
+    /// consecutive groups of `k = ⌈rows / max_rows⌉` and each group is
+    /// represented by its row of smallest `d_min` (its first when every
+    /// `d_min` is blank), so the closest approach survives exactly. Two
+    /// passes over the file; memory is bounded by `max_rows`, not by the
+    /// length of the run.
+    pub fn read_at_most(path: &Path, max_rows: usize) -> Result<Self, PlotError> {
+        let io = |source| PlotError::Read { path: path.to_path_buf(), source };
+        let format = |reason| PlotError::Trace { path: path.to_path_buf(), reason };
+        let open = || std::fs::File::open(path).map(std::io::BufReader::new).map_err(io);
+        let mut rows = 0usize;
+        let mut reader = open()?;
+        let mut line = String::new();
+        let mut header = true;
+        loop {
+            line.clear();
+            if reader.read_line(&mut line).map_err(io)? == 0 {
+                break;
+            }
+            if !std::mem::take(&mut header) && !line.trim().is_empty() {
+                rows += 1;
+            }
+        }
+        let group = rows.div_ceil(max_rows.max(1)).max(1);
+        if group == 1 {
+            return Self::read(path);
+        }
+        let mut reader = open()?;
+        let mut table: Option<Self> = None;
+        let (mut best, mut best_d, mut best_row) = (String::new(), f64::INFINITY, 0usize);
+        let (mut in_group, mut row) = (0usize, 0usize);
+        let mut d_col = 0;
+        loop {
+            line.clear();
+            let end = reader.read_line(&mut line).map_err(io)? == 0;
+            let text = line.trim_end_matches(['\n', '\r']);
+            let Some(t) = table.as_mut() else {
+                let t = Self::with_header(text).map_err(format)?;
+                d_col = t.index("d_min").unwrap_or(0);
+                table = Some(t);
+                continue;
+            };
+            if !end && !text.trim().is_empty() {
+                row += 1;
+                let d = text.split(',').nth(d_col).and_then(|f| f.parse::<f64>().ok()).unwrap_or(f64::NAN);
+                if in_group == 0 || d < best_d {
+                    best.clear();
+                    best.push_str(text);
+                    best_d = if d.is_nan() { f64::INFINITY } else { d };
+                    best_row = row;
+                }
+                in_group += 1;
+            }
+            if in_group > 0 && (in_group == group || end) {
+                t.push_row(best_row, &best).map_err(format)?;
+                in_group = 0;
+            }
+            if end {
+                break;
             }
         }
         table.ok_or_else(|| "the file is empty".to_string()).and_then(Self::finish).map_err(format)
@@ -195,5 +267,30 @@ mod tests {
         std::fs::write(&path, "").unwrap();
         let empty = TraceTable::read(&path).unwrap_err().to_string();
         assert!(empty.contains("the file is empty"), "{empty}");
+    }
+
+    #[test]
+    fn a_capped_read_keeps_each_group_s_closest_row() {
+        let mut text = String::from("t,d_min,tcp_x,tcp_y,human_x,human_y,state\n");
+        // 10 rows; d_min dips to 0.25 at row 7 (t = 0.6).
+        for k in 0..10 {
+            let d = if k == 6 { 0.25 } else { 1.0 + k as f64 };
+            let d = if k == 1 { String::new() } else { d.to_string() };
+            text.push_str(&format!("{},{d},0,0,0,0,{}\n", k as f64 / 10.0, if k < 5 { "hold" } else { "avoid" }));
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trace.csv");
+        std::fs::write(&path, &text).unwrap();
+        // No cap in effect: the same as a plain read.
+        let all = TraceTable::read_at_most(&path, 10).unwrap();
+        assert_eq!(all.column("t"), TraceTable::read(&path).unwrap().column("t"));
+        // Groups of 3 (⌈10 / 4⌉): rows 0–2, 3–5, 6–8, 9, each by its
+        // smallest d_min; the blank d_min of row 1 never wins.
+        let capped = TraceTable::read_at_most(&path, 4).unwrap();
+        assert_eq!(capped.column("t").unwrap(), &[0.0, 0.3, 0.6, 0.9]);
+        assert_eq!(capped.column("d_min").unwrap(), &[1.0, 4.0, 0.25, 10.0]);
+        assert_eq!(capped.text("state").unwrap(), ["hold", "hold", "avoid", "avoid"]);
+        let one = TraceTable::read_at_most(&path, 1).unwrap();
+        assert_eq!(one.column("d_min").unwrap(), &[0.25]);
     }
 }
