@@ -42,6 +42,41 @@ fn run_renders_numbered_frames_per_camera() {
     }
 }
 
+/// A run draws its frames on two renderers in turn on the software Vulkan
+/// driver (recording/lanes.rs), each over its own cached background: every
+/// frame must still be the one `render-frame` draws alone, from scratch.
+#[test]
+fn run_frames_equal_render_frame_whichever_lane_drew_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = safecell()
+        .args(["run", "scenarios/test3.toml", "--no-plots", "--out", dir.path().to_str().unwrap()])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for n in [4, 5, 9] {
+        let single = dir.path().join(format!("single_{n}.png"));
+        let out = safecell()
+            .args([
+                "render-frame",
+                "scenarios/test3.toml",
+                "--camera",
+                "iso",
+                "--time",
+                &format!("{:.1}", n as f64 / 10.0),
+            ])
+            .args(["--out", single.to_str().unwrap()])
+            .args(&SMALL[..4])
+            .args(["--set", "render.fps=10"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let from_run = image::open(dir.path().join(format!("frames/iso/{n:06}.png"))).unwrap().to_rgba8();
+        let alone = image::open(&single).unwrap().to_rgba8();
+        assert!(from_run == alone, "frame {n} of the run differs from render-frame at t = {}", n as f64 / 10.0);
+    }
+}
+
 #[test]
 fn video_with_ffmpeg_or_a_clear_message_without() {
     let dir = tempfile::tempdir().unwrap();

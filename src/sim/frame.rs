@@ -51,6 +51,82 @@ pub struct Frame<'a> {
     pub ssm: SsmState,
 }
 
+impl Frame<'_> {
+    /// A copy that owns its data, to hand to another thread.
+    pub fn to_owned_frame(&self) -> OwnedFrame {
+        OwnedFrame {
+            step: self.step,
+            time: self.time,
+            q: self.q.to_vec(),
+            qd: self.qd.to_vec(),
+            link_poses: self.link_poses.to_vec(),
+            tcp: self.tcp,
+            tcp_velocity: self.tcp_velocity,
+            goal: self.goal,
+            body: *self.body,
+            motion: self.motion,
+            proximity: self.proximity,
+            terms: self.terms,
+            state: self.state,
+            cycles: self.cycles,
+            objects: self.objects.to_vec(),
+            speed_scale: self.speed_scale,
+            d0: self.d0,
+            ssm: self.ssm,
+        }
+    }
+}
+
+/// A [`Frame`] that owns its data ([`Frame::to_owned_frame`]); the same
+/// fields, viewed again as a [`Frame`] by [`OwnedFrame::view`].
+#[derive(Debug, Clone)]
+pub struct OwnedFrame {
+    step: u64,
+    time: f64,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    link_poses: Vec<DAffine3>,
+    tcp: DVec3,
+    tcp_velocity: DVec3,
+    goal: DVec3,
+    body: Body,
+    motion: MotionSample,
+    proximity: Proximity,
+    terms: FieldTerms,
+    state: TaskState,
+    cycles: u32,
+    objects: Vec<Option<Object>>,
+    speed_scale: f64,
+    d0: f64,
+    ssm: SsmState,
+}
+
+impl OwnedFrame {
+    /// The frame this was copied from.
+    pub fn view(&self) -> Frame<'_> {
+        Frame {
+            step: self.step,
+            time: self.time,
+            q: &self.q,
+            qd: &self.qd,
+            link_poses: &self.link_poses,
+            tcp: self.tcp,
+            tcp_velocity: self.tcp_velocity,
+            goal: self.goal,
+            body: &self.body,
+            motion: self.motion,
+            proximity: self.proximity,
+            terms: self.terms,
+            state: self.state,
+            cycles: self.cycles,
+            objects: &self.objects,
+            speed_scale: self.speed_scale,
+            d0: self.d0,
+            ssm: self.ssm,
+        }
+    }
+}
+
 /// Something that consumes frames (a trace file, a summary, a renderer).
 pub trait FrameSink {
     /// The error a sink may report.

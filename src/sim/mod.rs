@@ -7,7 +7,7 @@ pub mod world;
 
 use std::path::PathBuf;
 
-pub use frame::{Frame, FrameSink};
+pub use frame::{Frame, FrameSink, OwnedFrame};
 pub use summary::{ConveyorOutline, Separation, Summary, SummaryBuilder, SummaryContext};
 pub use world::World;
 

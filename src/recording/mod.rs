@@ -6,6 +6,8 @@
 //! into the simulation, so a rendered run and a `--no-render` run produce
 //! the same trace.
 
+mod lanes;
+
 use std::path::{Path, PathBuf};
 
 use crate::control::TaskState;
@@ -110,12 +112,17 @@ pub struct RecordingOutcome {
 /// A frame sink that renders.
 #[derive(Debug)]
 pub struct Recording {
-    renderer: Renderer,
+    lanes: lanes::Lanes,
+    adapter: String,
+    size: (u32, u32),
     outputs: Vec<CameraOutput>,
     pngs: Option<PngPool>,
     overlays: OverlayState,
     schedule: FrameSchedule,
+    /// Frames handed to the lanes.
     frames: u64,
+    /// Frames back from the lanes and written, in order.
+    written: u64,
     title: String,
     d0: f64,
     trail_seconds: f64,
@@ -163,6 +170,19 @@ impl Recording {
         options: RecordingOptions,
     ) -> Result<(Self, Vec<String>), RecordingError> {
         let renderer = renderer_for(scenario, world, options.backend)?;
+        let adapter = render::gpu::describe(renderer.adapter());
+        let size = (renderer.settings().width, renderer.settings().height);
+        // A software Vulkan rasteriser leaves a core idle between its
+        // parallel stretches: a second renderer on a device of its own
+        // fills them (lanes.rs). GL stays with one context; a GPU needs no
+        // help.
+        let info = renderer.adapter();
+        let lanes = if info.device_type == wgpu::DeviceType::Cpu && info.backend == wgpu::Backend::Vulkan {
+            vec![renderer, renderer_for(scenario, world, options.backend)?]
+        } else {
+            vec![renderer]
+        };
+        let lanes = lanes::Lanes::new(lanes)?;
         let mut notes = Vec::new();
         let spec = &scenario.render;
         let video = options.video && {
@@ -198,12 +218,15 @@ impl Recording {
         let pngs = frames.then(|| PngPool::new(2, 4));
         Ok((
             Self {
-                renderer,
+                lanes,
+                adapter,
+                size,
                 outputs,
                 pngs,
                 overlays: OverlayState::default(),
                 schedule: FrameSchedule::new(spec.fps, scenario.dt),
                 frames: 0,
+                written: 0,
                 title: scenario.name.clone(),
                 d0: world.params.d0,
                 trail_seconds: spec.settings.overlays.trail_seconds,
@@ -220,48 +243,60 @@ impl Recording {
 
     /// The adapter.
     pub fn adapter(&self) -> String {
-        render::gpu::describe(self.renderer.adapter())
+        self.adapter.clone()
     }
 
-    /// Frames rendered so far (per camera).
+    /// Frames rendered so far (per camera; the last one or two may still
+    /// be on their way to disk).
     pub fn frames(&self) -> u64 {
         self.frames
     }
 
     /// Render the frame if its step is due. Returns whether it rendered.
+    /// The frame is drawn on a render lane while the simulation goes on;
+    /// it reaches the files when that lane takes its next frame, or at
+    /// [`Recording::finish`].
     pub fn record(&mut self, frame: &Frame<'_>) -> Result<bool, RecordingError> {
         if !self.schedule.take(frame.step) {
             return Ok(false);
         }
         self.overlays.push(frame.time, frame.tcp, self.trail_seconds);
-        let (w, h) = (self.renderer.settings().width, self.renderer.settings().height);
-        let texts: Vec<HudText> =
-            self.outputs.iter().map(|o| hud_text(&self.title, &o.name, frame, self.d0, self.pick_and_place)).collect();
-        let mut pixels: Vec<Vec<u8>> =
-            self.outputs.iter().map(|_| self.pngs.as_ref().map(PngPool::buffer).unwrap_or_default()).collect();
-        let mut views: Vec<render::View<'_>> = self
+        let views = self
             .outputs
             .iter()
-            .zip(&texts)
-            .zip(pixels.iter_mut())
-            .map(|((o, text), out)| render::View { camera: &o.camera, hud: Some(text), out })
+            .map(|o| {
+                let text = hud_text(&self.title, &o.name, frame, self.d0, self.pick_and_place);
+                (o.camera, text, self.pngs.as_ref().map(PngPool::buffer).unwrap_or_default())
+            })
             .collect();
-        self.renderer.render_views(frame, &self.overlays, &mut views)?;
-        drop(views);
+        let job = lanes::Job { frame: frame.to_owned_frame(), overlays: self.overlays.clone(), views };
+        self.frames += 1;
+        if let Some(done) = self.lanes.submit(job) {
+            self.write(done?)?;
+        }
+        Ok(true)
+    }
+
+    /// Send one drawn frame (every camera's pixels) to its outputs.
+    fn write(&mut self, pixels: Vec<Vec<u8>>) -> Result<(), RecordingError> {
+        let (w, h) = self.size;
         for (out, px) in self.outputs.iter_mut().zip(pixels) {
             if let Some(v) = out.video.as_mut() {
                 v.push(&px)?;
             }
             if let (Some(dir), Some(pool)) = (&out.frames_dir, self.pngs.as_mut()) {
-                pool.submit(dir.join(format!("{:06}.png", self.frames)), w, h, px)?;
+                pool.submit(dir.join(format!("{:06}.png", self.written)), w, h, px)?;
             }
         }
-        self.frames += 1;
-        Ok(true)
+        self.written += 1;
+        Ok(())
     }
 
     /// Wait for the encoders and publish the videos.
-    pub fn finish(self) -> Result<RecordingOutcome, RecordingError> {
+    pub fn finish(mut self) -> Result<RecordingOutcome, RecordingError> {
+        for done in self.lanes.drain() {
+            self.write(done?)?;
+        }
         let adapter = self.adapter();
         if let Some(pool) = self.pngs {
             pool.finish()?;
