@@ -66,24 +66,25 @@ impl TraceTable {
         let io = |source| PlotError::Read { path: path.to_path_buf(), source };
         let format = |reason| PlotError::Trace { path: path.to_path_buf(), reason };
         let open = || std::fs::File::open(path).map(std::io::BufReader::new).map_err(io);
-        let mut rows = 0usize;
+        // The lines after the header, by a byte scan rather than a parse (a
+        // blank line counts too: the bound is from above).
         let mut reader = open()?;
-        let mut line = String::new();
-        let mut header = true;
+        let (mut ends, mut last) = (0usize, b'\n');
         loop {
-            line.clear();
-            if reader.read_line(&mut line).map_err(io)? == 0 {
-                break;
-            }
-            if !std::mem::take(&mut header) && !line.trim().is_empty() {
-                rows += 1;
-            }
+            let chunk = reader.fill_buf().map_err(io)?;
+            let Some(&end) = chunk.last() else { break };
+            ends += chunk.iter().filter(|&&b| b == b'\n').count();
+            last = end;
+            let n = chunk.len();
+            reader.consume(n);
         }
+        let rows = (ends + usize::from(last != b'\n')).saturating_sub(1);
         let group = rows.div_ceil(max_rows.max(1)).max(1);
         if group == 1 {
             return Self::read(path);
         }
         let mut reader = open()?;
+        let mut line = String::new();
         let mut table: Option<Self> = None;
         let (mut best, mut best_d, mut best_row) = (String::new(), f64::INFINITY, 0usize);
         let (mut in_group, mut row) = (0usize, 0usize);

@@ -5,7 +5,7 @@
 //! cores rasterise and stretches where one thread works alone (vertex
 //! shading and binning, copies, the wait at each pass boundary), so one
 //! renderer leaves a core idle ~15 % of the time. A second renderer on its
-//! own device (its own rasteriser threads) fills those gaps: ~25 % more
+//! own device (its own rasteriser threads) fills those gaps: 15–23 % more
 //! frames per second on two cores (BENCHMARKS.md). Every renderer draws a
 //! frame from that frame's state alone, so which lane drew it never shows.
 
@@ -93,7 +93,7 @@ impl Lanes {
         match (earlier, sent) {
             (Some(e), _) => Some(e),
             (None, true) => None,
-            (None, false) => Some(Err(RenderError::Gpu("a render thread stopped".into()))),
+            (None, false) => Some(Err(stopped())),
         }
     }
 
@@ -112,8 +112,13 @@ impl Lanes {
     }
 
     fn collect(lane: &mut Lane) -> Done {
-        lane.done.recv().unwrap_or_else(|_| Err(RenderError::Gpu("a render thread stopped".into())))
+        lane.done.recv().unwrap_or_else(|_| Err(stopped()))
     }
+}
+
+/// A lane's thread is gone (it panicked).
+fn stopped() -> RenderError {
+    RenderError::Gpu("a render thread stopped".into())
 }
 
 impl Drop for Lanes {

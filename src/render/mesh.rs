@@ -140,35 +140,21 @@ pub fn unit_tube(segments: u32) -> MeshData {
 /// The upper half (z ≥ 0) of [`unit_sphere`], open at the equator: a
 /// capsule's end. `rings` counts the rings from the pole to the equator.
 pub fn unit_hemisphere(segments: u32, rings: u32) -> MeshData {
-    let mut m = MeshData::default();
-    for r in 0..=rings {
-        let theta = std::f32::consts::FRAC_PI_2 * r as f32 / rings as f32;
-        let (st, ct) = theta.sin_cos();
-        for k in 0..=segments {
-            let phi = std::f32::consts::TAU * k as f32 / segments as f32;
-            let p = [st * phi.cos(), st * phi.sin(), ct];
-            m.push(p, p);
-        }
-    }
-    let row = segments + 1;
-    for r in 0..rings {
-        for k in 0..segments {
-            let a = r * row + k;
-            let b = a + row;
-            if r > 0 {
-                m.indices.extend([a, b, a + 1]);
-            }
-            m.indices.extend([a + 1, b, b + 1]);
-        }
-    }
-    m
+    sphere_zone(segments, rings, std::f32::consts::FRAC_PI_2)
 }
 
 /// A UV sphere of radius 1.
 pub fn unit_sphere(segments: u32, rings: u32) -> MeshData {
+    sphere_zone(segments, rings, std::f32::consts::PI)
+}
+
+/// The part of the unit sphere from the +Z pole down to polar angle
+/// `theta_max` (π: the whole sphere, closed at the −Z pole; less: open at
+/// its last ring), in `rings` rings of `segments` quads.
+fn sphere_zone(segments: u32, rings: u32, theta_max: f32) -> MeshData {
     let mut m = MeshData::default();
     for r in 0..=rings {
-        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        let theta = theta_max * r as f32 / rings as f32;
         let (st, ct) = theta.sin_cos();
         for k in 0..=segments {
             let phi = std::f32::consts::TAU * k as f32 / segments as f32;
@@ -176,6 +162,9 @@ pub fn unit_sphere(segments: u32, rings: u32) -> MeshData {
             m.push(p, p);
         }
     }
+    // The first and, for the whole sphere, the last ring are poles: their
+    // quads are single triangles.
+    let closed = theta_max >= std::f32::consts::PI;
     let row = segments + 1;
     for r in 0..rings {
         for k in 0..segments {
@@ -184,7 +173,7 @@ pub fn unit_sphere(segments: u32, rings: u32) -> MeshData {
             if r > 0 {
                 m.indices.extend([a, b, a + 1]);
             }
-            if r + 1 < rings {
+            if !closed || r + 1 < rings {
                 m.indices.extend([a + 1, b, b + 1]);
             }
         }
