@@ -31,7 +31,7 @@
 use glam::{Mat4, Vec3, Vec4Swizzles};
 
 use super::Camera;
-use super::mesh::MeshId;
+use super::mesh::{MeshId, Vertex};
 use super::scene::{InstanceRaw, Pass};
 
 /// Cameras whose backgrounds are kept (a run with more cameras than this
@@ -72,6 +72,9 @@ pub struct Background {
     pub color: wgpu::Texture,
     /// Depth, the target's format and sample count.
     pub depth: wgpu::Texture,
+    /// The colour resolved by [`super::resolve`] (single-sample), when the
+    /// renderer resolves so.
+    pub resolved: Option<wgpu::Texture>,
 }
 
 /// What to do for a view.
@@ -172,55 +175,128 @@ pub fn shadow_rects(
     if to_light.z < 0.05 {
         return full;
     }
-    let (w, h) = (size[0] as f32, size[1] as f32);
     let mut rects: Vec<[f32; 4]> = Vec::new();
     for (pass, mesh, instance) in items {
         if !pass.moves() {
             continue;
         }
-        let Some(&(lo, hi)) = bounds.get(mesh.0) else { return full };
-        let model = instance.model();
-        let (mut wlo, mut whi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-        for k in 0..8 {
-            let local = Vec3::new(
-                if k & 1 == 0 { lo.x } else { hi.x },
-                if k & 2 == 0 { lo.y } else { hi.y },
-                if k & 4 == 0 { lo.z } else { hi.z },
-            );
-            let p = model.transform_point3(local);
-            wlo = wlo.min(p);
-            whi = whi.max(p);
-        }
-        wlo -= Vec3::splat(MARGIN);
-        whi += Vec3::splat(MARGIN);
-        let mut r = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
-        for k in 0..16 {
-            let mut p = Vec3::new(
-                if k & 1 == 0 { wlo.x } else { whi.x },
-                if k & 2 == 0 { wlo.y } else { whi.y },
-                if k & 4 == 0 { wlo.z } else { whi.z },
-            );
-            if k & 8 != 0 && p.z > 0.0 {
-                // Where the ray from the light through p meets the floor.
-                p -= to_light * (p.z / to_light.z);
-            }
-            let clip = view_proj * p.extend(1.0);
-            if clip.w < 1e-3 {
-                return full;
-            }
-            let ndc = clip.xy() / clip.w;
-            let (x, y) = ((ndc.x + 1.0) * 0.5 * w, (1.0 - ndc.y) * 0.5 * h);
-            r = [r[0].min(x), r[1].min(y), r[2].max(x), r[3].max(y)];
-        }
-        // A pixel of slack for the rasteriser's rounding.
-        let r = [(r[0] - 1.0).max(0.0), (r[1] - 1.0).max(0.0), (r[2] + 1.0).min(w), (r[3] + 1.0).min(h)];
-        if r[0] < r[2] && r[1] < r[3] {
-            rects.push(r);
+        let Some((lo, hi)) = world_box(bounds, *mesh, instance) else { return full };
+        let margin = Vec3::splat(MARGIN);
+        match project_box(lo - margin, hi + margin, Some(to_light), view_proj, size) {
+            Some(Some(r)) => rects.push(r),
+            Some(None) => {}
+            None => return full,
         }
     }
-    // Merge two rectangles wherever their bounding rectangle is no larger
-    // than the two drawn apart (overlaps would be drawn twice), until no
-    // such pair is left.
+    merge(rects, size)
+}
+
+/// The screen rectangles, for an image of `size` pixels seen through
+/// `view_proj`, outside which a frame drawn over its background leaves
+/// every sample as the background had it: the boxes of every instance
+/// drawn over the background (everything but [`Pass::is_background`]), the
+/// envelope's vertices `shell` (world, m) and the re-shaded `shadows`
+/// rectangles, merged like [`shadow_rects`]. This is where
+/// [`super::resolve`] resolves. The whole image when a box reaches behind
+/// the camera.
+pub fn drawn_rects(
+    items: &[(Pass, MeshId, InstanceRaw)],
+    bounds: &[(Vec3, Vec3)],
+    shell: &[Vertex],
+    shadows: &[Rect],
+    view_proj: Mat4,
+    size: [u32; 2],
+) -> Vec<Rect> {
+    let full = vec![[0, 0, size[0], size[1]]];
+    let mut rects: Vec<[f32; 4]> =
+        shadows.iter().map(|r| [r[0] as f32, r[1] as f32, (r[0] + r[2]) as f32, (r[1] + r[3]) as f32]).collect();
+    let mut boxes = Vec::with_capacity(items.len() + 1);
+    for (pass, mesh, instance) in items {
+        if pass.is_background() {
+            continue;
+        }
+        let Some(b) = world_box(bounds, *mesh, instance) else { return full };
+        boxes.push(b);
+    }
+    for (lo, hi) in boxes {
+        match project_box(lo, hi, None, view_proj, size) {
+            Some(Some(r)) => rects.push(r),
+            Some(None) => {}
+            None => return full,
+        }
+    }
+    // The envelope by its vertices: its box would take in its corners too.
+    if !shell.is_empty() {
+        match project_points(shell.iter().map(|v| Vec3::from(v.position)), view_proj, size) {
+            Some(Some(r)) => rects.push(r),
+            Some(None) => {}
+            None => return full,
+        }
+    }
+    merge(rects, size)
+}
+
+/// The world box of an instance of `mesh` (its own box transformed); `None`
+/// for a mesh without bounds.
+fn world_box(bounds: &[(Vec3, Vec3)], mesh: MeshId, instance: &InstanceRaw) -> Option<(Vec3, Vec3)> {
+    let &(lo, hi) = bounds.get(mesh.0)?;
+    let model = instance.model();
+    let (mut wlo, mut whi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+    for k in 0..8 {
+        let p = model.transform_point3(corner(lo, hi, k));
+        wlo = wlo.min(p);
+        whi = whi.max(p);
+    }
+    Some((wlo, whi))
+}
+
+fn corner(lo: Vec3, hi: Vec3, k: usize) -> Vec3 {
+    Vec3::new(
+        if k & 1 == 0 { lo.x } else { hi.x },
+        if k & 2 == 0 { lo.y } else { hi.y },
+        if k & 4 == 0 { lo.z } else { hi.z },
+    )
+}
+
+/// The pixel bounds (x0, y0, x1, y1), a pixel of slack for the rasteriser's
+/// rounding and clamped to the image, of the world box `lo`–`hi` and, with
+/// `sweep` (unit, towards the light), of its shadow's path down to the
+/// floor. `Some(None)`: wholly off the image; `None`: the box reaches
+/// behind the camera.
+fn project_box(lo: Vec3, hi: Vec3, sweep: Option<Vec3>, view_proj: Mat4, size: [u32; 2]) -> Option<Option<[f32; 4]>> {
+    let corners = if sweep.is_some() { 16 } else { 8 };
+    let points = (0..corners).map(|k| {
+        let p = corner(lo, hi, k & 7);
+        match sweep {
+            // Where the ray from the light through p meets the floor.
+            Some(to_light) if k & 8 != 0 && p.z > 0.0 => p - to_light * (p.z / to_light.z),
+            _ => p,
+        }
+    });
+    project_points(points, view_proj, size)
+}
+
+/// The pixel bounds of `points` (world), as [`project_box`] gives them.
+fn project_points(points: impl Iterator<Item = Vec3>, view_proj: Mat4, size: [u32; 2]) -> Option<Option<[f32; 4]>> {
+    let (w, h) = (size[0] as f32, size[1] as f32);
+    let mut r = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+    for p in points {
+        let clip = view_proj * p.extend(1.0);
+        if clip.w < 1e-3 {
+            return None;
+        }
+        let ndc = clip.xy() / clip.w;
+        let (x, y) = ((ndc.x + 1.0) * 0.5 * w, (1.0 - ndc.y) * 0.5 * h);
+        r = [r[0].min(x), r[1].min(y), r[2].max(x), r[3].max(y)];
+    }
+    let r = [(r[0] - 1.0).max(0.0), (r[1] - 1.0).max(0.0), (r[2] + 1.0).min(w), (r[3] + 1.0).min(h)];
+    Some((r[0] < r[2] && r[1] < r[3]).then_some(r))
+}
+
+/// Merge two rectangles wherever their bounding rectangle is no larger than
+/// the two drawn apart (overlaps would be drawn twice), until no such pair
+/// is left; then round outwards to whole pixels.
+fn merge(mut rects: Vec<[f32; 4]>, size: [u32; 2]) -> Vec<Rect> {
     let area = |r: [f32; 4]| (r[2] - r[0]) * (r[3] - r[1]);
     let mut merged = true;
     while merged {
@@ -330,6 +406,46 @@ mod tests {
         assert_eq!(shadow_rects(&[cube_at(Pass::Caster, behind, 0.2)], &UNIT, vp, light, size), full);
         let low = Vec3::new(1.0, 0.0, 0.01).normalize();
         assert_eq!(shadow_rects(&[cube_at(Pass::Caster, Vec3::new(1.0, 0.0, 1.0), 0.2)], &UNIT, vp, low, size), full);
+    }
+
+    #[test]
+    fn the_resolved_rectangles_hold_what_is_drawn_and_the_shadows_only() {
+        let size = [640, 360];
+        let cam = camera();
+        let vp = cam.view_projection(640.0 / 360.0);
+        let project = |p: Vec3| {
+            let c = vp * p.extend(1.0);
+            ((c.x / c.w + 1.0) * 0.5 * 640.0, (1.0 - c.y / c.w) * 0.5 * 360.0)
+        };
+        let robot = cube_at(Pass::MeshCaster, Vec3::new(0.0, 0.0, 1.0), 0.4);
+        let line = cube_at(Pass::Overlay, Vec3::new(1.5, 1.0, 0.5), 0.1);
+        let floor = cube_at(Pass::Receiver, Vec3::ZERO, 8.0);
+        let shell: Vec<Vertex> = [Vec3::new(2.0, -1.0, 0.0), Vec3::new(2.5, -1.5, 2.0)]
+            .iter()
+            .map(|p| Vertex { position: p.to_array(), normal: [0.0, 0.0, 1.0] })
+            .collect();
+        let shadows = [[10, 300, 20, 20]];
+        let rects = drawn_rects(&[robot, line, floor], &UNIT, &shell, &shadows, vp, size);
+        let covered = |x: f32, y: f32| rects.iter().any(|r| inside(r, x, y));
+        for (centre, half) in [(Vec3::new(0.0, 0.0, 1.0), 0.2), (Vec3::new(1.5, 1.0, 0.5), 0.05)] {
+            for k in 0..8 {
+                let (x, y) = project(centre + (corner(Vec3::splat(-half), Vec3::splat(half), k)));
+                assert!(covered(x, y), "corner {k} of the box at {centre} at ({x}, {y}) outside {rects:?}");
+            }
+        }
+        for v in &shell {
+            let (x, y) = project(Vec3::from(v.position));
+            assert!(covered(x, y), "shell vertex at ({x}, {y}) outside {rects:?}");
+        }
+        assert!(covered(15.0, 305.0), "{rects:?}");
+        // The floor, wider than the image, adds nothing.
+        let area: u32 = rects.iter().map(|r| r[2] * r[3]).sum();
+        assert!(area < 640 * 360 / 2, "{rects:?}");
+        // Something drawn behind the camera: all of it.
+        let behind = cube_at(Pass::Caster, cam.eye + (cam.eye - cam.target).normalize() * 0.5, 0.2);
+        assert_eq!(drawn_rects(&[behind], &UNIT, &[], &[], vp, size), vec![[0, 0, 640, 360]]);
+        // Nothing drawn over the background: nothing to resolve.
+        assert!(drawn_rects(&[floor], &UNIT, &[], &[], vp, size).is_empty());
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //! * [`background`]: each fixed camera's background, drawn once and reused.
 //! * [`props`]: the co-worker, conveyors and furniture as instances.
 //! * [`shell`]: the d0 envelope as one convex mesh.
+//! * [`resolve`]: the MSAA resolve as a draw, limited to what changed.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
 //! * [`camera`]: presets and custom cameras.
 //! * [`orbit`]: the interactive orbit camera and floor picking.
@@ -23,6 +24,7 @@ pub mod mesh;
 pub mod orbit;
 pub mod pipelines;
 pub mod props;
+pub mod resolve;
 pub mod scene;
 pub mod shell;
 pub mod target;
@@ -115,6 +117,8 @@ pub struct Renderer {
     backgrounds: BackgroundCache,
     /// Whether this adapter allows background copies ([`backgrounds_supported`]).
     cacheable: bool,
+    /// The shader resolve, where backgrounds are cached and MSAA is on.
+    resolver: Option<resolve::Resolver>,
 }
 
 /// Whether backgrounds can be cached: not on wgpu's GL backend, where
@@ -159,7 +163,8 @@ impl Renderer {
         }
         let device = &gpu.device;
         let cacheable = backgrounds_supported(&gpu.info);
-        let target = Target::new(device, settings.width, settings.height, settings.msaa, cacheable);
+        let resolver = (cacheable && settings.msaa == resolve::SAMPLES).then(|| resolve::Resolver::new(device));
+        let target = Target::new(device, settings.width, settings.height, settings.msaa, cacheable, resolver.as_ref());
         let pipelines = Pipelines::new(device, settings.msaa);
         let meshes = MeshLibrary::new(device, meshes);
         let hud = settings.overlays.hud.then(|| hud::Hud::new(device, &gpu.queue, [settings.width, settings.height]));
@@ -196,6 +201,7 @@ impl Renderer {
             list: DrawList::default(),
             backgrounds: BackgroundCache::default(),
             cacheable,
+            resolver,
         };
         renderer.backgrounds.set_enabled(cacheable);
         match renderer.gpu.take_error() {
@@ -263,7 +269,14 @@ impl Renderer {
             return Err(RenderError::TooLarge { width, height, max });
         }
         if (width, height) != (self.settings.width, self.settings.height) {
-            self.target = Target::new(&self.gpu.device, width, height, self.settings.msaa, self.cacheable);
+            self.target = Target::new(
+                &self.gpu.device,
+                width,
+                height,
+                self.settings.msaa,
+                self.cacheable,
+                self.resolver.as_ref(),
+            );
             self.backgrounds.clear();
             self.settings.width = width;
             self.settings.height = height;
@@ -420,12 +433,13 @@ impl Renderer {
             bind(&mut pass, &self.pipelines.shadow_bind_group);
             draw(&mut pass, which);
         };
-        if let Some((color, depth)) = &built {
+        if let Some(textures) = &built {
             // The fixed part, shaded against the fixed casters' shadows only.
             if self.settings.shadows {
                 shadow_pass(&mut encoder, &|p| p.casts() && !p.moves());
             }
-            let (color, depth) = (color.create_view(&Default::default()), depth.create_view(&Default::default()));
+            let color = textures.color.create_view(&Default::default());
+            let depth = textures.depth.create_view(&Default::default());
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("background"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -446,6 +460,26 @@ impl Renderer {
             pass.set_pipeline(&self.pipelines.lit);
             bind(&mut pass, &self.pipelines.bind_group);
             draw(&mut pass, &|p| p.is_background());
+            drop(pass);
+            if let (Some(resolver), Some(resolved)) = (self.resolver.as_ref(), textures.resolved.as_ref()) {
+                let source = resolver.bind(device, &textures.color);
+                let view = resolved.create_view(&Default::default());
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("background resolve"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(CLEAR), store: wgpu::StoreOp::Store },
+                    })],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                let size = [self.settings.width, self.settings.height];
+                resolver.draw(&mut pass, &source, &[[0, 0, size[0], size[1]]], size);
+            }
         }
         // The shadow map of this frame: every caster (shared by the views of
         // a frame unless a background was just built over it).
@@ -455,14 +489,14 @@ impl Renderer {
         let background = match lookup {
             Lookup::Use(i) => {
                 let b = self.backgrounds.get(i);
-                Some((&b.color, &b.depth))
+                Some((&b.color, &b.depth, b.resolved.as_ref()))
             }
-            Lookup::Build => built.as_ref().map(|(c, d)| (c, d)),
+            Lookup::Build => built.as_ref().map(|t| (&t.color, &t.depth, t.resolved.as_ref())),
             Lookup::Draw => None,
         };
         let size = [self.settings.width, self.settings.height];
         let rects = match background {
-            Some((color, depth)) => {
+            Some((color, depth, _)) => {
                 self.target.copy_background(&mut encoder, color, depth);
                 if self.settings.shadows {
                     let view_proj = Mat4::from_cols_array_2d(&globals.view_proj);
@@ -532,10 +566,27 @@ impl Renderer {
                 pass.draw_indexed(0..self.shell_index_count, 0, instance..instance + 1);
             }
         }
-        if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
+        // The shader resolve: where something was drawn over a background
+        // (over a copy of its resolved image), or everywhere.
+        let resolve = match (self.resolver.as_ref(), self.target.resolve_source()) {
+            (Some(resolver), Some(source)) => {
+                let resolve_rects = match background {
+                    Some((_, _, Some(resolved))) => {
+                        self.target.copy_resolved_background(&mut encoder, resolved);
+                        let shell = if prepared.shell.is_some() { &self.list.shell_vertices[..] } else { &[] };
+                        let view_proj = Mat4::from_cols_array_2d(&globals.view_proj);
+                        background::drawn_rects(&self.list.items, &self.meshes.bounds, shell, &rects, view_proj, size)
+                    }
+                    _ => vec![[0, 0, size[0], size[1]]],
+                };
+                Some((resolver, source, resolve_rects))
+            }
+            _ => None,
+        };
+        if resolve.is_some() || hud_prepared.is_some() {
             let mut pass = encoder
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("hud"),
+                    label: Some("resolve and hud"),
                     color_attachments: &[Some(self.target.overlay_attachment())],
                     depth_stencil_attachment: None,
                     timestamp_writes: None,
@@ -543,10 +594,15 @@ impl Renderer {
                     multiview_mask: None,
                 })
                 .forget_lifetime();
-            h.paint(&mut pass, p);
+            if let Some((resolver, source, resolve_rects)) = &resolve {
+                resolver.draw(&mut pass, source, resolve_rects, size);
+            }
+            if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
+                h.paint(&mut pass, p);
+            }
         }
-        if let Some((color, depth)) = built {
-            self.backgrounds.insert(Background { key, color, depth });
+        if let Some(t) = built {
+            self.backgrounds.insert(Background { key, color: t.color, depth: t.depth, resolved: t.resolved });
         }
         if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared) {
             h.release(p);

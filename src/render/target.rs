@@ -8,6 +8,10 @@
 //!
 //! A frame either starts from a clear or from a copy of a view's cached
 //! background (colour and depth at the same size and sample count).
+//!
+//! With a shader resolve ([`super::resolve`]) the pass keeps its samples
+//! instead, and a second, single-sample pass resolves them into the
+//! resolved texture, over a copy of the background's resolved image.
 
 use super::RenderError;
 
@@ -18,6 +22,17 @@ use super::RenderError;
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Depth format of the main pass and the shadow map.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Textures for a view's background, from [`Target::background_textures`].
+#[derive(Debug)]
+pub struct BackgroundTextures {
+    /// Colour, the target's format and sample count.
+    pub color: wgpu::Texture,
+    /// Depth, the target's format and sample count.
+    pub depth: wgpu::Texture,
+    /// Single-sample colour for the shader-resolved background.
+    pub resolved: Option<wgpu::Texture>,
+}
 
 /// An offscreen target of one size and sample count.
 #[derive(Debug)]
@@ -35,12 +50,23 @@ pub struct Target {
     depth_view: wgpu::TextureView,
     readback: wgpu::Buffer,
     padded_row: u32,
+    /// The multisampled colour as the resolve shader reads it, when the
+    /// target is resolved so.
+    resolve_source: Option<wgpu::BindGroup>,
 }
 
 impl Target {
     /// Allocate the textures and the readback buffer; with `copyable`, the
-    /// colour and depth drawn into accept copies (of a background).
-    pub fn new(device: &wgpu::Device, width: u32, height: u32, samples: u32, copyable: bool) -> Self {
+    /// colour and depth drawn into accept copies (of a background); with a
+    /// `resolver` and several samples, they are resolved by its shader.
+    pub fn new(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+        samples: u32,
+        copyable: bool,
+        resolver: Option<&super::resolve::Resolver>,
+    ) -> Self {
         let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         let texture = |label, format, samples, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
@@ -59,11 +85,15 @@ impl Target {
         } else {
             wgpu::TextureUsages::RENDER_ATTACHMENT
         };
+        let resolver = resolver.filter(|_| samples > 1);
+        let msaa_usage =
+            if resolver.is_some() { attachment | wgpu::TextureUsages::TEXTURE_BINDING } else { attachment };
         let msaa = (samples > 1).then(|| {
-            let t = texture("msaa colour", COLOR_FORMAT, samples, attachment);
+            let t = texture("msaa colour", COLOR_FORMAT, samples, msaa_usage);
             let v = t.create_view(&Default::default());
             (t, v)
         });
+        let resolve_source = resolver.zip(msaa.as_ref()).map(|(r, (t, _))| r.bind(device, t));
         let resolved = texture("resolved colour", COLOR_FORMAT, 1, attachment | wgpu::TextureUsages::COPY_SRC);
         let resolved_view = resolved.create_view(&Default::default());
         let depth = texture("depth", DEPTH_FORMAT, samples, attachment);
@@ -75,25 +105,64 @@ impl Target {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        Self { width, height, samples, msaa, resolved, resolved_view, depth, depth_view, readback, padded_row }
+        Self {
+            width,
+            height,
+            samples,
+            msaa,
+            resolved,
+            resolved_view,
+            depth,
+            depth_view,
+            readback,
+            padded_row,
+            resolve_source,
+        }
+    }
+
+    /// The multisampled colour for the resolve shader, when this target is
+    /// resolved by it rather than by its pass.
+    pub fn resolve_source(&self) -> Option<&wgpu::BindGroup> {
+        self.resolve_source.as_ref()
     }
 
     /// A colour and a depth texture like this target's (size, format,
-    /// samples) to render a background into and copy from.
-    pub fn background_textures(&self, device: &wgpu::Device) -> (wgpu::Texture, wgpu::Texture) {
-        let make = |label, format| {
+    /// samples) to render a background into and copy from, and with a
+    /// shader resolve a single-sample colour texture to resolve it into.
+    pub fn background_textures(&self, device: &wgpu::Device) -> BackgroundTextures {
+        let make = |label, format, samples, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
                 mip_level_count: 1,
-                sample_count: self.samples,
+                sample_count: samples,
                 dimension: wgpu::TextureDimension::D2,
                 format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC | usage,
                 view_formats: &[],
             })
         };
-        (make("background colour", COLOR_FORMAT), make("background depth", DEPTH_FORMAT))
+        let shader_resolve = self.resolve_source.is_some();
+        let sampled = if shader_resolve { wgpu::TextureUsages::TEXTURE_BINDING } else { wgpu::TextureUsages::empty() };
+        BackgroundTextures {
+            color: make("background colour", COLOR_FORMAT, self.samples, sampled),
+            depth: make("background depth", DEPTH_FORMAT, self.samples, wgpu::TextureUsages::empty()),
+            resolved: shader_resolve
+                .then(|| make("background resolved", COLOR_FORMAT, 1, wgpu::TextureUsages::empty())),
+        }
+    }
+
+    /// Record the copy of a background's resolved image into the resolved
+    /// texture (the second pass then resolves what was drawn over it).
+    pub fn copy_resolved_background(&self, encoder: &mut wgpu::CommandEncoder, src: &wgpu::Texture) {
+        let whole = |texture| wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        };
+        let size = wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 };
+        encoder.copy_texture_to_texture(whole(src), whole(&self.resolved), size);
     }
 
     /// Record copies of a background (from [`Target::background_textures`])
@@ -119,6 +188,9 @@ impl Target {
         let load = clear.map_or(wgpu::LoadOp::Load, wgpu::LoadOp::Clear);
         let ops = wgpu::Operations { load, store: wgpu::StoreOp::Store };
         match self.msaa.as_ref().map(|(_, v)| v) {
+            Some(msaa) if self.resolve_source.is_some() => {
+                wgpu::RenderPassColorAttachment { view: msaa, depth_slice: None, resolve_target: None, ops }
+            }
             Some(msaa) => wgpu::RenderPassColorAttachment {
                 view: msaa,
                 depth_slice: None,
@@ -134,8 +206,8 @@ impl Target {
         }
     }
 
-    /// The colour attachment of a pass over the finished (resolved) image,
-    /// such as the HUD's: loads it, single-sample, no depth.
+    /// The colour attachment of a pass over the resolved image, such as the
+    /// shader resolve's and the HUD's: loads it, single-sample, no depth.
     pub fn overlay_attachment(&self) -> wgpu::RenderPassColorAttachment<'_> {
         wgpu::RenderPassColorAttachment {
             view: &self.resolved_view,

@@ -1,0 +1,105 @@
+//! The MSAA resolve as a draw: the mean of each pixel's four samples,
+//! written only inside given screen rectangles.
+//!
+//! The render pass's own resolve (a blit in the software rasterisers)
+//! resolves the whole image every frame, ~8 ms of CPU at 1280×720. Over a
+//! cached background ([`super::background`]) only the rectangles where
+//! something was drawn can differ from the background's own resolved image,
+//! so a frame copies that image and resolves those rectangles alone
+//! ([`super::background::drawn_rects`]). Backgrounds are resolved by the
+//! same shader, so the seams cannot show: outside the rectangles the
+//! samples are the background's, and so is their mean.
+//!
+//! Not on wgpu's GL backend, whose multisampled targets misbehave once
+//! they are anything but render attachments (render/mod.rs): there the
+//! pass resolves.
+
+use super::background::Rect;
+use super::target::COLOR_FORMAT;
+
+/// Samples per pixel the shader averages (`shaders/resolve.wgsl`).
+pub const SAMPLES: u32 = 4;
+
+/// The resolve pipeline and its bind group layout (one multisampled colour
+/// texture).
+#[derive(Debug)]
+pub struct Resolver {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+impl Resolver {
+    /// Compile the shader and build the pipeline (single-sample target,
+    /// no depth, no blending).
+    pub fn new(device: &wgpu::Device) -> Self {
+        let shader = device.create_shader_module(wgpu::include_wgsl!("../../shaders/resolve.wgsl"));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("resolve layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: true,
+                },
+                count: None,
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("resolve pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("resolve"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_full"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_resolve"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        Self { pipeline, layout }
+    }
+
+    /// A bind group reading `msaa`, a [`SAMPLES`]-sample colour texture
+    /// with `TEXTURE_BINDING` usage.
+    pub fn bind(&self, device: &wgpu::Device, msaa: &wgpu::Texture) -> wgpu::BindGroup {
+        let view = msaa.create_view(&Default::default());
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("resolve source"),
+            layout: &self.layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&view) }],
+        })
+    }
+
+    /// Record the resolve of `source` (from [`Resolver::bind`]) into the
+    /// pass's single-sample target of `size` pixels, inside `rects` only;
+    /// leaves the scissor at the whole target.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, source: &wgpu::BindGroup, rects: &[Rect], size: [u32; 2]) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, source, &[]);
+        for r in rects {
+            pass.set_scissor_rect(r[0], r[1], r[2], r[3]);
+            pass.draw(0..3, 0..1);
+        }
+        pass.set_scissor_rect(0, 0, size[0], size[1]);
+    }
+}
