@@ -248,6 +248,78 @@ fn a_reused_renderer_draws_a_frame_the_same_after_another() {
     assert!(first == again, "the renderer's history changed the frame");
 }
 
+/// Frames read back get their HUD painted on the CPU, frames shown in the
+/// viewer on the GPU (`safecell::render::hud`): the two must agree.
+#[test]
+fn the_hud_painted_on_the_cpu_matches_the_gpu_s() {
+    let scenario = scenario_for(&TEST3_ISO);
+    let mut world = World::from_scenario(&scenario).unwrap();
+    for _ in 0..5000 {
+        world.step();
+    }
+    let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
+    let camera = scenario.render.camera("iso").unwrap();
+    let frame = world.frame();
+    let text = HudText {
+        title: scenario.name.clone(),
+        time: frame.time,
+        state: "avoid",
+        avoiding: true,
+        d_min: 0.61,
+        d0: 1.0,
+        f_rep: 0.25,
+        ssm: Some((0.4, 0.21)),
+        cycles: Some(3),
+        camera: "iso".into(),
+    };
+    let overlays = OverlayState::default();
+    let (mut cpu, mut bare) = (Vec::new(), Vec::new());
+    renderer.render(&frame, &overlays, &camera, Some(&text), &mut cpu).unwrap();
+    renderer.render(&frame, &overlays, &camera, None, &mut bare).unwrap();
+    let device = &renderer.gpu().device;
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d { width: WIDTH, height: HEIGHT, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    renderer.render_to_texture(&frame, &overlays, &camera, Some(&text), &texture).unwrap();
+    let gpu = read_texture(renderer.gpu(), &texture);
+    let changed = cpu.chunks(4).zip(bare.chunks(4)).filter(|(a, b)| a != b).count();
+    assert!(changed > 3000, "the HUD changed only {changed} pixels");
+    let tolerance = Tolerance { per_pixel: 8, max_fraction: 0.001 };
+    let report = compare(&gpu, &cpu, &tolerance).expect("same size");
+    assert!(report.passes(&tolerance), "CPU and GPU HUDs differ: {report:?}");
+}
+
+fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<u8> {
+    let (w, h) = (texture.width(), texture.height());
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: u64::from(w * h * 4),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 4), rows_per_image: Some(h) },
+        },
+        texture.size(),
+    );
+    gpu.queue.submit([encoder.finish()]);
+    buffer.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("map"));
+    gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("poll");
+    buffer.slice(..).get_mapped_range().expect("mapped").to_vec()
+}
+
 /// A run reuses each camera's background between frames
 /// (`safecell::render::background`); every frame must still equal the one
 /// drawn from scratch, sample for sample, while the robot, the co-worker,

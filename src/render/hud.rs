@@ -1,7 +1,14 @@
-//! The text HUD, drawn with egui in a pass of its own over the resolved
-//! (single-sample) image, after the scene: egui anti-aliases its shapes and
-//! glyphs itself, and at 4× MSAA the software rasteriser blended every
-//! glyph four times over.
+//! The text HUD, laid out and tessellated by egui after the scene, over the
+//! resolved (single-sample) image: egui anti-aliases its shapes and glyphs
+//! itself, and at 4× MSAA the software rasteriser blended every glyph four
+//! times over.
+//!
+//! Frames read back get it painted on the CPU ([`Hud::paint_pixels`],
+//! with `dream-soft-render`): on a software GPU its pass cost ~5 ms of CPU
+//! a 720p frame (a large shader for a few thousand small triangles), on the
+//! CPU it is a fraction of a millisecond. Frames shown in the viewer's
+//! window stay on the GPU ([`Hud::upload`], [`Hud::paint`], egui-wgpu):
+//! the two agree to a level or so where glyph edges fall between pixels.
 //!
 //! It shows:
 //! scenario name, time, task state, d_min, the ISO/TS 15066 protective
@@ -12,6 +19,11 @@
 //! is painted at an explicit anchor, and the one-off invisible "sizing"
 //! pass egui makes for a new area is spent at construction.
 
+use std::collections::HashMap;
+
+use dream_soft_render as soft;
+
+use super::RenderError;
 use super::target::COLOR_FORMAT;
 
 /// What the HUD shows.
@@ -40,10 +52,20 @@ pub struct HudText {
     pub camera: String,
 }
 
-/// egui context and renderer for offscreen HUDs.
+/// egui context and renderers for offscreen HUDs.
 pub struct Hud {
     ctx: egui::Context,
     renderer: egui_wgpu::Renderer,
+    cpu: Cpu,
+}
+
+/// The CPU painter: its renderer, egui's textures in it, and a texture
+/// holding the image under the region being painted.
+struct Cpu {
+    renderer: soft::SoftwareRenderer,
+    textures: HashMap<egui::TextureId, soft::TextureId>,
+    backdrop: Option<(soft::TextureId, [usize; 2])>,
+    vertices: Vec<soft::Vertex>,
 }
 
 impl std::fmt::Debug for Hud {
@@ -52,7 +74,7 @@ impl std::fmt::Debug for Hud {
     }
 }
 
-/// A HUD tessellated and uploaded, ready to paint.
+/// A HUD laid out and tessellated, ready to paint.
 pub struct PreparedHud {
     jobs: Vec<egui::ClippedPrimitive>,
     screen: egui_wgpu::ScreenDescriptor,
@@ -65,10 +87,15 @@ impl std::fmt::Debug for PreparedHud {
     }
 }
 
+fn soft_error(e: soft::Error) -> RenderError {
+    RenderError::Gpu(format!("painting the HUD: {e}"))
+}
+
 impl Hud {
     /// A HUD renderer for a single-sample pass without depth over the
-    /// resolved image ([`super::target::Target::overlay_attachment`]).
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, size: [u32; 2]) -> Self {
+    /// resolved image ([`super::target::Target::overlay_attachment`]), and
+    /// for painting into read-back pixels.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, size: [u32; 2]) -> Result<Self, RenderError> {
         let renderer = egui_wgpu::Renderer::new(
             device,
             COLOR_FORMAT,
@@ -83,7 +110,13 @@ impl Hud {
         ctx.set_visuals(egui::Visuals::dark());
         // No animations: a frame must depend on its state only.
         ctx.all_styles_mut(|s| s.animation_time = 0.0);
-        let mut hud = Self { ctx, renderer };
+        let cpu = Cpu {
+            renderer: soft::SoftwareRenderer::default(),
+            textures: HashMap::new(),
+            backdrop: None,
+            vertices: Vec::new(),
+        };
+        let mut hud = Self { ctx, renderer, cpu };
         let warm_up = HudText {
             title: String::new(),
             time: 0.0,
@@ -96,12 +129,9 @@ impl Hud {
             cycles: None,
             camera: String::new(),
         };
-        let mut output = hud.run(&warm_up, size);
-        let free = hud.apply_textures(device, queue, &mut output.textures_delta);
-        for id in &free {
-            hud.renderer.free_texture(id);
-        }
-        hud
+        let prepared = hud.prepare(device, queue, size, &warm_up)?;
+        hud.release(prepared)?;
+        Ok(hud)
     }
 
     fn pixels_per_point(size: [u32; 2]) -> f32 {
@@ -122,54 +152,206 @@ impl Hud {
         self.ctx.run_pass(input, |ctx| panel(ctx, text))
     }
 
-    /// Upload the texture updates and hand back the ids to free after
-    /// painting (the delta is left empty, as egui requires).
+    /// Apply the texture updates to both painters and hand back the ids to
+    /// free after painting (the delta is left empty, as egui requires).
     fn apply_textures(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         delta: &mut egui::TexturesDelta,
-    ) -> Vec<egui::TextureId> {
+    ) -> Result<Vec<egui::TextureId>, RenderError> {
         for (id, deltas) in std::mem::take(&mut delta.set) {
             for d in &deltas {
                 self.renderer.update_texture(device, queue, id, d);
+                let egui::ImageData::Color(image) = &d.image;
+                let [w, h] = image.size;
+                let bytes: &[u8] = bytemuck::cast_slice(&image.pixels);
+                let cpu = &mut self.cpu;
+                match (d.pos, cpu.textures.get(&id)) {
+                    (Some([x, y]), Some(&t)) => {
+                        cpu.renderer.update_texture(t, x, y, w, h, bytes).map_err(soft_error)?;
+                    }
+                    _ => {
+                        if let Some(old) = cpu.textures.remove(&id) {
+                            cpu.renderer.free_texture(old).map_err(soft_error)?;
+                        }
+                        let t = cpu.renderer.create_texture(w, h, bytes).map_err(soft_error)?;
+                        cpu.textures.insert(id, t);
+                    }
+                }
             }
         }
-        std::mem::take(&mut delta.free).into_iter().collect()
+        Ok(std::mem::take(&mut delta.free).into_iter().collect())
     }
 
-    /// Lay out, tessellate and upload the HUD (before the pass begins).
+    /// Lay out and tessellate the HUD, and apply egui's texture updates.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
         size: [u32; 2],
         text: &HudText,
-    ) -> PreparedHud {
+    ) -> Result<PreparedHud, RenderError> {
         let mut output = self.run(text, size);
-        let free = self.apply_textures(device, queue, &mut output.textures_delta);
+        let free = self.apply_textures(device, queue, &mut output.textures_delta)?;
         let jobs = self.ctx.tessellate(std::mem::take(&mut output.shapes), output.pixels_per_point);
         let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: size, pixels_per_point: output.pixels_per_point };
-        let extra = self.renderer.update_buffers(device, queue, encoder, &jobs, &screen);
+        Ok(PreparedHud { jobs, screen, free })
+    }
+
+    /// Upload a prepared HUD's buffers for [`Hud::paint`] (before the pass
+    /// begins).
+    pub fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        prepared: &PreparedHud,
+    ) {
+        let extra = self.renderer.update_buffers(device, queue, encoder, &prepared.jobs, &prepared.screen);
         if !extra.is_empty() {
             queue.submit(extra);
         }
-        PreparedHud { jobs, screen, free }
     }
 
-    /// Paint a prepared HUD into the current pass, then release textures
-    /// egui no longer needs.
+    /// Paint a prepared and uploaded HUD into the current pass.
     pub fn paint(&mut self, pass: &mut wgpu::RenderPass<'static>, prepared: &PreparedHud) {
         self.renderer.render(pass, &prepared.jobs, &prepared.screen);
     }
 
-    /// Free what egui released (after the pass has ended).
-    pub fn release(&mut self, prepared: PreparedHud) {
+    /// Paint a prepared HUD over `pixels`: tightly packed sRGB RGBA8 rows of
+    /// the size it was prepared for, opaque. Each region egui draws in is
+    /// handed to the CPU rasteriser with the image under it, painted
+    /// (premultiplied source-over, as on the GPU) and copied back.
+    pub fn paint_pixels(&mut self, prepared: &PreparedHud, pixels: &mut [u8]) -> Result<(), RenderError> {
+        let [width, height] = prepared.screen.size_in_pixels;
+        let (w, h) = (width as usize, height as usize);
+        if pixels.len() != w * h * 4 {
+            return Err(RenderError::Gpu(format!(
+                "painting the HUD: {} bytes for a {width}×{height} image",
+                pixels.len()
+            )));
+        }
+        let ppp = prepared.screen.pixels_per_point;
+        let meshes: Vec<(&egui::Mesh, [u32; 4])> = prepared
+            .jobs
+            .iter()
+            .filter_map(|job| match &job.primitive {
+                egui::epaint::Primitive::Mesh(mesh) => {
+                    Some((mesh, mesh_bounds(mesh, job.clip_rect, ppp, prepared.screen.size_in_pixels)?))
+                }
+                egui::epaint::Primitive::Callback(_) => None,
+            })
+            .collect();
+        for region in regions(meshes.iter().map(|(_, b)| *b).collect()) {
+            let [x0, y0, x1, y1] = region.map(|v| v as usize);
+            let (rw, rh) = (x1 - x0, y1 - y0);
+            let mut under = Vec::with_capacity(rw * rh * 4);
+            for row in y0..y1 {
+                under.extend_from_slice(&pixels[(row * w + x0) * 4..(row * w + x1) * 4]);
+            }
+            let cpu = &mut self.cpu;
+            let backdrop = match cpu.backdrop {
+                Some((t, s)) if s == [rw, rh] => {
+                    cpu.renderer.update_texture(t, 0, 0, rw, rh, &under).map_err(soft_error)?;
+                    t
+                }
+                other => {
+                    if let Some((t, _)) = other {
+                        cpu.renderer.free_texture(t).map_err(soft_error)?;
+                    }
+                    let t = cpu.renderer.create_texture(rw, rh, &under).map_err(soft_error)?;
+                    cpu.backdrop = Some((t, [rw, rh]));
+                    t
+                }
+            };
+            let mut frame = cpu.renderer.begin_frame(rw, rh).map_err(soft_error)?;
+            let all = soft::ClipRect::new(0, 0, rw as u32, rh as u32);
+            let whole = soft::Rect::from_min_max([0.0, 0.0], [rw as f32, rh as f32]);
+            frame.textured_rect(whole, soft::Rect::FULL_UV, backdrop, soft::Color::WHITE, all).map_err(soft_error)?;
+            for (mesh, b) in meshes.iter().filter(|(_, b)| inside(b, &region)) {
+                let Some(&texture) = cpu.textures.get(&mesh.texture_id) else {
+                    return Err(RenderError::Gpu(format!("painting the HUD: no texture {:?}", mesh.texture_id)));
+                };
+                cpu.vertices.clear();
+                cpu.vertices.extend(mesh.vertices.iter().map(|v| {
+                    let [r, g, b, a] = v.color.to_array();
+                    soft::Vertex::new(
+                        [v.pos.x * ppp - x0 as f32, v.pos.y * ppp - y0 as f32],
+                        [v.uv.x, v.uv.y],
+                        soft::Color::from_rgba_premultiplied(r, g, b, a),
+                    )
+                }));
+                let clip = soft::ClipRect::new(b[0] - region[0], b[1] - region[1], b[2] - region[0], b[3] - region[1]);
+                frame
+                    .mesh(soft::Mesh { vertices: &cpu.vertices, indices: &mesh.indices, texture: Some(texture) }, clip)
+                    .map_err(soft_error)?;
+            }
+            let painted = &frame.surface().pixels;
+            for (k, row) in (y0..y1).enumerate() {
+                pixels[(row * w + x0) * 4..(row * w + x1) * 4].copy_from_slice(&painted[k * rw * 4..(k + 1) * rw * 4]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Free what egui released (after painting; on the GPU, after the pass
+    /// has ended).
+    pub fn release(&mut self, prepared: PreparedHud) -> Result<(), RenderError> {
         for id in &prepared.free {
             self.renderer.free_texture(id);
+            if let Some(t) = self.cpu.textures.remove(id) {
+                self.cpu.renderer.free_texture(t).map_err(soft_error)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The pixel rectangle (x0, y0, x1, y1) a mesh can touch: its vertices'
+/// bounds within its clip rectangle (rounded as egui-wgpu rounds scissors)
+/// and the image; `None` when empty.
+fn mesh_bounds(mesh: &egui::Mesh, clip: egui::Rect, ppp: f32, size: [u32; 2]) -> Option<[u32; 4]> {
+    let (mut lo, mut hi) = (egui::pos2(f32::INFINITY, f32::INFINITY), egui::pos2(f32::NEG_INFINITY, f32::NEG_INFINITY));
+    for v in &mesh.vertices {
+        lo = lo.min(v.pos);
+        hi = hi.max(v.pos);
+    }
+    let px = |v: f32, max: u32| ((v * ppp).round().max(0.0) as u32).min(max);
+    let clip = [px(clip.min.x, size[0]), px(clip.min.y, size[1]), px(clip.max.x, size[0]), px(clip.max.y, size[1])];
+    let floor = |v: f32, max: u32| ((v * ppp).floor().max(0.0) as u32).min(max);
+    let ceil = |v: f32, max: u32| ((v * ppp).ceil().max(0.0) as u32 + 1).min(max);
+    let b = [
+        floor(lo.x, size[0]).max(clip[0]),
+        floor(lo.y, size[1]).max(clip[1]),
+        ceil(hi.x, size[0]).min(clip[2]),
+        ceil(hi.y, size[1]).min(clip[3]),
+    ];
+    (b[0] < b[2] && b[1] < b[3]).then_some(b)
+}
+
+fn inside(b: &[u32; 4], region: &[u32; 4]) -> bool {
+    b[0] >= region[0] && b[1] >= region[1] && b[2] <= region[2] && b[3] <= region[3]
+}
+
+/// Disjoint rectangles covering `bounds`: overlapping ones merged.
+fn regions(mut rects: Vec<[u32; 4]>) -> Vec<[u32; 4]> {
+    let overlap = |a: &[u32; 4], b: &[u32; 4]| a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+    let mut merged = true;
+    while merged {
+        merged = false;
+        'outer: for i in 0..rects.len() {
+            for j in i + 1..rects.len() {
+                if overlap(&rects[i], &rects[j]) {
+                    let (a, b) = (rects[i], rects.swap_remove(j));
+                    rects[i] = [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])];
+                    merged = true;
+                    break 'outer;
+                }
+            }
         }
     }
+    rects
 }
 
 fn panel(ctx: &egui::Context, t: &HudText) {
@@ -228,4 +410,38 @@ fn panel(ctx: &egui::Context, t: &HudText) {
         egui::Color32::from_rgba_unmultiplied(18, 22, 28, 150),
     );
     painter.galley(rect.min, galley, grey);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overlapping_regions_merge_and_apart_ones_stay() {
+        let panel = [10, 10, 200, 120];
+        let glyph = [20, 20, 30, 34];
+        let label = [1100, 690, 1270, 712];
+        let mut r = regions(vec![panel, glyph, label]);
+        r.sort();
+        assert_eq!(r, vec![panel, label]);
+        // Touching edges (half-open) do not overlap.
+        assert_eq!(regions(vec![[0, 0, 10, 10], [10, 0, 20, 10]]).len(), 2);
+        assert_eq!(regions(vec![[0, 0, 10, 10], [5, 5, 20, 20], [18, 18, 30, 30]]), vec![[0, 0, 30, 30]]);
+    }
+
+    #[test]
+    fn a_mesh_touches_its_vertices_pixels_within_its_clip_and_the_image() {
+        let mut mesh = egui::Mesh::default();
+        mesh.colored_vertex(egui::pos2(10.2, 5.0), egui::Color32::WHITE);
+        mesh.colored_vertex(egui::pos2(40.7, 25.5), egui::Color32::WHITE);
+        let everywhere = egui::Rect::EVERYTHING;
+        assert_eq!(mesh_bounds(&mesh, everywhere, 1.0, [100, 100]), Some([10, 5, 42, 27]));
+        // Points → pixels.
+        assert_eq!(mesh_bounds(&mesh, everywhere, 2.0, [100, 100]), Some([20, 10, 83, 52]));
+        let clip = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(20.0, 20.0));
+        assert_eq!(mesh_bounds(&mesh, clip, 1.0, [100, 100]), Some([10, 5, 20, 20]));
+        assert_eq!(mesh_bounds(&mesh, everywhere, 1.0, [30, 15]), Some([10, 5, 30, 15]));
+        let away = egui::Rect::from_min_max(egui::pos2(60.0, 60.0), egui::pos2(70.0, 70.0));
+        assert_eq!(mesh_bounds(&mesh, away, 1.0, [100, 100]), None);
+    }
 }

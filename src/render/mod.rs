@@ -167,7 +167,10 @@ impl Renderer {
         let target = Target::new(device, settings.width, settings.height, settings.msaa, cacheable, resolver.as_ref());
         let pipelines = Pipelines::new(device, settings.msaa);
         let meshes = MeshLibrary::new(device, meshes);
-        let hud = settings.overlays.hud.then(|| hud::Hud::new(device, &gpu.queue, [settings.width, settings.height]));
+        let hud = match settings.overlays.hud {
+            true => Some(hud::Hud::new(device, &gpu.queue, [settings.width, settings.height])?),
+            false => None,
+        };
         let instance_capacity = 1024;
         let instances = Self::instance_buffer(device, instance_capacity);
         let shell_vertices = device.create_buffer(&wgpu::BufferDescriptor {
@@ -513,10 +516,16 @@ impl Renderer {
             }
             None => Vec::new(),
         };
+        // The HUD: painted on the CPU into read-back pixels, on the GPU into
+        // a texture (hud.rs).
         let hud_prepared = match (self.hud.as_mut(), hud) {
-            (Some(h), Some(text)) => Some(h.prepare(device, queue, &mut encoder, size, text)),
+            (Some(h), Some(text)) => Some(h.prepare(device, queue, size, text)?),
             _ => None,
         };
+        let hud_on_gpu = matches!(dest, Dest::Texture(_));
+        if let (Some(h), Some(p), true) = (self.hud.as_mut(), hud_prepared.as_ref(), hud_on_gpu) {
+            h.upload(device, queue, &mut encoder, p);
+        }
         {
             let fresh = background.is_none();
             let mut pass = encoder
@@ -583,7 +592,7 @@ impl Renderer {
             }
             _ => None,
         };
-        if resolve.is_some() || hud_prepared.is_some() {
+        if resolve.is_some() || (hud_on_gpu && hud_prepared.is_some()) {
             let mut pass = encoder
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("resolve and hud"),
@@ -597,26 +606,29 @@ impl Renderer {
             if let Some((resolver, source, resolve_rects)) = &resolve {
                 resolver.draw(&mut pass, source, resolve_rects, size);
             }
-            if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
+            if let (Some(h), Some(p), true) = (self.hud.as_mut(), hud_prepared.as_ref(), hud_on_gpu) {
                 h.paint(&mut pass, p);
             }
         }
         if let Some(t) = built {
             self.backgrounds.insert(Background { key, color: t.color, depth: t.depth, resolved: t.resolved });
         }
-        if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared) {
-            h.release(p);
-        }
         match dest {
             Dest::Pixels(out) => {
                 self.target.copy_out(&mut encoder);
                 queue.submit([encoder.finish()]);
                 self.target.read(device, out)?;
+                if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
+                    h.paint_pixels(p, out)?;
+                }
             }
             Dest::Texture(texture) => {
                 self.target.copy_to(&mut encoder, texture);
                 queue.submit([encoder.finish()]);
             }
+        }
+        if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared) {
+            h.release(p)?;
         }
         match self.gpu.take_error() {
             Some(e) => Err(RenderError::Gpu(e)),
