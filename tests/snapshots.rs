@@ -297,6 +297,41 @@ fn the_hud_painted_on_the_cpu_matches_the_gpu_s() {
     assert!(report.passes(&tolerance), "CPU and GPU HUDs differ: {report:?}");
 }
 
+/// A HUD beyond the CPU rasteriser's budgets (a large image) is painted on
+/// the GPU instead of failing the frame.
+#[test]
+fn a_large_image_still_gets_its_hud() {
+    let scenario = Scenario::load(
+        &root().join("scenarios/test3.toml"),
+        &["render.width=1920".to_string(), "render.height=1080".to_string()],
+    )
+    .unwrap();
+    let world = World::from_scenario(&scenario).unwrap();
+    let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
+    let camera = scenario.render.camera("iso").unwrap();
+    let frame = world.frame();
+    let text = HudText {
+        title: scenario.name.clone(),
+        time: 0.0,
+        state: "home",
+        avoiding: false,
+        d_min: 1.5,
+        d0: 1.0,
+        f_rep: 0.0,
+        ssm: None,
+        cycles: Some(0),
+        camera: "iso".into(),
+    };
+    let (mut with, mut without) = (Vec::new(), Vec::new());
+    renderer
+        .render(&frame, &OverlayState::default(), &camera, Some(&text), &mut with)
+        .unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(&frame, &OverlayState::default(), &camera, None, &mut without).unwrap();
+    let changed = with.chunks(4).zip(without.chunks(4)).filter(|(a, b)| a != b).count();
+    assert!(changed > 20_000, "the HUD changed only {changed} pixels");
+}
+
 fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<u8> {
     let (w, h) = (texture.width(), texture.height());
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {

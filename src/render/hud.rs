@@ -7,8 +7,10 @@
 //! with `dream-soft-render`): on a software GPU its pass cost ~5 ms of CPU
 //! a 720p frame (a large shader for a few thousand small triangles), on the
 //! CPU it is a fraction of a millisecond. Frames shown in the viewer's
-//! window stay on the GPU ([`Hud::upload`], [`Hud::paint`], egui-wgpu):
-//! the two agree to a level or so where glyph edges fall between pixels.
+//! window stay on the GPU ([`Hud::upload`], [`Hud::paint`], egui-wgpu), and
+//! so do HUDs too large for the CPU rasteriser's budgets (images taller
+//! than ~900 px, whose regions and font atlas outgrow its limits): the two
+//! painters agree (tests/snapshots.rs).
 //!
 //! It shows:
 //! scenario name, time, task state, d_min, the ISO/TS 15066 protective
@@ -63,9 +65,28 @@ pub struct Hud {
 /// holding the image under the region being painted.
 struct Cpu {
     renderer: soft::SoftwareRenderer,
-    textures: HashMap<egui::TextureId, soft::TextureId>,
+    /// egui's textures in it, with their sizes in bytes.
+    textures: HashMap<egui::TextureId, (soft::TextureId, usize)>,
     backdrop: Option<(soft::TextureId, [usize; 2])>,
     vertices: Vec<soft::Vertex>,
+    /// False once a texture did not fit its budget: from then on the HUD
+    /// is painted on the GPU.
+    usable: bool,
+}
+
+impl Cpu {
+    /// Whether a HUD whose meshes touch `regions` can be painted here: each
+    /// region within the rasteriser's surface limit, and egui's textures
+    /// plus the largest region's backdrop within its texture budget (large
+    /// images, whose fonts fill a large atlas, go to the GPU).
+    fn fits(&self, regions: &[[u32; 4]]) -> bool {
+        let pixels = |r: &[u32; 4]| (r[2] - r[0]) as usize * (r[3] - r[1]) as usize;
+        let textures: usize = self.textures.values().map(|(_, bytes)| bytes).sum();
+        let backdrop = regions.iter().map(pixels).max().unwrap_or(0) * 4;
+        self.usable
+            && regions.iter().all(|r| pixels(r) <= soft::MAX_SURFACE_PIXELS)
+            && textures + backdrop <= soft::MAX_TEXTURE_BYTES
+    }
 }
 
 impl std::fmt::Debug for Hud {
@@ -79,6 +100,16 @@ pub struct PreparedHud {
     jobs: Vec<egui::ClippedPrimitive>,
     screen: egui_wgpu::ScreenDescriptor,
     free: Vec<egui::TextureId>,
+    /// Whether the CPU can paint it ([`PreparedHud::on_cpu`]).
+    on_cpu: bool,
+}
+
+impl PreparedHud {
+    /// Whether [`Hud::paint_pixels`] can paint this HUD; otherwise it must
+    /// go through [`Hud::upload`] and [`Hud::paint`].
+    pub fn on_cpu(&self) -> bool {
+        self.on_cpu
+    }
 }
 
 impl std::fmt::Debug for PreparedHud {
@@ -115,6 +146,7 @@ impl Hud {
             textures: HashMap::new(),
             backdrop: None,
             vertices: Vec::new(),
+            usable: true,
         };
         let mut hud = Self { ctx, renderer, cpu };
         let warm_up = HudText {
@@ -167,17 +199,24 @@ impl Hud {
                 let [w, h] = image.size;
                 let bytes: &[u8] = bytemuck::cast_slice(&image.pixels);
                 let cpu = &mut self.cpu;
-                match (d.pos, cpu.textures.get(&id)) {
-                    (Some([x, y]), Some(&t)) => {
-                        cpu.renderer.update_texture(t, x, y, w, h, bytes).map_err(soft_error)?;
-                    }
+                if !cpu.usable {
+                    continue;
+                }
+                let done = match (d.pos, cpu.textures.get(&id)) {
+                    (Some([x, y]), Some(&(t, _))) => cpu.renderer.update_texture(t, x, y, w, h, bytes),
                     _ => {
-                        if let Some(old) = cpu.textures.remove(&id) {
+                        if let Some((old, _)) = cpu.textures.remove(&id) {
                             cpu.renderer.free_texture(old).map_err(soft_error)?;
                         }
-                        let t = cpu.renderer.create_texture(w, h, bytes).map_err(soft_error)?;
-                        cpu.textures.insert(id, t);
+                        cpu.renderer.create_texture(w, h, bytes).map(|t| {
+                            cpu.textures.insert(id, (t, w * h * 4));
+                        })
                     }
+                };
+                // Over the CPU rasteriser's budget (a large image's font
+                // atlas): the GPU paints from now on.
+                if done.is_err() {
+                    cpu.usable = false;
                 }
             }
         }
@@ -196,7 +235,15 @@ impl Hud {
         let free = self.apply_textures(device, queue, &mut output.textures_delta)?;
         let jobs = self.ctx.tessellate(std::mem::take(&mut output.shapes), output.pixels_per_point);
         let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: size, pixels_per_point: output.pixels_per_point };
-        Ok(PreparedHud { jobs, screen, free })
+        let bounds = jobs
+            .iter()
+            .filter_map(|job| match &job.primitive {
+                egui::epaint::Primitive::Mesh(mesh) => mesh_bounds(mesh, job.clip_rect, screen.pixels_per_point, size),
+                egui::epaint::Primitive::Callback(_) => None,
+            })
+            .collect();
+        let on_cpu = self.cpu.fits(&regions(bounds));
+        Ok(PreparedHud { jobs, screen, free, on_cpu })
     }
 
     /// Upload a prepared HUD's buffers for [`Hud::paint`] (before the pass
@@ -270,7 +317,7 @@ impl Hud {
             let whole = soft::Rect::from_min_max([0.0, 0.0], [rw as f32, rh as f32]);
             frame.textured_rect(whole, soft::Rect::FULL_UV, backdrop, soft::Color::WHITE, all).map_err(soft_error)?;
             for (mesh, b) in meshes.iter().filter(|(_, b)| inside(b, &region)) {
-                let Some(&texture) = cpu.textures.get(&mesh.texture_id) else {
+                let Some(&(texture, _)) = cpu.textures.get(&mesh.texture_id) else {
                     return Err(RenderError::Gpu(format!("painting the HUD: no texture {:?}", mesh.texture_id)));
                 };
                 cpu.vertices.clear();
@@ -300,7 +347,7 @@ impl Hud {
     pub fn release(&mut self, prepared: PreparedHud) -> Result<(), RenderError> {
         for id in &prepared.free {
             self.renderer.free_texture(id);
-            if let Some(t) = self.cpu.textures.remove(id) {
+            if let Some((t, _)) = self.cpu.textures.remove(id) {
                 self.cpu.renderer.free_texture(t).map_err(soft_error)?;
             }
         }

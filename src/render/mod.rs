@@ -522,7 +522,7 @@ impl Renderer {
             (Some(h), Some(text)) => Some(h.prepare(device, queue, size, text)?),
             _ => None,
         };
-        let hud_on_gpu = matches!(dest, Dest::Texture(_));
+        let hud_on_gpu = matches!(dest, Dest::Texture(_)) || hud_prepared.as_ref().is_some_and(|p| !p.on_cpu());
         if let (Some(h), Some(p), true) = (self.hud.as_mut(), hud_prepared.as_ref(), hud_on_gpu) {
             h.upload(device, queue, &mut encoder, p);
         }
@@ -618,7 +618,7 @@ impl Renderer {
                 self.target.copy_out(&mut encoder);
                 queue.submit([encoder.finish()]);
                 self.target.read(device, out)?;
-                if let (Some(h), Some(p)) = (self.hud.as_mut(), hud_prepared.as_ref()) {
+                if let (Some(h), Some(p), false) = (self.hud.as_mut(), hud_prepared.as_ref(), hud_on_gpu) {
                     h.paint_pixels(p, out)?;
                 }
             }
