@@ -118,6 +118,23 @@ fn render(shot: &Shot, change: Change) -> Vec<u8> {
     pixels
 }
 
+/// A HUD for `scenario` at time `t` in `state`, d_min `d` (m), seen from
+/// `camera`.
+fn hud_text(scenario: &Scenario, t: f64, state: &'static str, d: f64, camera: &str) -> HudText {
+    HudText {
+        title: scenario.name.clone(),
+        time: t,
+        state,
+        avoiding: state == "avoid",
+        d_min: d,
+        d0: 1.0,
+        f_rep: if d < 1.0 { 0.25 } else { 0.0 },
+        ssm: Some((0.4, d - 0.4)),
+        cycles: Some(1),
+        camera: camera.into(),
+    }
+}
+
 fn failures_dir() -> PathBuf {
     let d = root().join("out/snapshots");
     std::fs::create_dir_all(&d).expect("out/snapshots");
@@ -219,18 +236,7 @@ fn a_reused_renderer_draws_a_frame_the_same_after_another() {
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
     let camera = scenario.render.camera("iso").unwrap();
     let top = scenario.render.camera("top").unwrap();
-    let text = |t: f64, camera: &str, d: f64| HudText {
-        title: scenario.name.clone(),
-        time: t,
-        state: "to_goal",
-        avoiding: false,
-        d_min: d,
-        d0: 1.0,
-        f_rep: 0.0,
-        ssm: Some((0.4, d - 0.4)),
-        cycles: Some(1),
-        camera: camera.into(),
-    };
+    let text = |t: f64, camera: &str, d: f64| hud_text(&scenario, t, "to_goal", d, camera);
     for _ in 0..5000 {
         world.step();
     }
@@ -261,18 +267,7 @@ fn the_hud_painted_on_the_cpu_matches_the_gpu_s() {
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
     let camera = scenario.render.camera("iso").unwrap();
     let frame = world.frame();
-    let text = HudText {
-        title: scenario.name.clone(),
-        time: frame.time,
-        state: "avoid",
-        avoiding: true,
-        d_min: 0.61,
-        d0: 1.0,
-        f_rep: 0.25,
-        ssm: Some((0.4, 0.21)),
-        cycles: Some(3),
-        camera: "iso".into(),
-    };
+    let text = hud_text(&scenario, frame.time, "avoid", 0.61, "iso");
     let overlays = OverlayState::default();
     let (mut cpu, mut bare) = (Vec::new(), Vec::new());
     renderer.render(&frame, &overlays, &camera, Some(&text), &mut cpu).unwrap();
@@ -311,18 +306,7 @@ fn a_large_image_still_gets_its_hud() {
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
     let camera = scenario.render.camera("iso").unwrap();
     let frame = world.frame();
-    let text = HudText {
-        title: scenario.name.clone(),
-        time: 0.0,
-        state: "home",
-        avoiding: false,
-        d_min: 1.5,
-        d0: 1.0,
-        f_rep: 0.0,
-        ssm: None,
-        cycles: Some(0),
-        camera: "iso".into(),
-    };
+    let text = hud_text(&scenario, 0.0, "home", 1.5, "iso");
     let (mut with, mut without) = (Vec::new(), Vec::new());
     renderer
         .render(&frame, &OverlayState::default(), &camera, Some(&text), &mut with)

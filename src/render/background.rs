@@ -33,6 +33,7 @@ use glam::{Mat4, Vec3, Vec4Swizzles};
 use super::Camera;
 use super::mesh::{MeshId, Vertex};
 use super::scene::{InstanceRaw, Pass};
+use super::target::BackgroundTextures;
 
 /// Cameras whose backgrounds are kept (a run with more cameras than this
 /// draws the extra ones from scratch).
@@ -68,13 +69,9 @@ pub fn content_hash(items: &[(Pass, MeshId, InstanceRaw)]) -> u64 {
 pub struct Background {
     /// The camera and content it was drawn for.
     pub key: Key,
-    /// Colour, the target's format and sample count.
-    pub color: wgpu::Texture,
-    /// Depth, the target's format and sample count.
-    pub depth: wgpu::Texture,
-    /// The colour resolved by [`super::resolve`] (single-sample), when the
-    /// renderer resolves so.
-    pub resolved: Option<wgpu::Texture>,
+    /// Colour and depth (the target's format and sample count), and the
+    /// colour resolved by [`super::resolve`] when the renderer resolves so.
+    pub textures: BackgroundTextures,
 }
 
 /// What to do for a view.

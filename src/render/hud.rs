@@ -8,9 +8,9 @@
 //! a 720p frame (a large shader for a few thousand small triangles), on the
 //! CPU it is a fraction of a millisecond. Frames shown in the viewer's
 //! window stay on the GPU ([`Hud::upload`], [`Hud::paint`], egui-wgpu), and
-//! so do HUDs too large for the CPU rasteriser's budgets (images taller
-//! than ~900 px, whose regions and font atlas outgrow its limits): the two
-//! painters agree (tests/snapshots.rs).
+//! so do HUDs too large for the CPU rasteriser's budgets (at 1920×1080 its
+//! regions and font atlas already outgrow its limits): the two painters
+//! agree (tests/snapshots.rs).
 //!
 //! It shows:
 //! scenario name, time, task state, d_min, the ISO/TS 15066 protective
@@ -68,6 +68,8 @@ struct Cpu {
     /// egui's textures in it, with their sizes in bytes.
     textures: HashMap<egui::TextureId, (soft::TextureId, usize)>,
     backdrop: Option<(soft::TextureId, [usize; 2])>,
+    /// The image under the region being painted (reused).
+    under: Vec<u8>,
     vertices: Vec<soft::Vertex>,
     /// False once a texture did not fit its budget: from then on the HUD
     /// is painted on the GPU.
@@ -100,6 +102,10 @@ pub struct PreparedHud {
     jobs: Vec<egui::ClippedPrimitive>,
     screen: egui_wgpu::ScreenDescriptor,
     free: Vec<egui::TextureId>,
+    /// Per job, the pixels its mesh can touch ([`mesh_bounds`]).
+    bounds: Vec<Option<[u32; 4]>>,
+    /// Those bounds, overlapping ones merged: where the CPU paints.
+    regions: Vec<[u32; 4]>,
     /// Whether the CPU can paint it ([`PreparedHud::on_cpu`]).
     on_cpu: bool,
 }
@@ -145,6 +151,7 @@ impl Hud {
             renderer: soft::SoftwareRenderer::default(),
             textures: HashMap::new(),
             backdrop: None,
+            under: Vec::new(),
             vertices: Vec::new(),
             usable: true,
         };
@@ -235,15 +242,16 @@ impl Hud {
         let free = self.apply_textures(device, queue, &mut output.textures_delta)?;
         let jobs = self.ctx.tessellate(std::mem::take(&mut output.shapes), output.pixels_per_point);
         let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: size, pixels_per_point: output.pixels_per_point };
-        let bounds = jobs
+        let bounds: Vec<Option<[u32; 4]>> = jobs
             .iter()
-            .filter_map(|job| match &job.primitive {
+            .map(|job| match &job.primitive {
                 egui::epaint::Primitive::Mesh(mesh) => mesh_bounds(mesh, job.clip_rect, screen.pixels_per_point, size),
                 egui::epaint::Primitive::Callback(_) => None,
             })
             .collect();
-        let on_cpu = self.cpu.fits(&regions(bounds));
-        Ok(PreparedHud { jobs, screen, free, on_cpu })
+        let regions = regions(bounds.iter().flatten().copied().collect());
+        let on_cpu = self.cpu.fits(&regions);
+        Ok(PreparedHud { jobs, screen, free, bounds, regions, on_cpu })
     }
 
     /// Upload a prepared HUD's buffers for [`Hud::paint`] (before the pass
@@ -283,31 +291,30 @@ impl Hud {
         let meshes: Vec<(&egui::Mesh, [u32; 4])> = prepared
             .jobs
             .iter()
-            .filter_map(|job| match &job.primitive {
-                egui::epaint::Primitive::Mesh(mesh) => {
-                    Some((mesh, mesh_bounds(mesh, job.clip_rect, ppp, prepared.screen.size_in_pixels)?))
-                }
+            .zip(&prepared.bounds)
+            .filter_map(|(job, b)| match &job.primitive {
+                egui::epaint::Primitive::Mesh(mesh) => Some((mesh, (*b)?)),
                 egui::epaint::Primitive::Callback(_) => None,
             })
             .collect();
-        for region in regions(meshes.iter().map(|(_, b)| *b).collect()) {
+        for &region in &prepared.regions {
             let [x0, y0, x1, y1] = region.map(|v| v as usize);
             let (rw, rh) = (x1 - x0, y1 - y0);
-            let mut under = Vec::with_capacity(rw * rh * 4);
-            for row in y0..y1 {
-                under.extend_from_slice(&pixels[(row * w + x0) * 4..(row * w + x1) * 4]);
-            }
             let cpu = &mut self.cpu;
+            cpu.under.clear();
+            for row in y0..y1 {
+                cpu.under.extend_from_slice(&pixels[(row * w + x0) * 4..(row * w + x1) * 4]);
+            }
             let backdrop = match cpu.backdrop {
                 Some((t, s)) if s == [rw, rh] => {
-                    cpu.renderer.update_texture(t, 0, 0, rw, rh, &under).map_err(soft_error)?;
+                    cpu.renderer.update_texture(t, 0, 0, rw, rh, &cpu.under).map_err(soft_error)?;
                     t
                 }
                 other => {
                     if let Some((t, _)) = other {
                         cpu.renderer.free_texture(t).map_err(soft_error)?;
                     }
-                    let t = cpu.renderer.create_texture(rw, rh, &under).map_err(soft_error)?;
+                    let t = cpu.renderer.create_texture(rw, rh, &cpu.under).map_err(soft_error)?;
                     cpu.backdrop = Some((t, [rw, rh]));
                     t
                 }

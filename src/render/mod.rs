@@ -465,23 +465,7 @@ impl Renderer {
             draw(&mut pass, &|p| p.is_background());
             drop(pass);
             if let (Some(resolver), Some(resolved)) = (self.resolver.as_ref(), textures.resolved.as_ref()) {
-                let source = resolver.bind(device, &textures.color);
-                let view = resolved.create_view(&Default::default());
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("background resolve"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(CLEAR), store: wgpu::StoreOp::Store },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                let size = [self.settings.width, self.settings.height];
-                resolver.draw(&mut pass, &source, &[[0, 0, size[0], size[1]]], size);
+                resolver.resolve_whole(device, &mut encoder, &textures.color, resolved);
             }
         }
         // The shadow map of this frame: every caster (shared by the views of
@@ -490,17 +474,14 @@ impl Renderer {
             shadow_pass(&mut encoder, &|p| p.casts());
         }
         let background = match lookup {
-            Lookup::Use(i) => {
-                let b = self.backgrounds.get(i);
-                Some((&b.color, &b.depth, b.resolved.as_ref()))
-            }
-            Lookup::Build => built.as_ref().map(|t| (&t.color, &t.depth, t.resolved.as_ref())),
+            Lookup::Use(i) => Some(&self.backgrounds.get(i).textures),
+            Lookup::Build => built.as_ref(),
             Lookup::Draw => None,
         };
         let size = [self.settings.width, self.settings.height];
         let rects = match background {
-            Some((color, depth, _)) => {
-                self.target.copy_background(&mut encoder, color, depth);
+            Some(b) => {
+                self.target.copy_background(&mut encoder, &b.color, &b.depth);
                 if self.settings.shadows {
                     let view_proj = Mat4::from_cols_array_2d(&globals.view_proj);
                     background::shadow_rects(
@@ -579,8 +560,8 @@ impl Renderer {
         // (over a copy of its resolved image), or everywhere.
         let resolve = match (self.resolver.as_ref(), self.target.resolve_source()) {
             (Some(resolver), Some(source)) => {
-                let resolve_rects = match background {
-                    Some((_, _, Some(resolved))) => {
+                let resolve_rects = match background.and_then(|b| b.resolved.as_ref()) {
+                    Some(resolved) => {
                         self.target.copy_resolved_background(&mut encoder, resolved);
                         let shell = if prepared.shell.is_some() { &self.list.shell_vertices[..] } else { &[] };
                         let view_proj = Mat4::from_cols_array_2d(&globals.view_proj);
@@ -610,8 +591,8 @@ impl Renderer {
                 h.paint(&mut pass, p);
             }
         }
-        if let Some(t) = built {
-            self.backgrounds.insert(Background { key, color: t.color, depth: t.depth, resolved: t.resolved });
+        if let Some(textures) = built {
+            self.backgrounds.insert(Background { key, textures });
         }
         match dest {
             Dest::Pixels(out) => {

@@ -102,4 +102,33 @@ impl Resolver {
         }
         pass.set_scissor_rect(0, 0, size[0], size[1]);
     }
+
+    /// Record a pass resolving all of `msaa` (a [`SAMPLES`]-sample colour
+    /// texture with `TEXTURE_BINDING` usage) into `dst`, single-sample, of
+    /// the same size.
+    pub fn resolve_whole(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        msaa: &wgpu::Texture,
+        dst: &wgpu::Texture,
+    ) {
+        let source = self.bind(device, msaa);
+        let view = dst.create_view(&Default::default());
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("resolve"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let size = [dst.width(), dst.height()];
+        self.draw(&mut pass, &source, &[[0, 0, size[0], size[1]]], size);
+    }
 }

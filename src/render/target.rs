@@ -133,7 +133,7 @@ impl Target {
         let make = |label, format, samples, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
-                size: wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+                size: self.extent(),
                 mip_level_count: 1,
                 sample_count: samples,
                 dimension: wgpu::TextureDimension::D2,
@@ -155,30 +155,20 @@ impl Target {
     /// Record the copy of a background's resolved image into the resolved
     /// texture (the second pass then resolves what was drawn over it).
     pub fn copy_resolved_background(&self, encoder: &mut wgpu::CommandEncoder, src: &wgpu::Texture) {
-        let whole = |texture| wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        };
-        let size = wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 };
-        encoder.copy_texture_to_texture(whole(src), whole(&self.resolved), size);
+        encoder.copy_texture_to_texture(src.as_image_copy(), self.resolved.as_image_copy(), self.extent());
+    }
+
+    fn extent(&self) -> wgpu::Extent3d {
+        wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 }
     }
 
     /// Record copies of a background (from [`Target::background_textures`])
     /// into the colour and depth this target draws into; the pass then
     /// loads them instead of clearing.
     pub fn copy_background(&self, encoder: &mut wgpu::CommandEncoder, color: &wgpu::Texture, depth: &wgpu::Texture) {
-        let whole = |texture| wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        };
-        let size = wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 };
         let dst = self.msaa.as_ref().map_or(&self.resolved, |(t, _)| t);
-        encoder.copy_texture_to_texture(whole(color), whole(dst), size);
-        encoder.copy_texture_to_texture(whole(depth), whole(&self.depth), size);
+        encoder.copy_texture_to_texture(color.as_image_copy(), dst.as_image_copy(), self.extent());
+        encoder.copy_texture_to_texture(depth.as_image_copy(), self.depth.as_image_copy(), self.extent());
     }
 
     /// The colour attachment of the 3-D pass (MSAA resolving into the
@@ -231,12 +221,7 @@ impl Target {
     /// Record the copy of the resolved image into the readback buffer.
     pub fn copy_out(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.resolved,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
+            self.resolved.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
                 buffer: &self.readback,
                 layout: wgpu::TexelCopyBufferLayout {
@@ -245,24 +230,14 @@ impl Target {
                     rows_per_image: Some(self.height),
                 },
             },
-            wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+            self.extent(),
         );
     }
 
     /// Record a copy of the resolved image into `dst` (same size, a format
     /// `Rgba8Unorm` or `Rgba8UnormSrgb`, `COPY_DST`).
     pub fn copy_to(&self, encoder: &mut wgpu::CommandEncoder, dst: &wgpu::Texture) {
-        let whole = |texture| wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        };
-        encoder.copy_texture_to_texture(
-            whole(&self.resolved),
-            whole(dst),
-            wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
-        );
+        encoder.copy_texture_to_texture(self.resolved.as_image_copy(), dst.as_image_copy(), self.extent());
     }
 
     /// Wait for the copy and return tightly packed RGBA8 rows (sRGB), top row
