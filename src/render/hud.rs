@@ -240,7 +240,14 @@ impl Hud {
     ) -> Result<PreparedHud, RenderError> {
         let mut output = self.run(text, size);
         let free = self.apply_textures(device, queue, &mut output.textures_delta)?;
-        let jobs = self.ctx.tessellate(std::mem::take(&mut output.shapes), output.pixels_per_point);
+        // Tessellated group by group: egui merges every shape with the same
+        // texture and clip into one mesh, which would make the panel and the
+        // camera label in opposite corners one region of nearly the whole
+        // image for the CPU painter to copy.
+        let jobs = groups(std::mem::take(&mut output.shapes), GROUP_MARGIN)
+            .into_iter()
+            .flat_map(|group| self.ctx.tessellate(group, output.pixels_per_point))
+            .collect::<Vec<_>>();
         let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: size, pixels_per_point: output.pixels_per_point };
         let bounds: Vec<Option<[u32; 4]>> = jobs
             .iter()
@@ -388,6 +395,53 @@ fn inside(b: &[u32; 4], region: &[u32; 4]) -> bool {
     b[0] >= region[0] && b[1] >= region[1] && b[2] <= region[2] && b[3] <= region[3]
 }
 
+/// Margin around each shape's visual bounds (points) within which two
+/// shapes are painted as one group: more than egui's feathering (one pixel)
+/// at any scale the HUD is drawn at.
+const GROUP_MARGIN: f32 = 4.0;
+
+/// `shapes` (in paint order) split into groups whose visual bounds, grown
+/// by `margin` (points), touch no other group's: each group keeps its
+/// shapes' order, and groups come in the order of their first shape. No
+/// pixel is painted by two groups, so painting them one after another
+/// gives what painting the shapes in order gives.
+fn groups(shapes: Vec<egui::epaint::ClippedShape>, margin: f32) -> Vec<Vec<egui::epaint::ClippedShape>> {
+    let rects: Vec<egui::Rect> = shapes
+        .iter()
+        .map(|s| {
+            (s.transform_after_tessellation * s.shape.visual_bounding_rect()).intersect(s.clip_rect).expand(margin)
+        })
+        .collect();
+    // Union-find over the pairs that touch (a HUD has a few dozen shapes).
+    let mut parent: Vec<usize> = (0..shapes.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for i in 0..rects.len() {
+        for j in i + 1..rects.len() {
+            if rects[i].is_positive() && rects[j].is_positive() && rects[i].intersects(rects[j]) {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut groups: Vec<Vec<egui::epaint::ClippedShape>> = Vec::new();
+    let mut index_of_root: HashMap<usize, usize> = HashMap::new();
+    for (i, shape) in shapes.into_iter().enumerate() {
+        let r = root(&mut parent, i);
+        let k = *index_of_root.entry(r).or_insert_with(|| {
+            groups.push(Vec::new());
+            groups.len() - 1
+        });
+        groups[k].push(shape);
+    }
+    groups
+}
+
 /// Disjoint rectangles covering `bounds`: overlapping ones merged.
 fn regions(mut rects: Vec<[u32; 4]>) -> Vec<[u32; 4]> {
     let overlap = |a: &[u32; 4], b: &[u32; 4]| a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
@@ -497,5 +551,32 @@ mod tests {
         assert_eq!(mesh_bounds(&mesh, everywhere, 1.0, [30, 15]), Some([10, 5, 30, 15]));
         let away = egui::Rect::from_min_max(egui::pos2(60.0, 60.0), egui::pos2(70.0, 70.0));
         assert_eq!(mesh_bounds(&mesh, away, 1.0, [100, 100]), None);
+    }
+
+    #[test]
+    fn shapes_apart_are_separate_groups_in_paint_order_and_touching_ones_one() {
+        let rect = |x0: f32, y0: f32, x1: f32, y1: f32| {
+            let r = egui::Rect::from_min_max(egui::pos2(x0, y0), egui::pos2(x1, y1));
+            egui::epaint::ClippedShape {
+                clip_rect: egui::Rect::EVERYTHING,
+                shape: egui::Shape::rect_filled(r, 0.0, egui::Color32::WHITE),
+                transform_after_tessellation: egui::emath::TSTransform::IDENTITY,
+            }
+        };
+        let panel = rect(10.0, 10.0, 200.0, 120.0);
+        let label = rect(1100.0, 690.0, 1270.0, 712.0);
+        let text = rect(20.0, 20.0, 60.0, 34.0);
+        // Within the margin of the panel, though not overlapping it.
+        let beside = rect(202.0, 10.0, 220.0, 20.0);
+        let g = groups(vec![panel.clone(), label.clone(), text.clone(), beside.clone()], GROUP_MARGIN);
+        let bounds =
+            |g: &Vec<egui::epaint::ClippedShape>| g.iter().map(|s| s.shape.visual_bounding_rect()).collect::<Vec<_>>();
+        assert_eq!(g.len(), 2);
+        assert_eq!(bounds(&g[0]), bounds(&vec![panel, text, beside]));
+        assert_eq!(bounds(&g[1]), bounds(&vec![label.clone()]));
+        // A shape clipped away from its neighbour is apart from it.
+        let mut clipped = label;
+        clipped.clip_rect = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+        assert_eq!(groups(vec![rect(1100.0, 600.0, 1270.0, 700.0), clipped], GROUP_MARGIN).len(), 2);
     }
 }
