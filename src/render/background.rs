@@ -158,9 +158,13 @@ pub type Rect = [u32; 4];
 /// `view_proj` (world → clip), outside which no moving caster among `items`
 /// can shade a fixed surface under a key light from direction `to_light`
 /// (unit, towards the light). `bounds` are the meshes' own boxes by
-/// [`MeshId`]. Rectangles are merged where that draws no more pixels; when a swept box reaches
-/// behind the camera, or the light is too low to bound the sweep, the whole
-/// image is one rectangle.
+/// [`MeshId`]. Each caster's box is swept away from the light only through
+/// the heights where fixed surfaces are (z from 0, the floor, up to the top
+/// of the highest fixed box): what a tall caster has above them can shadow
+/// none of them. Rectangles are merged where that draws no more pixels; when
+/// a swept box reaches behind the camera, or the light is too low to bound
+/// the sweep, the whole image is one rectangle; with no fixed surface there
+/// is none.
 pub fn shadow_rects(
     items: &[(Pass, MeshId, InstanceRaw)],
     bounds: &[(Vec3, Vec3)],
@@ -169,6 +173,14 @@ pub fn shadow_rects(
     size: [u32; 2],
 ) -> Vec<Rect> {
     let full = vec![[0, 0, size[0], size[1]]];
+    let mut top = f32::NEG_INFINITY;
+    for (_, mesh, instance) in items.iter().filter(|(p, _, _)| p.is_background()) {
+        let Some((_, hi)) = world_box(bounds, *mesh, instance) else { return full };
+        top = top.max(hi.z);
+    }
+    if top == f32::NEG_INFINITY {
+        return Vec::new();
+    }
     if to_light.z < 0.05 {
         return full;
     }
@@ -179,7 +191,7 @@ pub fn shadow_rects(
         }
         let Some((lo, hi)) = world_box(bounds, *mesh, instance) else { return full };
         let margin = Vec3::splat(MARGIN);
-        match project_box(lo - margin, hi + margin, Some(to_light), view_proj, size) {
+        match project_points(shadow_points(lo - margin, hi + margin, to_light, top.max(0.0)), view_proj, size) {
             Some(Some(r)) => rects.push(r),
             Some(None) => {}
             None => return full,
@@ -216,7 +228,7 @@ pub fn drawn_rects(
         boxes.push(b);
     }
     for (lo, hi) in boxes {
-        match project_box(lo, hi, None, view_proj, size) {
+        match project_box(lo, hi, view_proj, size) {
             Some(Some(r)) => rects.push(r),
             Some(None) => {}
             None => return full,
@@ -256,21 +268,29 @@ fn corner(lo: Vec3, hi: Vec3, k: usize) -> Vec3 {
 }
 
 /// The pixel bounds (x0, y0, x1, y1), a pixel of slack for the rasteriser's
-/// rounding and clamped to the image, of the world box `lo`–`hi` and, with
-/// `sweep` (unit, towards the light), of its shadow's path down to the
-/// floor. `Some(None)`: wholly off the image; `None`: the box reaches
-/// behind the camera.
-fn project_box(lo: Vec3, hi: Vec3, sweep: Option<Vec3>, view_proj: Mat4, size: [u32; 2]) -> Option<Option<[f32; 4]>> {
-    let corners = if sweep.is_some() { 16 } else { 8 };
-    let points = (0..corners).map(|k| {
-        let p = corner(lo, hi, k & 7);
-        match sweep {
-            // Where the ray from the light through p meets the floor.
-            Some(to_light) if k & 8 != 0 && p.z > 0.0 => p - to_light * (p.z / to_light.z),
-            _ => p,
-        }
-    });
-    project_points(points, view_proj, size)
+/// rounding and clamped to the image, of the world box `lo`–`hi`.
+/// `Some(None)`: wholly off the image; `None`: the box reaches behind the
+/// camera.
+fn project_box(lo: Vec3, hi: Vec3, view_proj: Mat4, size: [u32; 2]) -> Option<Option<[f32; 4]>> {
+    project_points((0..8).map(|k| corner(lo, hi, k)), view_proj, size)
+}
+
+/// Points (world) whose convex hull holds every point at a height from 0
+/// to `top` (m) that the box `lo`–`hi` shadows under a light from `to_light`
+/// (unit, z > 0): the sweep of the box away from the light, cut to that
+/// slab. They are the corners of the box's part below `top`, those of its
+/// part above `top` carried down to `top` along the light, and where the
+/// light through each of them meets the floor.
+fn shadow_points(lo: Vec3, hi: Vec3, to_light: Vec3, top: f32) -> impl Iterator<Item = Vec3> {
+    let down_to = move |p: Vec3, z: f32| if p.z > z { p - to_light * ((p.z - z) / to_light.z) } else { p };
+    let heights = [lo.z, hi.z, top.clamp(lo.z, hi.z)];
+    (0..4).flat_map(move |k| {
+        let c = corner(lo, hi, k);
+        heights.into_iter().flat_map(move |z| {
+            let p = down_to(Vec3::new(c.x, c.y, z), top);
+            [p, down_to(p, 0.0)]
+        })
+    })
 }
 
 /// The pixel bounds of `points` (world), as [`project_box`] gives them.
@@ -338,6 +358,11 @@ mod tests {
 
     const UNIT: [(Vec3, Vec3); 1] = [(Vec3::splat(-0.5), Vec3::splat(0.5))];
 
+    /// The floor: a fixed receiver whose top is at z = 0.
+    fn floor() -> (Pass, MeshId, InstanceRaw) {
+        cube_at(Pass::Receiver, Vec3::new(0.0, 0.0, -0.5), 1.0)
+    }
+
     fn inside(r: &Rect, x: f32, y: f32) -> bool {
         x >= r[0] as f32 && y >= r[1] as f32 && x <= (r[0] + r[2]) as f32 && y <= (r[1] + r[3]) as f32
     }
@@ -348,7 +373,10 @@ mod tests {
         let vp = camera().view_projection(640.0 / 360.0);
         let light = Vec3::new(0.38, -0.42, 0.82).normalize();
         let centre = Vec3::new(1.5, 0.5, 1.2);
-        let rects = shadow_rects(&[cube_at(Pass::Caster, centre, 0.3)], &UNIT, vp, light, size);
+        // A fixed pillar taller than the caster: any point of the sweep can
+        // be on a fixed surface.
+        let pillar = cube_at(Pass::Fixed, Vec3::new(-2.0, -2.0, 1.0), 2.0);
+        let rects = shadow_rects(&[cube_at(Pass::Caster, centre, 0.3), floor(), pillar], &UNIT, vp, light, size);
         assert_eq!(rects.len(), 1);
         let project = |p: Vec3| {
             let c = vp * p.extend(1.0);
@@ -374,6 +402,41 @@ mod tests {
     }
 
     #[test]
+    fn above_every_fixed_surface_only_the_shadow_counts() {
+        let size = [640, 360];
+        let vp = camera().view_projection(640.0 / 360.0);
+        let light = Vec3::new(0.38, -0.42, 0.82).normalize();
+        let caster = cube_at(Pass::Caster, Vec3::new(1.5, 0.5, 1.2), 0.3);
+        let project = |p: Vec3| {
+            let c = vp * p.extend(1.0);
+            ((c.x / c.w + 1.0) * 0.5 * 640.0, (1.0 - c.y / c.w) * 0.5 * 360.0)
+        };
+        // A table whose top (z = 0.8) is below the caster: the rectangle
+        // holds where the light through each corner meets the table top's
+        // height and the floor, and is smaller than the whole sweep's.
+        let table = cube_at(Pass::Fixed, Vec3::new(-2.0, -2.0, 0.4), 0.8);
+        let cut = shadow_rects(&[caster, floor(), table], &UNIT, vp, light, size);
+        let pillar = cube_at(Pass::Fixed, Vec3::new(-2.0, -2.0, 1.0), 2.0);
+        let whole = shadow_rects(&[caster, floor(), pillar], &UNIT, vp, light, size);
+        assert_eq!((cut.len(), whole.len()), (1, 1));
+        for k in 0..8 {
+            let p = Vec3::new(1.5, 0.5, 1.2)
+                + Vec3::new(
+                    if k & 1 == 0 { -0.15 } else { 0.15 },
+                    if k & 2 == 0 { -0.15 } else { 0.15 },
+                    if k & 4 == 0 { -0.15 } else { 0.15 },
+                );
+            for z in [0.8, 0.4, 0.0] {
+                let (x, y) = project(p - light * ((p.z - z) / light.z));
+                assert!(inside(&cut[0], x, y), "{p} down to z = {z} at ({x}, {y}) outside {:?}", cut[0]);
+            }
+        }
+        assert!(cut[0][2] * cut[0][3] < whole[0][2] * whole[0][3] * 3 / 4, "{cut:?} against {whole:?}");
+        // Without a fixed surface nothing is shaded again.
+        assert!(shadow_rects(&[caster], &UNIT, vp, light, size).is_empty());
+    }
+
+    #[test]
     fn fixed_geometry_needs_no_rectangle_and_overlaps_merge() {
         let size = [640, 360];
         let vp = camera().view_projection(640.0 / 360.0);
@@ -383,11 +446,13 @@ mod tests {
         let two = [
             cube_at(Pass::Caster, Vec3::new(1.0, 0.0, 1.0), 0.2),
             cube_at(Pass::MeshCaster, Vec3::new(1.1, 0.05, 1.05), 0.2),
+            floor(),
         ];
         assert_eq!(shadow_rects(&two, &UNIT, vp, light, size).len(), 1);
         let apart = [
             cube_at(Pass::Caster, Vec3::new(0.0, 2.0, 0.2), 0.1),
             cube_at(Pass::Caster, Vec3::new(2.5, -2.0, 0.2), 0.1),
+            floor(),
         ];
         assert_eq!(shadow_rects(&apart, &UNIT, vp, light, size).len(), 2);
     }
@@ -400,9 +465,12 @@ mod tests {
         let behind = cam.eye + (cam.eye - cam.target).normalize() * 0.5;
         let light = Vec3::new(0.38, -0.42, 0.82).normalize();
         let full = vec![[0, 0, 640, 360]];
-        assert_eq!(shadow_rects(&[cube_at(Pass::Caster, behind, 0.2)], &UNIT, vp, light, size), full);
+        // (Behind the camera and below the top of a fixed surface: a tower.)
+        let tower = cube_at(Pass::Fixed, Vec3::new(-3.0, -3.0, 20.0), 40.0);
+        assert_eq!(shadow_rects(&[cube_at(Pass::Caster, behind, 0.2), tower], &UNIT, vp, light, size), full);
         let low = Vec3::new(1.0, 0.0, 0.01).normalize();
-        assert_eq!(shadow_rects(&[cube_at(Pass::Caster, Vec3::new(1.0, 0.0, 1.0), 0.2)], &UNIT, vp, low, size), full);
+        let caster = cube_at(Pass::Caster, Vec3::new(1.0, 0.0, 1.0), 0.2);
+        assert_eq!(shadow_rects(&[caster, floor()], &UNIT, vp, low, size), full);
     }
 
     #[test]
