@@ -179,12 +179,36 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
 }
 
 // Translucent shell (the d0 envelope): brighter at grazing angles so the
-// outline reads, faint where it faces the camera.
-@fragment
-fn fs_shell(in: VertexOut) -> @location(0) vec4<f32> {
+// outline reads, faint where it faces the camera. Premultiplied.
+fn shell_color(in: VertexOut) -> vec4<f32> {
     let v = normalize(globals.camera_pos.xyz - in.world_pos);
     let facing = abs(dot(normalize(in.normal), v));
     let rim = (1.0 - facing) * (1.0 - facing) * (1.0 - facing);
     let alpha = in.color.a * (0.25 + 1.75 * rim);
     return vec4<f32>(encode(in.color.rgb) * alpha, alpha);
+}
+
+// The shell in the multisampled pass, depth tested there.
+@fragment
+fn fs_shell(in: VertexOut) -> @location(0) vec4<f32> {
+    return shell_color(in);
+}
+
+// The multisampled pass's depth, for the shell drawn over the resolved
+// image (group 1 of that pipeline only).
+@group(1) @binding(0) var scene_depth: texture_depth_multisampled_2d;
+
+// The shell over the resolved image, single-sample: blended over the share
+// of the pixel's four samples whose scene depth is behind it (test `Less`,
+// as in the multisampled pass), so what stands in front of it hides it
+// sample by sample.
+@fragment
+fn fs_shell_over(in: VertexOut) -> @location(0) vec4<f32> {
+    let c = vec2<i32>(in.clip.xy);
+    let z = in.clip.z;
+    let seen = select(0.0, 0.25, z < textureLoad(scene_depth, c, 0))
+        + select(0.0, 0.25, z < textureLoad(scene_depth, c, 1))
+        + select(0.0, 0.25, z < textureLoad(scene_depth, c, 2))
+        + select(0.0, 0.25, z < textureLoad(scene_depth, c, 3));
+    return shell_color(in) * seen;
 }

@@ -24,12 +24,15 @@ use safecell::render::{BackendChoice, Camera, Gpu, HudText, OverlayState, Render
 use safecell::scenario::Scenario;
 use safecell::sim::World;
 
-/// Goldens rendered on lavapipe (Vulkan) and checked on llvmpipe (GL):
-/// there the largest difference was 34 in one pixel of 76 800 (0 pixels
-/// beyond 24 in three of the four shots). The smallest change the tests
-/// below must catch, the missing distance segment, alters 82 pixels; the
+/// Goldens rendered on lavapipe (Vulkan), where the d0 envelope is drawn
+/// single-sample over the resolved image, and checked on llvmpipe (GL),
+/// where it is blended into the multisampled pass: along its outline the
+/// two differ by up to 34 (of 255), in ~50 pixels of the top view beyond
+/// 24 but 1 beyond 32; otherwise 0–3 pixels of a shot are beyond 32. The
+/// smallest changes the tests below must catch, the missing envelope and
+/// the missing distance segment, alter 59 and 82 pixels beyond 32; the
 /// bound of 38 pixels (0.05 %) sits between.
-const TOLERANCE: Tolerance = Tolerance { per_pixel: 24, max_fraction: 0.0005 };
+const TOLERANCE: Tolerance = Tolerance { per_pixel: 32, max_fraction: 0.0005 };
 const WIDTH: u32 = 320;
 const HEIGHT: u32 = 240;
 
@@ -258,38 +261,42 @@ fn a_reused_renderer_draws_a_frame_the_same_after_another() {
 /// viewer on the GPU (`safecell::render::hud`): the two must agree.
 #[test]
 fn the_hud_painted_on_the_cpu_matches_the_gpu_s() {
-    let scenario = scenario_for(&TEST3_ISO);
-    let mut world = World::from_scenario(&scenario).unwrap();
-    for _ in 0..5000 {
-        world.step();
+    // Test 1's panel at this size ends where its feather begins, on pixel
+    // centres (the CPU painter once dropped that column).
+    for (shot, steps, d, cycles) in [(&TEST3_ISO, 5000, 0.61, Some(1)), (&TEST1_FRONT, 36_400, 0.738, None)] {
+        let scenario = scenario_for(shot);
+        let mut world = World::from_scenario(&scenario).unwrap();
+        for _ in 0..steps {
+            world.step();
+        }
+        let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
+        let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
+        let camera = scenario.render.camera(shot.camera).unwrap();
+        let frame = world.frame();
+        let text = HudText { cycles, ..hud_text(&scenario, frame.time, "avoid", d, shot.camera) };
+        let overlays = OverlayState::default();
+        let (mut cpu, mut bare) = (Vec::new(), Vec::new());
+        renderer.render(&frame, &overlays, &camera, Some(&text), &mut cpu).unwrap();
+        renderer.render(&frame, &overlays, &camera, None, &mut bare).unwrap();
+        let device = &renderer.gpu().device;
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d { width: WIDTH, height: HEIGHT, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        renderer.render_to_texture(&frame, &overlays, &camera, Some(&text), &texture).unwrap();
+        let gpu = read_texture(renderer.gpu(), &texture);
+        let changed = cpu.chunks(4).zip(bare.chunks(4)).filter(|(a, b)| a != b).count();
+        assert!(changed > 3000, "{}: the HUD changed only {changed} pixels", shot.scenario);
+        let tolerance = Tolerance { per_pixel: 8, max_fraction: 0.0001 };
+        let report = compare(&gpu, &cpu, &tolerance).expect("same size");
+        assert!(report.passes(&tolerance), "{}: CPU and GPU HUDs differ: {report:?}", shot.scenario);
     }
-    let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
-    let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-    let camera = scenario.render.camera("iso").unwrap();
-    let frame = world.frame();
-    let text = hud_text(&scenario, frame.time, "avoid", 0.61, "iso");
-    let overlays = OverlayState::default();
-    let (mut cpu, mut bare) = (Vec::new(), Vec::new());
-    renderer.render(&frame, &overlays, &camera, Some(&text), &mut cpu).unwrap();
-    renderer.render(&frame, &overlays, &camera, None, &mut bare).unwrap();
-    let device = &renderer.gpu().device;
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: None,
-        size: wgpu::Extent3d { width: WIDTH, height: HEIGHT, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
-    renderer.render_to_texture(&frame, &overlays, &camera, Some(&text), &texture).unwrap();
-    let gpu = read_texture(renderer.gpu(), &texture);
-    let changed = cpu.chunks(4).zip(bare.chunks(4)).filter(|(a, b)| a != b).count();
-    assert!(changed > 3000, "the HUD changed only {changed} pixels");
-    let tolerance = Tolerance { per_pixel: 8, max_fraction: 0.001 };
-    let report = compare(&gpu, &cpu, &tolerance).expect("same size");
-    assert!(report.passes(&tolerance), "CPU and GPU HUDs differ: {report:?}");
 }
 
 /// A HUD beyond the CPU rasteriser's budgets (a large image) is painted on

@@ -31,7 +31,7 @@
 use glam::{Mat4, Vec3, Vec4Swizzles};
 
 use super::Camera;
-use super::mesh::{MeshId, Vertex};
+use super::mesh::MeshId;
 use super::scene::{InstanceRaw, Pass};
 use super::target::BackgroundTextures;
 
@@ -203,15 +203,14 @@ pub fn shadow_rects(
 /// The screen rectangles, for an image of `size` pixels seen through
 /// `view_proj`, outside which a frame drawn over its background leaves
 /// every sample as the background had it: the boxes of every instance
-/// drawn over the background (everything but [`Pass::is_background`]), the
-/// envelope's vertices `shell` (world, m) and the re-shaded `shadows`
-/// rectangles, merged like [`shadow_rects`]. This is where
-/// [`super::resolve`] resolves. The whole image when a box reaches behind
-/// the camera.
+/// drawn over the background (everything but [`Pass::is_background`]) and
+/// the re-shaded `shadows` rectangles, merged like [`shadow_rects`]. This
+/// is where [`super::resolve`] resolves (the envelope is drawn after the
+/// resolve, over the resolved image). The whole image when a box reaches
+/// behind the camera.
 pub fn drawn_rects(
     items: &[(Pass, MeshId, InstanceRaw)],
     bounds: &[(Vec3, Vec3)],
-    shell: &[Vertex],
     shadows: &[Rect],
     view_proj: Mat4,
     size: [u32; 2],
@@ -219,24 +218,12 @@ pub fn drawn_rects(
     let full = vec![[0, 0, size[0], size[1]]];
     let mut rects: Vec<[f32; 4]> =
         shadows.iter().map(|r| [r[0] as f32, r[1] as f32, (r[0] + r[2]) as f32, (r[1] + r[3]) as f32]).collect();
-    let mut boxes = Vec::with_capacity(items.len() + 1);
     for (pass, mesh, instance) in items {
         if pass.is_background() {
             continue;
         }
-        let Some(b) = world_box(bounds, *mesh, instance) else { return full };
-        boxes.push(b);
-    }
-    for (lo, hi) in boxes {
+        let Some((lo, hi)) = world_box(bounds, *mesh, instance) else { return full };
         match project_box(lo, hi, view_proj, size) {
-            Some(Some(r)) => rects.push(r),
-            Some(None) => {}
-            None => return full,
-        }
-    }
-    // The envelope by its vertices: its box would take in its corners too.
-    if !shell.is_empty() {
-        match project_points(shell.iter().map(|v| Vec3::from(v.position)), view_proj, size) {
             Some(Some(r)) => rects.push(r),
             Some(None) => {}
             None => return full,
@@ -485,12 +472,8 @@ mod tests {
         let robot = cube_at(Pass::MeshCaster, Vec3::new(0.0, 0.0, 1.0), 0.4);
         let line = cube_at(Pass::Overlay, Vec3::new(1.5, 1.0, 0.5), 0.1);
         let floor = cube_at(Pass::Receiver, Vec3::ZERO, 8.0);
-        let shell: Vec<Vertex> = [Vec3::new(2.0, -1.0, 0.0), Vec3::new(2.5, -1.5, 2.0)]
-            .iter()
-            .map(|p| Vertex { position: p.to_array(), normal: [0.0, 0.0, 1.0] })
-            .collect();
         let shadows = [[10, 300, 20, 20]];
-        let rects = drawn_rects(&[robot, line, floor], &UNIT, &shell, &shadows, vp, size);
+        let rects = drawn_rects(&[robot, line, floor], &UNIT, &shadows, vp, size);
         let covered = |x: f32, y: f32| rects.iter().any(|r| inside(r, x, y));
         for (centre, half) in [(Vec3::new(0.0, 0.0, 1.0), 0.2), (Vec3::new(1.5, 1.0, 0.5), 0.05)] {
             for k in 0..8 {
@@ -498,19 +481,15 @@ mod tests {
                 assert!(covered(x, y), "corner {k} of the box at {centre} at ({x}, {y}) outside {rects:?}");
             }
         }
-        for v in &shell {
-            let (x, y) = project(Vec3::from(v.position));
-            assert!(covered(x, y), "shell vertex at ({x}, {y}) outside {rects:?}");
-        }
         assert!(covered(15.0, 305.0), "{rects:?}");
         // The floor, wider than the image, adds nothing.
         let area: u32 = rects.iter().map(|r| r[2] * r[3]).sum();
         assert!(area < 640 * 360 / 2, "{rects:?}");
         // Something drawn behind the camera: all of it.
         let behind = cube_at(Pass::Caster, cam.eye + (cam.eye - cam.target).normalize() * 0.5, 0.2);
-        assert_eq!(drawn_rects(&[behind], &UNIT, &[], &[], vp, size), vec![[0, 0, 640, 360]]);
+        assert_eq!(drawn_rects(&[behind], &UNIT, &[], vp, size), vec![[0, 0, 640, 360]]);
         // Nothing drawn over the background: nothing to resolve.
-        assert!(drawn_rects(&[floor], &UNIT, &[], &[], vp, size).is_empty());
+        assert!(drawn_rects(&[floor], &UNIT, &[], vp, size).is_empty());
     }
 
     #[test]

@@ -338,7 +338,7 @@ impl Hud {
                 cpu.vertices.extend(mesh.vertices.iter().map(|v| {
                     let [r, g, b, a] = v.color.to_array();
                     soft::Vertex::new(
-                        [v.pos.x * ppp - x0 as f32, v.pos.y * ppp - y0 as f32],
+                        [v.pos.x * ppp - x0 as f32 - EDGE_BIAS, v.pos.y * ppp - y0 as f32 - EDGE_BIAS],
                         [v.uv.x, v.uv.y],
                         soft::Color::from_rgba_premultiplied(r, g, b, a),
                     )
@@ -394,6 +394,17 @@ fn mesh_bounds(mesh: &egui::Mesh, clip: egui::Rect, ppp: f32, size: [u32; 2]) ->
 fn inside(b: &[u32; 4], region: &[u32; 4]) -> bool {
     b[0] >= region[0] && b[1] >= region[1] && b[2] <= region[2] && b[3] <= region[3]
 }
+
+/// Shift (px) of every vertex up and to the left for the CPU rasteriser.
+/// egui puts edges on pixel centres (a panel's fill ends where its feather
+/// begins, both at x.5), and a pixel whose centre lies on an edge shared
+/// by two triangles must be drawn by one of them: GPUs give it to the
+/// triangle right of or below the edge, the CPU rasteriser's paths for
+/// fans and for axis-aligned quads disagree and can give it to neither (a
+/// panel lost its right-hand column at 320×240). Shifted by far less than
+/// an 8-bit step of any gradient, no centre lies on an edge, and each goes
+/// where the GPU puts it.
+const EDGE_BIAS: f32 = 1.0 / 512.0;
 
 /// Margin around each shape's visual bounds (points) within which two
 /// shapes are painted as one group: more than egui's feathering (one pixel)

@@ -8,7 +8,8 @@
 //! * [`background`]: each fixed camera's background, drawn once and reused.
 //! * [`props`]: the co-worker, conveyors and furniture as instances.
 //! * [`shell`]: the d0 envelope as one convex mesh.
-//! * [`resolve`]: the MSAA resolve as a draw, limited to what changed.
+//! * [`resolve`]: the MSAA resolve as a draw, limited to what changed; the
+//!   envelope drawn after it, single-sample.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
 //! * [`camera`]: presets and custom cameras.
 //! * [`orbit`]: the interactive orbit camera and floor picking.
@@ -119,6 +120,9 @@ pub struct Renderer {
     cacheable: bool,
     /// The shader resolve, where backgrounds are cached and MSAA is on.
     resolver: Option<resolve::Resolver>,
+    /// With the shader resolve, the target's depth as the envelope drawn
+    /// over the resolved image reads it ([`pipelines::ShellOver`]).
+    shell_depth: Option<wgpu::BindGroup>,
 }
 
 /// Whether backgrounds can be cached: not on wgpu's GL backend, where
@@ -165,7 +169,8 @@ impl Renderer {
         let cacheable = backgrounds_supported(&gpu.info);
         let resolver = (cacheable && settings.msaa == resolve::SAMPLES).then(|| resolve::Resolver::new(device));
         let target = Target::new(device, settings.width, settings.height, settings.msaa, cacheable, resolver.as_ref());
-        let pipelines = Pipelines::new(device, settings.msaa);
+        let pipelines = Pipelines::new(device, settings.msaa, resolver.is_some());
+        let shell_depth = pipelines.shell_over.as_ref().map(|o| o.bind(device, target.depth()));
         let meshes = MeshLibrary::new(device, meshes);
         let hud = match settings.overlays.hud {
             true => Some(hud::Hud::new(device, &gpu.queue, [settings.width, settings.height])?),
@@ -205,6 +210,7 @@ impl Renderer {
             backgrounds: BackgroundCache::default(),
             cacheable,
             resolver,
+            shell_depth,
         };
         renderer.backgrounds.set_enabled(cacheable);
         match renderer.gpu.take_error() {
@@ -280,6 +286,8 @@ impl Renderer {
                 self.cacheable,
                 self.resolver.as_ref(),
             );
+            self.shell_depth =
+                self.pipelines.shell_over.as_ref().map(|o| o.bind(&self.gpu.device, self.target.depth()));
             self.backgrounds.clear();
             self.settings.width = width;
             self.settings.height = height;
@@ -548,7 +556,7 @@ impl Renderer {
                     pass.set_scissor_rect(0, 0, size[0], size[1]);
                 }
             }
-            if let Some(instance) = prepared.shell {
+            if let (Some(instance), None) = (prepared.shell, &self.shell_depth) {
                 // One convex mesh, back faces culled: a single blended layer.
                 pass.set_pipeline(&self.pipelines.shell);
                 pass.set_vertex_buffer(0, self.shell_vertices.slice(..));
@@ -563,9 +571,8 @@ impl Renderer {
                 let resolve_rects = match background.and_then(|b| b.resolved.as_ref()) {
                     Some(resolved) => {
                         self.target.copy_resolved_background(&mut encoder, resolved);
-                        let shell = if prepared.shell.is_some() { &self.list.shell_vertices[..] } else { &[] };
                         let view_proj = Mat4::from_cols_array_2d(&globals.view_proj);
-                        background::drawn_rects(&self.list.items, &self.meshes.bounds, shell, &rects, view_proj, size)
+                        background::drawn_rects(&self.list.items, &self.meshes.bounds, &rects, view_proj, size)
                     }
                     _ => vec![[0, 0, size[0], size[1]]],
                 };
@@ -586,6 +593,20 @@ impl Renderer {
                 .forget_lifetime();
             if let Some((resolver, source, resolve_rects)) = &resolve {
                 resolver.draw(&mut pass, source, resolve_rects, size);
+            }
+            // The envelope, single-sample over the resolved image: at 4×
+            // MSAA, blending it into every sample of the ~third of a frame
+            // it covers cost more than anything else drawn.
+            if let (Some(instance), Some(over), Some(depth), true) =
+                (prepared.shell, &self.pipelines.shell_over, &self.shell_depth, resolve.is_some())
+            {
+                pass.set_pipeline(&over.pipeline);
+                pass.set_bind_group(0, &self.pipelines.bind_group, &[]);
+                pass.set_bind_group(1, depth, &[]);
+                pass.set_vertex_buffer(0, self.shell_vertices.slice(..));
+                pass.set_vertex_buffer(1, self.instances.slice(..));
+                pass.set_index_buffer(self.shell_indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..self.shell_index_count, 0, instance..instance + 1);
             }
             if let (Some(h), Some(p), true) = (self.hud.as_mut(), hud_prepared.as_ref(), hud_on_gpu) {
                 h.paint(&mut pass, p);

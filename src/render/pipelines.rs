@@ -49,6 +49,9 @@ pub struct Pipelines {
     /// The translucent d0 envelope: a convex mesh, back faces culled,
     /// blended over the opaque scene, depth tested but not written.
     pub shell: wgpu::RenderPipeline,
+    /// The envelope drawn over the resolved image instead
+    /// ([`Pipelines::new`] with `shell_over`).
+    pub shell_over: Option<ShellOver>,
     /// Group 0 of the scene passes (uniforms, shadow map, sampler).
     pub bind_group: wgpu::BindGroup,
     /// Group 0 of the shadow pass (uniforms only: the map is being written).
@@ -59,10 +62,35 @@ pub struct Pipelines {
     pub shadow_view: wgpu::TextureView,
 }
 
+/// The d0 envelope drawn single-sample over the resolved image, blended,
+/// without a depth attachment: its fragment shader tests its depth against
+/// each of the pixel's samples of the 3-D pass's depth itself (group 1)
+/// and covers the share of them it is in front of.
+#[derive(Debug)]
+pub struct ShellOver {
+    /// The pipeline (`fs_shell_over`).
+    pub pipeline: wgpu::RenderPipeline,
+    /// Group 1: the 3-D pass's multisampled depth.
+    pub depth_layout: wgpu::BindGroupLayout,
+}
+
+impl ShellOver {
+    /// Group 1 reading `depth`, the 3-D pass's multisampled depth
+    /// (`TEXTURE_BINDING` usage).
+    pub fn bind(&self, device: &wgpu::Device, depth: &wgpu::Texture) -> wgpu::BindGroup {
+        let view = depth.create_view(&Default::default());
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("envelope over: scene depth"),
+            layout: &self.depth_layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&view) }],
+        })
+    }
+}
+
 impl Pipelines {
     /// Compile the shaders and build every pipeline for `samples`-sample
-    /// targets.
-    pub fn new(device: &wgpu::Device, samples: u32) -> Self {
+    /// targets; with `shell_over` (4 samples), also [`ShellOver`].
+    pub fn new(device: &wgpu::Device, samples: u32, shell_over: bool) -> Self {
         let shader = device.create_shader_module(wgpu::include_wgsl!("../../shaders/scene.wgsl"));
         let layout_entries = [
             wgpu::BindGroupLayoutEntry {
@@ -201,6 +229,52 @@ impl Pipelines {
             false,
             less,
         );
+        let shell_over = shell_over.then(|| {
+            let depth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("envelope over: scene depth layout"),
+                entries: &[wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: true,
+                    },
+                    count: None,
+                }],
+            });
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("envelope over layout"),
+                bind_group_layouts: &[Some(&bgl), Some(&depth_layout)],
+                immediate_size: 0,
+            });
+            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("envelope over"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &buffers,
+                },
+                primitive: wgpu::PrimitiveState { cull_mode: back, ..Default::default() },
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs_shell_over"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+            ShellOver { pipeline, depth_layout }
+        });
         let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow"),
             layout: Some(&shadow_layout),
@@ -223,6 +297,17 @@ impl Pipelines {
             multiview_mask: None,
             cache: None,
         });
-        Self { lit, lit_reshade, lit_two_sided, shadow, shell, bind_group, shadow_bind_group, globals, shadow_view }
+        Self {
+            lit,
+            lit_reshade,
+            lit_two_sided,
+            shadow,
+            shell,
+            shell_over,
+            bind_group,
+            shadow_bind_group,
+            globals,
+            shadow_view,
+        }
     }
 }

@@ -10,6 +10,13 @@
 //! same shader, so the seams cannot show: outside the rectangles the
 //! samples are the background's, and so is their mean.
 //!
+//! The same single-sample pass then draws the d0 envelope over the resolved
+//! image ([`super::pipelines::ShellOver`]), tested against each sample of
+//! the multisampled depth in its shader: blended into every sample of the
+//! multisampled pass, it had cost more CPU than anything else in a 720p
+//! frame (~13 ms of ~70 on a busy machine, against ~5 so). Its own outline
+//! is then not multisampled.
+//!
 //! Not on wgpu's GL backend, whose multisampled targets misbehave once
 //! they are anything but render attachments (render/mod.rs): there the
 //! pass resolves.

@@ -96,7 +96,11 @@ impl Target {
         let resolve_source = resolver.zip(msaa.as_ref()).map(|(r, (t, _))| r.bind(device, t));
         let resolved = texture("resolved colour", COLOR_FORMAT, 1, attachment | wgpu::TextureUsages::COPY_SRC);
         let resolved_view = resolved.create_view(&Default::default());
-        let depth = texture("depth", DEPTH_FORMAT, samples, attachment);
+        // With a shader resolve, the envelope drawn over the resolved image
+        // reads the pass's depth (render/mod.rs).
+        let depth_usage =
+            if resolver.is_some() { attachment | wgpu::TextureUsages::TEXTURE_BINDING } else { attachment };
+        let depth = texture("depth", DEPTH_FORMAT, samples, depth_usage);
         let depth_view = depth.create_view(&Default::default());
         let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
@@ -208,14 +212,22 @@ impl Target {
     }
 
     /// The depth attachment of the 3-D pass: cleared to the far plane, or
-    /// loaded.
+    /// loaded; kept after the pass only with a shader resolve, whose pass
+    /// reads it ([`Target::depth`]).
     pub fn depth_attachment(&self, clear: bool) -> wgpu::RenderPassDepthStencilAttachment<'_> {
         let load = if clear { wgpu::LoadOp::Clear(1.0) } else { wgpu::LoadOp::Load };
+        let store = if self.resolve_source.is_some() { wgpu::StoreOp::Store } else { wgpu::StoreOp::Discard };
         wgpu::RenderPassDepthStencilAttachment {
             view: &self.depth_view,
-            depth_ops: Some(wgpu::Operations { load, store: wgpu::StoreOp::Discard }),
+            depth_ops: Some(wgpu::Operations { load, store }),
             stencil_ops: None,
         }
+    }
+
+    /// The depth the 3-D pass draws into (with a shader resolve, bindable
+    /// as a multisampled depth texture once the pass has ended).
+    pub fn depth(&self) -> &wgpu::Texture {
+        &self.depth
     }
 
     /// Record the copy of the resolved image into the readback buffer.
