@@ -14,8 +14,9 @@
 //! test `Equal` (so only where they are still the visible surface), inside
 //! screen rectangles that bound every point a moving caster can darken:
 //! each caster's world box, grown by a margin for the shadow filter, swept
-//! away from the key light down to the floor (z = 0, the lowest receiver)
-//! and projected ([`shadow_rects`]). A frame
+//! away from the key light through the heights the fixed surfaces occupy
+//! (from the bottom of the lowest fixed box to the top of the highest) and
+//! projected ([`shadow_rects`]). A frame
 //! made so equals the one drawn from scratch, sample for sample
 //! (tests/snapshots.rs).
 //!
@@ -159,9 +160,9 @@ pub type Rect = [u32; 4];
 /// can shade a fixed surface under a key light from direction `to_light`
 /// (unit, towards the light). `bounds` are the meshes' own boxes by
 /// [`MeshId`]. Each caster's box is swept away from the light only through
-/// the heights where fixed surfaces are (z from 0, the floor, up to the top
-/// of the highest fixed box): what a tall caster has above them can shadow
-/// none of them. Rectangles are merged where that draws no more pixels; when
+/// the heights where fixed surfaces are (from the bottom of the lowest
+/// fixed box, the floor's z = 0 in the built-in cells, to the top of the
+/// highest): what a tall caster has above them can shadow none of them. Rectangles are merged where that draws no more pixels; when
 /// a swept box reaches behind the camera, or the light is too low to bound
 /// the sweep, the whole image is one rectangle; with no fixed surface there
 /// is none.
@@ -173,13 +174,17 @@ pub fn shadow_rects(
     size: [u32; 2],
 ) -> Vec<Rect> {
     let full = vec![[0, 0, size[0], size[1]]];
-    let mut top = f32::NEG_INFINITY;
+    let (mut bottom, mut top) = (f32::INFINITY, f32::NEG_INFINITY);
     for (_, mesh, instance) in items.iter().filter(|(p, _, _)| p.is_background()) {
-        let Some((_, hi)) = world_box(bounds, *mesh, instance) else { return full };
+        let Some((lo, hi)) = world_box(bounds, *mesh, instance) else { return full };
+        bottom = bottom.min(lo.z);
         top = top.max(hi.z);
     }
     if top == f32::NEG_INFINITY {
         return Vec::new();
+    }
+    if !(bottom.is_finite() && top.is_finite()) || bottom > top {
+        return full;
     }
     if to_light.z < 0.05 {
         return full;
@@ -190,8 +195,12 @@ pub fn shadow_rects(
             continue;
         }
         let Some((lo, hi)) = world_box(bounds, *mesh, instance) else { return full };
+        // A transform gone NaN or infinite: no bound, all of it.
+        if !(lo.cmple(hi).all() && lo.is_finite() && hi.is_finite()) {
+            return full;
+        }
         let margin = Vec3::splat(MARGIN);
-        match project_points(shadow_points(lo - margin, hi + margin, to_light, top.max(0.0)), view_proj, size) {
+        match project_points(shadow_points(lo - margin, hi + margin, to_light, [bottom, top]), view_proj, size) {
             Some(Some(r)) => rects.push(r),
             Some(None) => {}
             None => return full,
@@ -262,20 +271,21 @@ fn project_box(lo: Vec3, hi: Vec3, view_proj: Mat4, size: [u32; 2]) -> Option<Op
     project_points((0..8).map(|k| corner(lo, hi, k)), view_proj, size)
 }
 
-/// Points (world) whose convex hull holds every point at a height from 0
-/// to `top` (m) that the box `lo`–`hi` shadows under a light from `to_light`
-/// (unit, z > 0): the sweep of the box away from the light, cut to that
-/// slab. They are the corners of the box's part below `top`, those of its
-/// part above `top` carried down to `top` along the light, and where the
-/// light through each of them meets the floor.
-fn shadow_points(lo: Vec3, hi: Vec3, to_light: Vec3, top: f32) -> impl Iterator<Item = Vec3> {
+/// Points (world) whose convex hull holds every point at a height within
+/// `slab` (bottom, top; m) that the box `lo`–`hi` shadows under a light
+/// from `to_light` (unit, z > 0): the sweep of the box away from the light,
+/// cut to that slab. They are the corners of the box's part below the top,
+/// those of its part above carried down to the top along the light, and
+/// where the light through each of them meets the bottom.
+fn shadow_points(lo: Vec3, hi: Vec3, to_light: Vec3, slab: [f32; 2]) -> impl Iterator<Item = Vec3> {
+    let [bottom, top] = slab;
     let down_to = move |p: Vec3, z: f32| if p.z > z { p - to_light * ((p.z - z) / to_light.z) } else { p };
-    let heights = [lo.z, hi.z, top.clamp(lo.z, hi.z)];
+    let heights = [lo.z, hi.z, top.max(lo.z).min(hi.z)];
     (0..4).flat_map(move |k| {
         let c = corner(lo, hi, k);
         heights.into_iter().flat_map(move |z| {
             let p = down_to(Vec3::new(c.x, c.y, z), top);
-            [p, down_to(p, 0.0)]
+            [p, down_to(p, bottom)]
         })
     })
 }
@@ -345,9 +355,14 @@ mod tests {
 
     const UNIT: [(Vec3, Vec3); 1] = [(Vec3::splat(-0.5), Vec3::splat(0.5))];
 
-    /// The floor: a fixed receiver whose top is at z = 0.
+    /// The floor: a flat fixed receiver at z = 0 (1 mm thick, below).
     fn floor() -> (Pass, MeshId, InstanceRaw) {
-        cube_at(Pass::Receiver, Vec3::new(0.0, 0.0, -0.5), 1.0)
+        let model = Mat4::from_scale_rotation_translation(
+            Vec3::new(10.0, 10.0, 1e-3),
+            glam::Quat::IDENTITY,
+            Vec3::new(0.0, 0.0, -5e-4),
+        );
+        (Pass::Receiver, MeshId(0), InstanceRaw::new(model, [1.0; 4], Material::Lit))
     }
 
     fn inside(r: &Rect, x: f32, y: f32) -> bool {
@@ -421,6 +436,22 @@ mod tests {
         assert!(cut[0][2] * cut[0][3] < whole[0][2] * whole[0][3] * 3 / 4, "{cut:?} against {whole:?}");
         // Without a fixed surface nothing is shaded again.
         assert!(shadow_rects(&[caster], &UNIT, vp, light, size).is_empty());
+        // A fixed surface below the floor (a pit to z = -0.5) is reached too.
+        let pit = cube_at(Pass::Fixed, Vec3::new(-2.0, -2.0, -0.25), 0.5);
+        let deep = shadow_rects(&[caster, floor(), table, pit], &UNIT, vp, light, size);
+        let p = Vec3::new(1.35, 0.35, 1.05);
+        let (x, y) = project(p - light * ((p.z + 0.5) / light.z));
+        assert!(deep.iter().any(|r| inside(r, x, y)), "({x}, {y}) outside {deep:?}");
+    }
+
+    #[test]
+    fn a_caster_whose_transform_broke_redraws_everything() {
+        let size = [640, 360];
+        let vp = camera().view_projection(640.0 / 360.0);
+        let light = Vec3::new(0.38, -0.42, 0.82).normalize();
+        let mut broken = cube_at(Pass::Caster, Vec3::new(1.0, 0.0, 1.0), 0.2);
+        broken.2 = InstanceRaw::new(Mat4::from_translation(Vec3::splat(f32::NAN)), [1.0; 4], Material::Lit);
+        assert_eq!(shadow_rects(&[broken, floor()], &UNIT, vp, light, size), vec![[0, 0, 640, 360]]);
     }
 
     #[test]

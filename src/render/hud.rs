@@ -401,9 +401,9 @@ fn inside(b: &[u32; 4], region: &[u32; 4]) -> bool {
 /// by two triangles must be drawn by one of them: GPUs give it to the
 /// triangle right of or below the edge, the CPU rasteriser's paths for
 /// fans and for axis-aligned quads disagree and can give it to neither (a
-/// panel lost its right-hand column at 320×240). Shifted by far less than
-/// an 8-bit step of any gradient, no centre lies on an edge, and each goes
-/// where the GPU puts it.
+/// panel lost its right-hand column at 320×240). Shifted so, no centre
+/// lies on an edge and each goes where the GPU puts it; colours sampled
+/// across a one-pixel feather move by under one 8-bit step.
 const EDGE_BIAS: f32 = 1.0 / 512.0;
 
 /// Margin around each shape's visual bounds (points) within which two

@@ -597,8 +597,9 @@ impl Renderer {
             // The envelope, single-sample over the resolved image: at 4×
             // MSAA, blending it into every sample of the ~third of a frame
             // it covers cost more than anything else drawn.
-            if let (Some(instance), Some(over), Some(depth), true) =
-                (prepared.shell, &self.pipelines.shell_over, &self.shell_depth, resolve.is_some())
+            debug_assert!(self.shell_depth.is_none() || resolve.is_some(), "a shader resolve goes with ShellOver");
+            if let (Some(instance), Some(over), Some(depth)) =
+                (prepared.shell, &self.pipelines.shell_over, &self.shell_depth)
             {
                 pass.set_pipeline(&over.pipeline);
                 pass.set_bind_group(0, &self.pipelines.bind_group, &[]);

@@ -47,7 +47,9 @@ pub struct Pipelines {
     /// Depth-only shadow casters.
     pub shadow: wgpu::RenderPipeline,
     /// The translucent d0 envelope: a convex mesh, back faces culled,
-    /// blended over the opaque scene, depth tested but not written.
+    /// blended over the opaque scene, depth tested but not written. Drawn
+    /// so where there is no shader resolve (GL, 1× MSAA); otherwise
+    /// [`Pipelines::shell_over`] draws it.
     pub shell: wgpu::RenderPipeline,
     /// The envelope drawn over the resolved image instead
     /// ([`Pipelines::new`] with `shell_over`).
