@@ -120,9 +120,6 @@ pub struct Renderer {
     cacheable: bool,
     /// The shader resolve, where backgrounds are cached and MSAA is on.
     resolver: Option<resolve::Resolver>,
-    /// With the shader resolve, the target's depth as the envelope drawn
-    /// over the resolved image reads it ([`pipelines::ShellOver`]).
-    shell_depth: Option<wgpu::BindGroup>,
 }
 
 /// Whether backgrounds can be cached: not on wgpu's GL backend, where
@@ -168,9 +165,16 @@ impl Renderer {
         let device = &gpu.device;
         let cacheable = backgrounds_supported(&gpu.info);
         let resolver = (cacheable && settings.msaa == resolve::SAMPLES).then(|| resolve::Resolver::new(device));
-        let target = Target::new(device, settings.width, settings.height, settings.msaa, cacheable, resolver.as_ref());
         let pipelines = Pipelines::new(device, settings.msaa, resolver.is_some());
-        let shell_depth = pipelines.shell_over.as_ref().map(|o| o.bind(device, target.depth()));
+        let target = Target::new(
+            device,
+            settings.width,
+            settings.height,
+            settings.msaa,
+            cacheable,
+            resolver.as_ref(),
+            pipelines.shell_over.as_ref(),
+        );
         let meshes = MeshLibrary::new(device, meshes);
         let hud = match settings.overlays.hud {
             true => Some(hud::Hud::new(device, &gpu.queue, [settings.width, settings.height])?),
@@ -210,7 +214,6 @@ impl Renderer {
             backgrounds: BackgroundCache::default(),
             cacheable,
             resolver,
-            shell_depth,
         };
         renderer.backgrounds.set_enabled(cacheable);
         match renderer.gpu.take_error() {
@@ -285,9 +288,8 @@ impl Renderer {
                 self.settings.msaa,
                 self.cacheable,
                 self.resolver.as_ref(),
+                self.pipelines.shell_over.as_ref(),
             );
-            self.shell_depth =
-                self.pipelines.shell_over.as_ref().map(|o| o.bind(&self.gpu.device, self.target.depth()));
             self.backgrounds.clear();
             self.settings.width = width;
             self.settings.height = height;
@@ -427,6 +429,13 @@ impl Renderer {
             pass.set_vertex_buffer(1, self.instances.slice(..));
             pass.set_index_buffer(self.meshes.indices.slice(..), wgpu::IndexFormat::Uint32);
         };
+        // The envelope's mesh, with its pipeline and bind groups set.
+        let draw_shell = |pass: &mut wgpu::RenderPass<'_>, instance: u32| {
+            pass.set_vertex_buffer(0, self.shell_vertices.slice(..));
+            pass.set_vertex_buffer(1, self.instances.slice(..));
+            pass.set_index_buffer(self.shell_indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..self.shell_index_count, 0, instance..instance + 1);
+        };
         let shadow_pass = |encoder: &mut wgpu::CommandEncoder, which: &dyn Fn(Pass) -> bool| {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow"),
@@ -556,12 +565,10 @@ impl Renderer {
                     pass.set_scissor_rect(0, 0, size[0], size[1]);
                 }
             }
-            if let (Some(instance), None) = (prepared.shell, &self.shell_depth) {
+            if let (Some(instance), None) = (prepared.shell, self.target.shell_depth()) {
                 // One convex mesh, back faces culled: a single blended layer.
                 pass.set_pipeline(&self.pipelines.shell);
-                pass.set_vertex_buffer(0, self.shell_vertices.slice(..));
-                pass.set_index_buffer(self.shell_indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..self.shell_index_count, 0, instance..instance + 1);
+                draw_shell(&mut pass, instance);
             }
         }
         // The shader resolve: where something was drawn over a background
@@ -597,17 +604,14 @@ impl Renderer {
             // The envelope, single-sample over the resolved image: at 4×
             // MSAA, blending it into every sample of the ~third of a frame
             // it covers cost more than anything else drawn.
-            debug_assert!(self.shell_depth.is_none() || resolve.is_some(), "a shader resolve goes with ShellOver");
+            debug_assert!(self.target.shell_depth().is_none() || resolve.is_some(), "ShellOver goes with a resolve");
             if let (Some(instance), Some(over), Some(depth)) =
-                (prepared.shell, &self.pipelines.shell_over, &self.shell_depth)
+                (prepared.shell, &self.pipelines.shell_over, self.target.shell_depth())
             {
                 pass.set_pipeline(&over.pipeline);
                 pass.set_bind_group(0, &self.pipelines.bind_group, &[]);
                 pass.set_bind_group(1, depth, &[]);
-                pass.set_vertex_buffer(0, self.shell_vertices.slice(..));
-                pass.set_vertex_buffer(1, self.instances.slice(..));
-                pass.set_index_buffer(self.shell_indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..self.shell_index_count, 0, instance..instance + 1);
+                draw_shell(&mut pass, instance);
             }
             if let (Some(h), Some(p), true) = (self.hud.as_mut(), hud_prepared.as_ref(), hud_on_gpu) {
                 h.paint(&mut pass, p);

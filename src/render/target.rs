@@ -53,12 +53,17 @@ pub struct Target {
     /// The multisampled colour as the resolve shader reads it, when the
     /// target is resolved so.
     resolve_source: Option<wgpu::BindGroup>,
+    /// The multisampled depth as the envelope drawn over the resolved image
+    /// reads it, when it is drawn so.
+    shell_depth: Option<wgpu::BindGroup>,
 }
 
 impl Target {
     /// Allocate the textures and the readback buffer; with `copyable`, the
     /// colour and depth drawn into accept copies (of a background); with a
-    /// `resolver` and several samples, they are resolved by its shader.
+    /// `resolver` and several samples, they are resolved by its shader, and
+    /// with `shell_over` too the depth is bound for it
+    /// ([`Target::shell_depth`]).
     pub fn new(
         device: &wgpu::Device,
         width: u32,
@@ -66,6 +71,7 @@ impl Target {
         samples: u32,
         copyable: bool,
         resolver: Option<&super::resolve::Resolver>,
+        shell_over: Option<&super::pipelines::ShellOver>,
     ) -> Self {
         let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         let texture = |label, format, samples, usage| {
@@ -102,6 +108,7 @@ impl Target {
             if resolver.is_some() { attachment | wgpu::TextureUsages::TEXTURE_BINDING } else { attachment };
         let depth = texture("depth", DEPTH_FORMAT, samples, depth_usage);
         let depth_view = depth.create_view(&Default::default());
+        let shell_depth = resolver.and(shell_over).map(|o| o.bind(device, &depth));
         let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -121,6 +128,7 @@ impl Target {
             readback,
             padded_row,
             resolve_source,
+            shell_depth,
         }
     }
 
@@ -213,7 +221,7 @@ impl Target {
 
     /// The depth attachment of the 3-D pass: cleared to the far plane, or
     /// loaded; kept after the pass only with a shader resolve, whose pass
-    /// reads it ([`Target::depth`]).
+    /// reads it ([`Target::shell_depth`]).
     pub fn depth_attachment(&self, clear: bool) -> wgpu::RenderPassDepthStencilAttachment<'_> {
         let load = if clear { wgpu::LoadOp::Clear(1.0) } else { wgpu::LoadOp::Load };
         let store = if self.resolve_source.is_some() { wgpu::StoreOp::Store } else { wgpu::StoreOp::Discard };
@@ -224,10 +232,10 @@ impl Target {
         }
     }
 
-    /// The depth the 3-D pass draws into (with a shader resolve, bindable
-    /// as a multisampled depth texture once the pass has ended).
-    pub fn depth(&self) -> &wgpu::Texture {
-        &self.depth
+    /// The 3-D pass's depth for [`super::pipelines::ShellOver`] (group 1),
+    /// when the envelope is drawn over the resolved image.
+    pub fn shell_depth(&self) -> Option<&wgpu::BindGroup> {
+        self.shell_depth.as_ref()
     }
 
     /// Record the copy of the resolved image into the readback buffer.
