@@ -39,7 +39,8 @@ struct InstanceIn {
     @location(7) n1: vec4<f32>,
     @location(8) n2: vec4<f32>,
     @location(9) color: vec4<f32>,
-    // x: kind (0 lit, 1 belt, 2 floor, 3 unlit, 4 shell); y, z, w: per kind
+    // x: kind (0 lit, 1 belt, 2 floor, 3 unlit, 4 shell), which picks the
+    // fragment entry point on the CPU side; y, z, w: per kind
     @location(10) material: vec4<f32>,
 };
 
@@ -152,30 +153,44 @@ fn grid_line(x: vec2<f32>, s: f32, width: f32) -> f32 {
     return 1.0 - clamp(min(d.x, d.y) - width + 0.5, 0.0, 1.0);
 }
 
+// The opaque surfaces, one entry point per material (`Shading` in
+// render/scene.rs): a software rasteriser runs every branch of a shader
+// under a mask, so a kind chosen per pixel would cost every surface the
+// floor's grid and the belts' ribs. The per-kind parameters are in the
+// instance's `material` (y, z).
+
+// Lit and shadowed.
 @fragment
-fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
-    let kind = i32(in.material.x + 0.5);
-    var base = in.color.rgb;
-    if (kind == 3) {
-        return vec4<f32>(encode(base), 1.0);
-    }
-    if (kind == 1) {
-        // Conveyor belt: ribs across the local X axis, moving with the belt.
-        let rib = fract(in.local_pos.x * in.material.y - in.material.z);
-        let groove = smoothstep(0.0, 0.08, rib) * (1.0 - smoothstep(0.72, 0.8, rib));
-        base = base * (0.55 + 0.45 * groove);
-    }
-    if (kind == 2) {
-        // Floor: 0.1 m minor and 1 m major lines, fading with distance.
-        let xy = in.world_pos.xy;
-        let minor = grid_line(xy, in.material.y, 0.8);
-        let major = grid_line(xy, in.material.z, 1.3);
-        let dist = length(globals.camera_pos.xyz - in.world_pos);
-        let fade = clamp(1.6 - dist / 12.0, 0.0, 1.0);
-        base = mix(base, base * 0.62, max(minor * 0.35, major * 0.8) * fade);
-    }
-    let specular = select(0.25, 0.05, kind == 2);
-    return vec4<f32>(encode(shade(base, in.world_pos, in.normal, kind != 2, specular)), 1.0);
+fn fs_lit(in: VertexOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(encode(shade(in.color.rgb, in.world_pos, in.normal, true, 0.25)), 1.0);
+}
+
+// Conveyor belt: ribs across the local X axis (y: ribs per unit), moving
+// with the belt (z: travel in ribs).
+@fragment
+fn fs_belt(in: VertexOut) -> @location(0) vec4<f32> {
+    let rib = fract(in.local_pos.x * in.material.y - in.material.z);
+    let groove = smoothstep(0.0, 0.08, rib) * (1.0 - smoothstep(0.72, 0.8, rib));
+    let base = in.color.rgb * (0.55 + 0.45 * groove);
+    return vec4<f32>(encode(shade(base, in.world_pos, in.normal, true, 0.25)), 1.0);
+}
+
+// Floor: minor (y, m) and major (z, m) grid lines, fading with distance.
+@fragment
+fn fs_floor(in: VertexOut) -> @location(0) vec4<f32> {
+    let xy = in.world_pos.xy;
+    let minor = grid_line(xy, in.material.y, 0.8);
+    let major = grid_line(xy, in.material.z, 1.3);
+    let dist = length(globals.camera_pos.xyz - in.world_pos);
+    let fade = clamp(1.6 - dist / 12.0, 0.0, 1.0);
+    let base = mix(in.color.rgb, in.color.rgb * 0.62, max(minor * 0.35, major * 0.8) * fade);
+    return vec4<f32>(encode(shade(base, in.world_pos, in.normal, false, 0.05)), 1.0);
+}
+
+// Unlit overlays.
+@fragment
+fn fs_unlit(in: VertexOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(encode(in.color.rgb), 1.0);
 }
 
 // Translucent shell (the d0 envelope): brighter at grazing angles so the
@@ -212,3 +227,4 @@ fn fs_shell_over(in: VertexOut) -> @location(0) vec4<f32> {
         + select(0.0, 0.25, z < textureLoad(scene_depth, c, 3));
     return shell_color(in) * seen;
 }
+

@@ -41,7 +41,8 @@ pub use scene::{DrawList, OverlayState, Overlays, Pass, SceneStatic};
 use crate::sim::Frame;
 use background::{Background, BackgroundCache, Lookup};
 use mesh::MeshLibrary;
-use pipelines::{GlobalsRaw, Pipelines, SHADOW_SIZE};
+use pipelines::{GlobalsRaw, Pipelines, SHADOW_SIZE, Surfaces};
+use scene::Shading;
 use target::Target;
 
 /// Rendering failures.
@@ -134,7 +135,7 @@ fn backgrounds_supported(adapter: &wgpu::AdapterInfo) -> bool {
 /// A frame's draw list as uploaded: instanced runs of (pass, mesh) and the
 /// instance index of the envelope, when it is drawn.
 struct Prepared {
-    groups: Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)>,
+    groups: Vec<(Pass, Shading, mesh::MeshId, std::ops::Range<u32>)>,
     shell: Option<u32>,
     /// [`background::content_hash`] of the fixed instances.
     content: u64,
@@ -372,7 +373,7 @@ impl Renderer {
     /// draws as contiguous runs of (pass, mesh), and the envelope.
     fn prepare(&mut self, frame: &Frame<'_>, overlays: &OverlayState) -> Prepared {
         scene::build(&self.scene, frame, &self.settings.overlays, overlays, &mut self.list);
-        self.list.items.sort_by_key(|(pass, mesh, _)| (*pass, *mesh));
+        self.list.items.sort_by_key(|(pass, mesh, i)| (*pass, i.shading(), *mesh));
         let mut raw: Vec<scene::InstanceRaw> = self.list.items.iter().map(|(_, _, i)| *i).collect();
         let shell = match self.list.shell {
             Some(instance) if !self.list.shell_vertices.is_empty() => {
@@ -387,11 +388,12 @@ impl Renderer {
             self.instances = Self::instance_buffer(&self.gpu.device, self.instance_capacity);
         }
         self.gpu.queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&raw));
-        let mut groups: Vec<(Pass, mesh::MeshId, std::ops::Range<u32>)> = Vec::new();
-        for (i, (pass, mesh, _)) in self.list.items.iter().enumerate() {
+        let mut groups: Vec<(Pass, Shading, mesh::MeshId, std::ops::Range<u32>)> = Vec::new();
+        for (i, (pass, mesh, instance)) in self.list.items.iter().enumerate() {
+            let shading = instance.shading();
             match groups.last_mut() {
-                Some((p, m, r)) if p == pass && m == mesh => r.end = i as u32 + 1,
-                _ => groups.push((*pass, *mesh, i as u32..i as u32 + 1)),
+                Some((p, s, m, r)) if p == pass && *s == shading && m == mesh => r.end = i as u32 + 1,
+                _ => groups.push((*pass, shading, *mesh, i as u32..i as u32 + 1)),
             }
         }
         Prepared { groups, shell, content: background::content_hash(&self.list.items) }
@@ -412,17 +414,31 @@ impl Renderer {
         let built = (lookup == Lookup::Build).then(|| self.target.background_textures(&self.gpu.device));
         let (device, queue) = (&self.gpu.device, &self.gpu.queue);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        let draw_in = |pass: &mut wgpu::RenderPass<'_>, which: &dyn Fn(Pass) -> bool, reverse: bool| {
+        // The groups of the passes `which` selects, each with the pipeline of
+        // its shading from `surfaces` (none: the pass's one pipeline is set).
+        let draw_in = |pass: &mut wgpu::RenderPass<'_>,
+                       surfaces: Option<&Surfaces>,
+                       which: &dyn Fn(Pass) -> bool,
+                       reverse: bool| {
             let mut groups: Box<dyn Iterator<Item = _>> =
                 if reverse { Box::new(prepared.groups.iter().rev()) } else { Box::new(prepared.groups.iter()) };
-            for (p, mesh, range) in &mut groups {
+            let mut current = None;
+            for (p, shading, mesh, range) in &mut groups {
                 if which(*p) {
+                    if let Some(surfaces) = surfaces
+                        && current != Some(*shading)
+                    {
+                        pass.set_pipeline(surfaces.get(*shading));
+                        current = Some(*shading);
+                    }
                     let r = self.meshes.ranges[mesh.0];
                     pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, range.clone());
                 }
             }
         };
-        let draw = |pass: &mut wgpu::RenderPass<'_>, which: &dyn Fn(Pass) -> bool| draw_in(pass, which, false);
+        let draw = |pass: &mut wgpu::RenderPass<'_>, surfaces: &Surfaces, which: &dyn Fn(Pass) -> bool| {
+            draw_in(pass, Some(surfaces), which, false)
+        };
         let bind = |pass: &mut wgpu::RenderPass<'_>, group: &wgpu::BindGroup| {
             pass.set_bind_group(0, group, &[]);
             pass.set_vertex_buffer(0, self.meshes.vertices.slice(..));
@@ -451,7 +467,7 @@ impl Renderer {
             });
             pass.set_pipeline(&self.pipelines.shadow);
             bind(&mut pass, &self.pipelines.shadow_bind_group);
-            draw(&mut pass, which);
+            draw_in(&mut pass, None, which, false);
         };
         if let Some(textures) = &built {
             // The fixed part, shaded against the fixed casters' shadows only.
@@ -477,9 +493,8 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipelines.lit);
             bind(&mut pass, &self.pipelines.bind_group);
-            draw(&mut pass, &|p| p.is_background());
+            draw(&mut pass, &self.pipelines.lit, &|p| p.is_background());
             drop(pass);
             if let (Some(resolver), Some(resolved)) = (self.resolver.as_ref(), textures.resolved.as_ref()) {
                 resolver.resolve_whole(device, &mut encoder, &textures.color, resolved);
@@ -538,10 +553,8 @@ impl Renderer {
                 .forget_lifetime();
             bind(&mut pass, &self.pipelines.bind_group);
             if fresh {
-                pass.set_pipeline(&self.pipelines.lit);
-                draw(&mut pass, &|p| p != Pass::MeshCaster);
-                pass.set_pipeline(&self.pipelines.lit_two_sided);
-                draw(&mut pass, &|p| p == Pass::MeshCaster);
+                draw(&mut pass, &self.pipelines.lit, &|p| p != Pass::MeshCaster);
+                draw(&mut pass, &self.pipelines.lit_two_sided, &|p| p == Pass::MeshCaster);
             } else {
                 // What moves, then the fixed surfaces where moving shadows
                 // may fall, shaded again against the full shadow map with
@@ -552,15 +565,12 @@ impl Renderer {
                 // moving surface never passes a tie with the copied depth,
                 // and among fixed surfaces `Equal` keeps the last drawn, so
                 // they are drawn in reverse order.
-                pass.set_pipeline(&self.pipelines.lit);
-                draw(&mut pass, &|p| !p.is_background() && p != Pass::MeshCaster);
-                pass.set_pipeline(&self.pipelines.lit_two_sided);
-                draw(&mut pass, &|p| p == Pass::MeshCaster);
+                draw(&mut pass, &self.pipelines.lit, &|p| !p.is_background() && p != Pass::MeshCaster);
+                draw(&mut pass, &self.pipelines.lit_two_sided, &|p| p == Pass::MeshCaster);
                 if !rects.is_empty() {
-                    pass.set_pipeline(&self.pipelines.lit_reshade);
                     for r in &rects {
                         pass.set_scissor_rect(r[0], r[1], r[2], r[3]);
-                        draw_in(&mut pass, &|p| p.is_background(), true);
+                        draw_in(&mut pass, Some(&self.pipelines.lit_reshade), &|p| p.is_background(), true);
                     }
                     pass.set_scissor_rect(0, 0, size[0], size[1]);
                 }

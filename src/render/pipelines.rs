@@ -4,7 +4,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use super::mesh::Vertex;
-use super::scene::InstanceRaw;
+use super::scene::{InstanceRaw, Shading};
 use super::target::{COLOR_FORMAT, DEPTH_FORMAT};
 
 /// Shadow map resolution (texels per side).
@@ -37,13 +37,13 @@ pub struct GlobalsRaw {
 /// All pipelines and the resources they share.
 #[derive(Debug)]
 pub struct Pipelines {
-    /// Lit opaque meshes.
-    pub lit: wgpu::RenderPipeline,
-    /// Lit opaque meshes drawn again over their own depth (test `Equal`, no
+    /// Opaque meshes.
+    pub lit: Surfaces,
+    /// Opaque meshes drawn again over their own depth (test `Equal`, no
     /// depth write): fixed surfaces re-shaded under moving shadows.
-    pub lit_reshade: wgpu::RenderPipeline,
-    /// Lit opaque meshes without back-face culling (robot meshes).
-    pub lit_two_sided: wgpu::RenderPipeline,
+    pub lit_reshade: Surfaces,
+    /// Opaque meshes without back-face culling (robot meshes).
+    pub lit_two_sided: Surfaces,
     /// Depth-only shadow casters.
     pub shadow: wgpu::RenderPipeline,
     /// The translucent d0 envelope: a convex mesh, back faces culled,
@@ -62,6 +62,17 @@ pub struct Pipelines {
     pub globals: wgpu::Buffer,
     /// The shadow map's view for rendering into it.
     pub shadow_view: wgpu::TextureView,
+}
+
+/// One pipeline per [`Shading`], alike but for the fragment shader.
+#[derive(Debug)]
+pub struct Surfaces([wgpu::RenderPipeline; 4]);
+
+impl Surfaces {
+    /// The pipeline for surfaces of `shading`.
+    pub fn get(&self, shading: Shading) -> &wgpu::RenderPipeline {
+        &self.0[shading.index()]
+    }
 }
 
 /// The d0 envelope drawn single-sample over the resolved image, blended,
@@ -219,9 +230,12 @@ impl Pipelines {
         };
         let back = Some(wgpu::Face::Back);
         let (all, less) = (wgpu::ColorWrites::ALL, wgpu::CompareFunction::Less);
-        let lit = make("lit", back, "fs_main", None, all, true, less);
-        let lit_reshade = make("lit re-shade", back, "fs_main", None, all, false, wgpu::CompareFunction::Equal);
-        let lit_two_sided = make("lit two-sided", None, "fs_main", None, all, true, less);
+        let surfaces = |label: &str, cull: Option<wgpu::Face>, depth_write: bool, compare: wgpu::CompareFunction| {
+            Surfaces(Shading::ALL.map(|s| make(label, cull, s.entry_point(), None, all, depth_write, compare)))
+        };
+        let lit = surfaces("lit", back, true, less);
+        let lit_reshade = surfaces("lit re-shade", back, false, wgpu::CompareFunction::Equal);
+        let lit_two_sided = surfaces("lit two-sided", None, true, less);
         let shell = make(
             "shell",
             back,

@@ -33,6 +33,18 @@ impl InstanceRaw {
         Mat4::from_cols_array_2d(&self.model)
     }
 
+    /// The fragment shader this instance is drawn with, from its material
+    /// kind (the envelope, [`Material::Shell`], is never in a draw list's
+    /// items; it would read as lit).
+    pub fn shading(&self) -> Shading {
+        match self.material[0] as u32 {
+            1 => Shading::Belt,
+            2 => Shading::Floor,
+            3 => Shading::Unlit,
+            _ => Shading::Lit,
+        }
+    }
+
     /// The instance buffer layout.
     pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<InstanceRaw>() as wgpu::BufferAddress,
@@ -89,6 +101,43 @@ impl Material {
             Material::Floor { minor, major } => [2.0, minor, major, 0.0],
             Material::Unlit => [3.0, 0.0, 0.0, 0.0],
             Material::Shell => [4.0, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// The fragment shader an opaque surface is drawn with: one entry point of
+/// `shaders/scene.wgsl` per [`Material`] of the draw list (the envelope has
+/// its own pipelines). A software rasteriser runs every branch of a shader
+/// for every pixel, masked, so one shader that chose the material per pixel
+/// would cost the robot the floor's grid and the belts' ribs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Shading {
+    /// [`Material::Lit`]: `fs_lit`.
+    Lit,
+    /// [`Material::Belt`]: `fs_belt`.
+    Belt,
+    /// [`Material::Floor`]: `fs_floor`.
+    Floor,
+    /// [`Material::Unlit`]: `fs_unlit`.
+    Unlit,
+}
+
+impl Shading {
+    /// Every shading, in the order of [`Shading::index`].
+    pub const ALL: [Shading; 4] = [Shading::Lit, Shading::Belt, Shading::Floor, Shading::Unlit];
+
+    /// Position in [`Shading::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The fragment entry point of `shaders/scene.wgsl`.
+    pub fn entry_point(self) -> &'static str {
+        match self {
+            Shading::Lit => "fs_lit",
+            Shading::Belt => "fs_belt",
+            Shading::Floor => "fs_floor",
+            Shading::Unlit => "fs_unlit",
         }
     }
 }
