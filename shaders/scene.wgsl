@@ -122,13 +122,14 @@ fn lobe(n_dot_h: f32, glossy: bool) -> f32 {
     return select(x8, x8 * x8 * x8, glossy);
 }
 
-fn shade(base: vec3<f32>, p: vec3<f32>, n_in: vec3<f32>, glossy: bool, specular: f32) -> vec3<f32> {
+// `front`: the fragment's triangle faces the camera. A back face (drawn
+// only by the two-sided pipeline, for open meshes) is lit from the side the
+// camera sees. A front face keeps its interpolated normal even where, near
+// a silhouette, it turns slightly away from the camera: flipping it there
+// would light the fragment from inside.
+fn shade(base: vec3<f32>, p: vec3<f32>, n_in: vec3<f32>, front: bool, glossy: bool, specular: f32) -> vec3<f32> {
     let v = normalize(globals.camera_pos.xyz - p);
-    // Light two-sided surfaces (open meshes) from the side the camera sees.
-    var n = n_in;
-    if (dot(n, v) < 0.0) {
-        n = -n;
-    }
+    let n = select(-n_in, n_in, front);
     let l = globals.light_dir.xyz;
     let h = normalize(l + v);
     let n_dot_l = dot(n, l);
@@ -161,30 +162,30 @@ fn grid_line(x: vec2<f32>, s: f32, width: f32) -> f32 {
 
 // Lit and shadowed.
 @fragment
-fn fs_lit(in: VertexOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(encode(shade(in.color.rgb, in.world_pos, in.normal, true, 0.25)), 1.0);
+fn fs_lit(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    return vec4<f32>(encode(shade(in.color.rgb, in.world_pos, in.normal, front, true, 0.25)), 1.0);
 }
 
 // Conveyor belt: ribs across the local X axis (y: ribs per unit), moving
 // with the belt (z: travel in ribs).
 @fragment
-fn fs_belt(in: VertexOut) -> @location(0) vec4<f32> {
+fn fs_belt(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let rib = fract(in.local_pos.x * in.material.y - in.material.z);
     let groove = smoothstep(0.0, 0.08, rib) * (1.0 - smoothstep(0.72, 0.8, rib));
     let base = in.color.rgb * (0.55 + 0.45 * groove);
-    return vec4<f32>(encode(shade(base, in.world_pos, in.normal, true, 0.25)), 1.0);
+    return vec4<f32>(encode(shade(base, in.world_pos, in.normal, front, true, 0.25)), 1.0);
 }
 
 // Floor: minor (y, m) and major (z, m) grid lines, fading with distance.
 @fragment
-fn fs_floor(in: VertexOut) -> @location(0) vec4<f32> {
+fn fs_floor(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let xy = in.world_pos.xy;
     let minor = grid_line(xy, in.material.y, 0.8);
     let major = grid_line(xy, in.material.z, 1.3);
     let dist = length(globals.camera_pos.xyz - in.world_pos);
     let fade = clamp(1.6 - dist / 12.0, 0.0, 1.0);
     let base = mix(in.color.rgb, in.color.rgb * 0.62, max(minor * 0.35, major * 0.8) * fade);
-    return vec4<f32>(encode(shade(base, in.world_pos, in.normal, false, 0.05)), 1.0);
+    return vec4<f32>(encode(shade(base, in.world_pos, in.normal, front, false, 0.05)), 1.0);
 }
 
 // Unlit overlays.

@@ -21,9 +21,11 @@ pub mod background;
 pub mod camera;
 pub mod gpu;
 pub mod hud;
+pub mod lod;
 pub mod mesh;
 pub mod orbit;
 pub mod pipelines;
+pub mod primitives;
 pub mod props;
 pub mod resolve;
 pub mod scene;
@@ -373,7 +375,7 @@ impl Renderer {
     /// draws as contiguous runs of (pass, mesh), and the envelope.
     fn prepare(&mut self, frame: &Frame<'_>, overlays: &OverlayState) -> Prepared {
         scene::build(&self.scene, frame, &self.settings.overlays, overlays, &mut self.list);
-        self.list.items.sort_by_key(|(pass, mesh, i)| (*pass, i.shading(), *mesh));
+        self.list.sort_by_key(|(pass, mesh, i)| (*pass, i.shading(), *mesh));
         let mut raw: Vec<scene::InstanceRaw> = self.list.items.iter().map(|(_, _, i)| *i).collect();
         let shell = match self.list.shell {
             Some(instance) if !self.list.shell_vertices.is_empty() => {
@@ -415,29 +417,56 @@ impl Renderer {
         let (device, queue) = (&self.gpu.device, &self.gpu.queue);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         // The groups of the passes `which` selects, each with the pipeline of
-        // its shading from `surfaces` (none: the pass's one pipeline is set).
+        // its shading from `surfaces` (none: the pass's one pipeline is set),
+        // round primitives at their level of detail under `scale`.
+        let view_scale = lod::Scale::of_camera(camera, self.settings.height);
+        let shadow_scale = lod::Scale::Orthographic { px_per_m: SHADOW_SIZE as f32 / (2.0 * SHADOW_HALF) };
         let draw_in = |pass: &mut wgpu::RenderPass<'_>,
                        surfaces: Option<&Surfaces>,
+                       scale: &lod::Scale,
                        which: &dyn Fn(Pass) -> bool,
                        reverse: bool| {
             let mut groups: Box<dyn Iterator<Item = _>> =
                 if reverse { Box::new(prepared.groups.iter().rev()) } else { Box::new(prepared.groups.iter()) };
             let mut current = None;
+            let draw_mesh = |pass: &mut wgpu::RenderPass<'_>, mesh: mesh::MeshId, instances: std::ops::Range<u32>| {
+                let r = self.meshes.ranges[mesh.0];
+                pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, instances);
+            };
             for (p, shading, mesh, range) in &mut groups {
-                if which(*p) {
-                    if let Some(surfaces) = surfaces
-                        && current != Some(*shading)
-                    {
-                        pass.set_pipeline(surfaces.get(*shading));
-                        current = Some(*shading);
+                if !which(*p) {
+                    continue;
+                }
+                if let Some(surfaces) = surfaces
+                    && current != Some(*shading)
+                {
+                    pass.set_pipeline(surfaces.get(*shading));
+                    current = Some(*shading);
+                }
+                let Some(chain) = self.scene.primitives().chain(*mesh) else {
+                    draw_mesh(pass, *mesh, range.clone());
+                    continue;
+                };
+                // Runs of consecutive instances at the same level.
+                let mut run: Option<(mesh::MeshId, u32)> = None;
+                for i in range.clone() {
+                    let level = chain.mesh_for(scale.radius_px(&self.list.extent(i as usize, chain.round)));
+                    match run {
+                        Some((m, _)) if m == level => {}
+                        Some((m, start)) => {
+                            draw_mesh(pass, m, start..i);
+                            run = Some((level, i));
+                        }
+                        None => run = Some((level, i)),
                     }
-                    let r = self.meshes.ranges[mesh.0];
-                    pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, range.clone());
+                }
+                if let Some((m, start)) = run {
+                    draw_mesh(pass, m, start..range.end);
                 }
             }
         };
         let draw = |pass: &mut wgpu::RenderPass<'_>, surfaces: &Surfaces, which: &dyn Fn(Pass) -> bool| {
-            draw_in(pass, Some(surfaces), which, false)
+            draw_in(pass, Some(surfaces), &view_scale, which, false)
         };
         let bind = |pass: &mut wgpu::RenderPass<'_>, group: &wgpu::BindGroup| {
             pass.set_bind_group(0, group, &[]);
@@ -467,7 +496,7 @@ impl Renderer {
             });
             pass.set_pipeline(&self.pipelines.shadow);
             bind(&mut pass, &self.pipelines.shadow_bind_group);
-            draw_in(&mut pass, None, which, false);
+            draw_in(&mut pass, None, &shadow_scale, which, false);
         };
         if let Some(textures) = &built {
             // The fixed part, shaded against the fixed casters' shadows only.
@@ -570,7 +599,13 @@ impl Renderer {
                 if !rects.is_empty() {
                     for r in &rects {
                         pass.set_scissor_rect(r[0], r[1], r[2], r[3]);
-                        draw_in(&mut pass, Some(&self.pipelines.lit_reshade), &|p| p.is_background(), true);
+                        draw_in(
+                            &mut pass,
+                            Some(&self.pipelines.lit_reshade),
+                            &view_scale,
+                            &|p| p.is_background(),
+                            true,
+                        );
                     }
                     pass.set_scissor_rect(0, 0, size[0], size[1]);
                 }

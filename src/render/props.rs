@@ -3,7 +3,8 @@
 
 use glam::{Mat4, Quat, Vec3};
 
-use super::scene::{DrawList, Material, Pass, Primitives, Table, cylinder_between, srgb, v3};
+use super::primitives::{Primitives, cylinder_between};
+use super::scene::{DrawList, Material, Pass, Table, srgb, v3};
 use crate::control::Conveyor;
 use crate::human::{Body, BodyPart};
 

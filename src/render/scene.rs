@@ -9,7 +9,9 @@
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Quat, Vec3};
 
+use super::lod::{Extent, Round};
 use super::mesh::{self, MeshData, MeshId};
+use super::primitives::{Primitives, capsule_parts, cylinder_between};
 use super::props;
 use super::shell::ShellMesh;
 use crate::control::{Conveyor, ObjectState, PickPlaceConfig};
@@ -187,38 +189,6 @@ pub fn srgb(r: f32, g: f32, b: f32, a: f32) -> [f32; 4] {
     [lin(r), lin(g), lin(b), a]
 }
 
-/// The fixed primitive meshes every scene has.
-#[derive(Debug, Clone, Copy)]
-pub struct Primitives {
-    /// Unit cube.
-    pub cube: MeshId,
-    /// Unit quad (floor).
-    pub quad: MeshId,
-    /// Unit cylinder, smooth.
-    pub cylinder: MeshId,
-    /// Unit cylinder, coarse (thin lines).
-    pub thin_cylinder: MeshId,
-    /// Unit sphere, smooth.
-    pub sphere: MeshId,
-    /// Unit sphere, coarse (markers).
-    pub coarse_sphere: MeshId,
-    /// Unit tube (a cylinder's side, segment count of the hemisphere): a
-    /// capsule's middle.
-    pub tube: MeshId,
-    /// Unit hemisphere (z ≥ 0): a capsule's end.
-    pub hemisphere: MeshId,
-}
-
-/// Segments around a capsule, shared by its tube and hemispheres so that
-/// their rims meet vertex for vertex.
-const CAPSULE_SEGMENTS: u32 = 20;
-
-/// How far a capsule's tube reaches into each hemisphere, as a fraction of
-/// the radius: the two meshes overlap instead of meeting at one rim, where
-/// rounding in their separate transforms could open pinholes. The tube's
-/// rim then stands proud of the sphere by 5·10⁻⁷ r.
-const TUBE_OVERLAP: f32 = 1e-3;
-
 /// Which overlays to draw.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -262,6 +232,8 @@ struct Part {
     local: Mat4,
     color: [f32; 4],
     pass: Pass,
+    /// For a capsule's parts: the capsule's extent in the link frame.
+    extent: Option<Extent>,
 }
 
 /// Everything about the cell that does not change during a run.
@@ -276,38 +248,6 @@ pub struct SceneStatic {
     tables: Vec<Table>,
     d0: f32,
     shell: ShellMesh,
-}
-
-/// Placement of a unit cylinder (radius 1, length 1 along Z) between `a`
-/// and `b` with radius `r`.
-pub(super) fn cylinder_between(a: Vec3, b: Vec3, r: f32) -> Mat4 {
-    let d = b - a;
-    let len = d.length();
-    let rot = if len > 1e-9 { Quat::from_rotation_arc(Vec3::Z, d / len) } else { Quat::IDENTITY };
-    Mat4::from_scale_rotation_translation(Vec3::new(r, r, len.max(1e-6)), rot, (a + b) * 0.5)
-}
-
-/// The meshes and placements that draw the capsule of axis `a`–`b` and
-/// radius `r`: a tube and a hemisphere at each end (about half the
-/// triangles of a capped cylinder and two spheres, which the software
-/// rasteriser's single-threaded vertex stage pays for twice a frame, once
-/// for the shadow map), or one sphere when the axis is a point.
-pub(super) fn capsule_parts(prims: &Primitives, a: Vec3, b: Vec3, r: f32) -> Vec<(MeshId, Mat4)> {
-    let d = b - a;
-    let len = d.length();
-    if len <= 1e-6 {
-        return vec![(prims.sphere, Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::IDENTITY, a))];
-    }
-    let axis = d / len;
-    let overlap = axis * (TUBE_OVERLAP * r);
-    let end = |c: Vec3, out: Vec3| {
-        Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::from_rotation_arc(Vec3::Z, out), c)
-    };
-    vec![
-        (prims.tube, cylinder_between(a - overlap, b + overlap, r)),
-        (prims.hemisphere, end(b, axis)),
-        (prims.hemisphere, end(a, -axis)),
-    ]
 }
 
 fn to_mat4(p: &DAffine3) -> Mat4 {
@@ -327,26 +267,8 @@ impl SceneStatic {
         tables: &[Table],
         d0: f64,
     ) -> (Self, Vec<MeshData>) {
-        let mut meshes = vec![
-            mesh::unit_box(),
-            mesh::unit_quad(),
-            mesh::unit_cylinder(24),
-            mesh::unit_cylinder(8),
-            mesh::unit_sphere(20, 12),
-            mesh::unit_sphere(14, 8),
-            mesh::unit_tube(CAPSULE_SEGMENTS),
-            mesh::unit_hemisphere(CAPSULE_SEGMENTS, 6),
-        ];
-        let prims = Primitives {
-            cube: MeshId(0),
-            quad: MeshId(1),
-            cylinder: MeshId(2),
-            thin_cylinder: MeshId(3),
-            sphere: MeshId(4),
-            coarse_sphere: MeshId(5),
-            tube: MeshId(6),
-            hemisphere: MeshId(7),
-        };
+        let mut meshes = Vec::new();
+        let prims = Primitives::new(&mut meshes);
         let mut robot = Vec::new();
         let mut uploaded: Vec<((*const crate::robot::model::TriangleMesh, usize), MeshId)> = Vec::new();
         for (li, link) in model.links().iter().enumerate() {
@@ -356,7 +278,7 @@ impl SceneStatic {
                     .map_or(srgb(0.7, 0.7, 0.72, 1.0), |c| srgb(c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32));
                 let origin = to_mat4(&visual.shape.origin);
                 let push = |robot: &mut Vec<Part>, mesh, local| {
-                    robot.push(Part { link: LinkId(li), mesh, local, color, pass: Pass::Caster })
+                    robot.push(Part { link: LinkId(li), mesh, local, color, pass: Pass::Caster, extent: None })
                 };
                 match &visual.shape.geometry {
                     Geometry::Box { half_extents } => {
@@ -372,8 +294,16 @@ impl SceneStatic {
                     }
                     Geometry::Capsule { radius, length } => {
                         let half = Vec3::Z * (0.5 * *length as f32);
+                        let extent = Extent::capsule(-half, half, *radius as f32).placed(origin);
                         for (mesh, local) in capsule_parts(&prims, -half, half, *radius as f32) {
-                            push(&mut robot, mesh, origin * local);
+                            robot.push(Part {
+                                link: LinkId(li),
+                                mesh,
+                                local: origin * local,
+                                color,
+                                pass: Pass::Caster,
+                                extent: Some(extent),
+                            });
                         }
                     }
                     Geometry::Mesh(m) => {
@@ -406,6 +336,7 @@ impl SceneStatic {
                                 local: origin,
                                 color,
                                 pass: Pass::MeshCaster,
+                                extent: None,
                             });
                         }
                     }
@@ -445,6 +376,11 @@ impl SceneStatic {
         )
     }
 
+    /// The primitive meshes, with the levels of detail of the round ones.
+    pub fn primitives(&self) -> &Primitives {
+        &self.prims
+    }
+
     /// The activation distance d0 shown by the overlays (m).
     pub fn d0(&self) -> f32 {
         self.d0
@@ -467,6 +403,9 @@ impl SceneStatic {
 pub struct DrawList {
     /// `(pass, mesh, instance)`.
     pub items: Vec<(Pass, MeshId, InstanceRaw)>,
+    /// By item: the extent that sets a round instance's level of detail
+    /// when it is not its own (a capsule's parts share the capsule's).
+    extents: Vec<Option<Extent>>,
     /// The envelope's vertices this frame (world, m), over the triangles of
     /// [`SceneStatic::shell`]; empty when it is not drawn.
     pub shell_vertices: Vec<mesh::Vertex>,
@@ -476,21 +415,52 @@ pub struct DrawList {
 
 impl DrawList {
     pub(super) fn add(&mut self, pass: Pass, mesh: MeshId, model: Mat4, color: [f32; 4], material: Material) {
-        self.items.push((pass, mesh, InstanceRaw::new(model, color, material)));
+        self.push(pass, mesh, InstanceRaw::new(model, color, material), None);
     }
 
-    /// A capsule ([`capsule_parts`]), all parts with the same look.
+    fn push(&mut self, pass: Pass, mesh: MeshId, instance: InstanceRaw, extent: Option<Extent>) {
+        self.items.push((pass, mesh, instance));
+        self.extents.push(extent);
+    }
+
+    fn clear(&mut self) {
+        self.items.clear();
+        self.extents.clear();
+        self.shell_vertices.clear();
+        self.shell = None;
+    }
+
+    /// A capsule ([`capsule_parts`]), all parts with the same look and the
+    /// capsule's extent.
     pub(super) fn capsule(&mut self, prims: &Primitives, pass: Pass, c: (Vec3, Vec3, f32), look: ([f32; 4], Material)) {
         let (a, b, r) = c;
         let (color, material) = look;
+        let extent = Extent::capsule(a, b, r);
         for (mesh, model) in capsule_parts(prims, a, b, r) {
-            self.add(pass, mesh, model, color, material);
+            self.push(pass, mesh, InstanceRaw::new(model, color, material), Some(extent));
         }
     }
 
     fn line(&mut self, prims: &Primitives, a: Vec3, b: Vec3, r: f32, color: [f32; 4]) {
         if (b - a).length() > 1e-6 {
-            self.add(Pass::Overlay, prims.thin_cylinder, cylinder_between(a, b, r), color, Material::Unlit);
+            self.add(Pass::Overlay, prims.cylinder, cylinder_between(a, b, r), color, Material::Unlit);
+        }
+    }
+
+    /// Sort the items by `key` (stably), their extents with them.
+    pub(super) fn sort_by_key<K: Ord>(&mut self, key: impl Fn(&(Pass, MeshId, InstanceRaw)) -> K) {
+        let mut order: Vec<usize> = (0..self.items.len()).collect();
+        order.sort_by_key(|&i| key(&self.items[i]));
+        self.items = order.iter().map(|&i| self.items[i]).collect();
+        self.extents = order.iter().map(|&i| self.extents[i]).collect();
+    }
+
+    /// The extent that sets item `i`'s level of detail, as a `round`
+    /// primitive: its own shared one, or its mesh's under its placement.
+    pub(super) fn extent(&self, i: usize, round: Round) -> Extent {
+        match self.extents.get(i).copied().flatten() {
+            Some(e) => e,
+            None => Extent::of(round, self.items[i].2.model()),
         }
     }
 }
@@ -514,9 +484,7 @@ impl OverlayState {
 
 /// Build the draw list of one frame.
 pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state: &OverlayState, list: &mut DrawList) {
-    list.items.clear();
-    list.shell_vertices.clear();
-    list.shell = None;
+    list.clear();
     let p = &scene.prims;
     // Floor with its grid.
     list.add(
@@ -528,8 +496,9 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
     );
     // Robot.
     for part in &scene.robot {
-        let model = to_mat4(&frame.link_poses[part.link.0]) * part.local;
-        list.add(part.pass, part.mesh, model, part.color, Material::Lit);
+        let pose = to_mat4(&frame.link_poses[part.link.0]);
+        let instance = InstanceRaw::new(pose * part.local, part.color, Material::Lit);
+        list.push(part.pass, part.mesh, instance, part.extent.map(|e| e.placed(pose)));
     }
     // Co-worker.
     props::body(list, p, frame.body);
@@ -563,7 +532,7 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
         for e in [a, b] {
             list.add(
                 Pass::Overlay,
-                p.coarse_sphere,
+                p.sphere,
                 Mat4::from_scale_rotation_translation(Vec3::splat(0.022), Quat::IDENTITY, e),
                 color,
                 Material::Unlit,
@@ -578,7 +547,7 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
         let goal = v3(frame.goal);
         list.add(
             Pass::Overlay,
-            p.coarse_sphere,
+            p.sphere,
             Mat4::from_scale_rotation_translation(Vec3::splat(0.02), Quat::IDENTITY, goal),
             srgb(0.95, 0.85, 0.20, 1.0),
             Material::Unlit,
