@@ -65,6 +65,18 @@ pub fn content_hash(items: &[(Pass, MeshId, InstanceRaw)]) -> u64 {
     h.finish()
 }
 
+/// A hash of the placements of the casters that do not move ([`Pass::casts`]
+/// and not [`Pass::moves`]: what a [`super::pipelines::FixedShadow`] holds).
+pub fn caster_hash(items: &[(Pass, MeshId, InstanceRaw)]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for (pass, mesh, instance) in items.iter().filter(|(p, _, _)| p.casts() && !p.moves()) {
+        (*pass, mesh.0).hash(&mut h);
+        bytemuck::bytes_of(&instance.model().to_cols_array()).hash(&mut h);
+    }
+    h.finish()
+}
+
 /// A view's background: what it was drawn for, and its textures.
 #[derive(Debug)]
 pub struct Background {
@@ -546,5 +558,23 @@ mod tests {
         let table_moved = [cube_at(Pass::Fixed, Vec3::X, 1.0), base[1]];
         assert_eq!(content_hash(&base), content_hash(&robot_moved));
         assert_ne!(content_hash(&base), content_hash(&table_moved));
+    }
+
+    #[test]
+    fn the_caster_hash_sees_where_fixed_casters_are_and_nothing_else() {
+        let belt = |offset: f32, at: Vec3| {
+            let model = Mat4::from_scale_rotation_translation(Vec3::new(2.0, 0.5, 0.04), glam::Quat::IDENTITY, at);
+            (Pass::Belt, MeshId(0), InstanceRaw::new(model, [0.2; 4], Material::Belt { ribs: 16.0, offset }))
+        };
+        let base =
+            [cube_at(Pass::Fixed, Vec3::ZERO, 1.0), belt(0.1, Vec3::X), cube_at(Pass::Caster, Vec3::Y, 1.0), floor()];
+        let h = caster_hash(&base);
+        // The belt's ribs move, the robot moves, the floor (a receiver) is
+        // elsewhere: the fixed casters' shadow is the same.
+        assert_eq!(h, caster_hash(&[base[0], belt(0.7, Vec3::X), cube_at(Pass::Caster, Vec3::Z, 1.0), base[3]]));
+        assert_eq!(h, caster_hash(&[base[0], base[1], base[2], cube_at(Pass::Receiver, Vec3::X, 8.0)]));
+        // A table or a belt moved is another shadow.
+        assert_ne!(h, caster_hash(&[cube_at(Pass::Fixed, Vec3::X, 1.0), base[1], base[2], base[3]]));
+        assert_ne!(h, caster_hash(&[base[0], belt(0.1, Vec3::Y), base[2], base[3]]));
     }
 }

@@ -43,7 +43,7 @@ pub use scene::{DrawList, OverlayState, Overlays, Pass, SceneStatic};
 use crate::sim::Frame;
 use background::{Background, BackgroundCache, Lookup};
 use mesh::MeshLibrary;
-use pipelines::{GlobalsRaw, Pipelines, SHADOW_SIZE, Surfaces};
+use pipelines::{FixedShadow, GlobalsRaw, Pipelines, SHADOW_SIZE, Surfaces};
 use scene::Shading;
 use target::Target;
 
@@ -123,6 +123,8 @@ pub struct Renderer {
     cacheable: bool,
     /// The shader resolve, where backgrounds are cached and MSAA is on.
     resolver: Option<resolve::Resolver>,
+    /// The fixed casters' shadow map, where backgrounds are cached.
+    fixed_shadow: Option<FixedShadow>,
 }
 
 /// Whether backgrounds can be cached: not on wgpu's GL backend, where
@@ -141,6 +143,8 @@ struct Prepared {
     shell: Option<u32>,
     /// [`background::content_hash`] of the fixed instances.
     content: u64,
+    /// [`background::caster_hash`] of the fixed casters.
+    casters: u64,
 }
 
 /// The background behind the cell: linear (0.42, 0.48, 0.55) sRGB-encoded,
@@ -217,8 +221,9 @@ impl Renderer {
             backgrounds: BackgroundCache::default(),
             cacheable,
             resolver,
+            fixed_shadow: None,
         };
-        renderer.backgrounds.set_enabled(cacheable);
+        renderer.set_background_cache(true);
         match renderer.gpu.take_error() {
             Some(e) => Err(RenderError::Gpu(e)),
             None => Ok(renderer),
@@ -259,7 +264,13 @@ impl Renderer {
     /// see [`background`]) or draw every frame from scratch. The pixels are
     /// the same either way.
     pub fn set_background_cache(&mut self, on: bool) {
-        self.backgrounds.set_enabled(on && self.cacheable);
+        let on = on && self.cacheable;
+        self.backgrounds.set_enabled(on);
+        self.fixed_shadow = match (on, self.fixed_shadow.take()) {
+            (true, Some(kept)) => Some(kept),
+            (true, None) => Some(FixedShadow::new(&self.gpu.device)),
+            (false, _) => None,
+        };
     }
 
     /// Number of camera backgrounds currently cached.
@@ -398,7 +409,12 @@ impl Renderer {
                 _ => groups.push((*pass, shading, *mesh, i as u32..i as u32 + 1)),
             }
         }
-        Prepared { groups, shell, content: background::content_hash(&self.list.items) }
+        Prepared {
+            groups,
+            shell,
+            content: background::content_hash(&self.list.items),
+            casters: background::caster_hash(&self.list.items),
+        }
     }
 
     fn render_view(
@@ -481,13 +497,19 @@ impl Renderer {
             pass.set_index_buffer(self.shell_indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..self.shell_index_count, 0, instance..instance + 1);
         };
-        let shadow_pass = |encoder: &mut wgpu::CommandEncoder, which: &dyn Fn(Pass) -> bool| {
+        // Draw the casters `which` selects into a shadow map, cleared first
+        // or over what it holds.
+        let shadow_pass = |encoder: &mut wgpu::CommandEncoder,
+                           view: &wgpu::TextureView,
+                           clear: bool,
+                           which: &dyn Fn(Pass) -> bool| {
+            let load = if clear { wgpu::LoadOp::Clear(1.0) } else { wgpu::LoadOp::Load };
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow"),
                 color_attachments: &[],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.pipelines.shadow_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    view,
+                    depth_ops: Some(wgpu::Operations { load, store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
                 timestamp_writes: None,
@@ -498,10 +520,27 @@ impl Renderer {
             bind(&mut pass, &self.pipelines.shadow_bind_group);
             draw_in(&mut pass, None, &shadow_scale, which, false);
         };
+        let fixed_casters = |p: Pass| p.casts() && !p.moves();
+        let shadow_view = &self.pipelines.shadow_view;
+        // The fixed casters' own map, drawn again only when they changed.
+        let fixed_shadow = self.fixed_shadow.as_ref().filter(|_| self.settings.shadows);
+        let redraw_fixed = fixed_shadow.is_some_and(|f| f.drawn_for != Some(prepared.casters));
+        if let (Some(f), true) = (fixed_shadow, redraw_fixed) {
+            shadow_pass(&mut encoder, &f.view, true, &fixed_casters);
+        }
+        // The shadow map holding the fixed casters alone.
+        let fixed_only = |encoder: &mut wgpu::CommandEncoder| match fixed_shadow {
+            Some(f) => encoder.copy_texture_to_texture(
+                f.texture.as_image_copy(),
+                self.pipelines.shadow_map.as_image_copy(),
+                f.texture.size(),
+            ),
+            None => shadow_pass(encoder, shadow_view, true, &fixed_casters),
+        };
         if let Some(textures) = &built {
             // The fixed part, shaded against the fixed casters' shadows only.
             if self.settings.shadows {
-                shadow_pass(&mut encoder, &|p| p.casts() && !p.moves());
+                fixed_only(&mut encoder);
             }
             let color = textures.color.create_view(&Default::default());
             let depth = textures.depth.create_view(&Default::default());
@@ -532,7 +571,13 @@ impl Renderer {
         // The shadow map of this frame: every caster (shared by the views of
         // a frame unless a background was just built over it).
         if self.settings.shadows && (with_shadow_pass || built.is_some()) {
-            shadow_pass(&mut encoder, &|p| p.casts());
+            match fixed_shadow {
+                Some(_) => {
+                    fixed_only(&mut encoder);
+                    shadow_pass(&mut encoder, shadow_view, false, &|p| p.moves());
+                }
+                None => shadow_pass(&mut encoder, shadow_view, true, &|p| p.casts()),
+            }
         }
         let background = match lookup {
             Lookup::Use(i) => Some(&self.backgrounds.get(i).textures),
@@ -664,6 +709,9 @@ impl Renderer {
         }
         if let Some(textures) = built {
             self.backgrounds.insert(Background { key, textures });
+        }
+        if let (Some(f), true) = (self.fixed_shadow.as_mut(), redraw_fixed) {
+            f.drawn_for = Some(prepared.casters);
         }
         match dest {
             Dest::Pixels(out) => {

@@ -60,8 +60,52 @@ pub struct Pipelines {
     pub shadow_bind_group: wgpu::BindGroup,
     /// The uniform buffer behind group 0.
     pub globals: wgpu::Buffer,
+    /// The shadow map (`COPY_DST`: a [`FixedShadow`] is copied in).
+    pub shadow_map: wgpu::Texture,
     /// The shadow map's view for rendering into it.
     pub shadow_view: wgpu::TextureView,
+}
+
+/// The shadow map of the fixed casters alone, kept between frames: a frame
+/// copies it into the shadow map and draws only what moves over it, instead
+/// of clearing the map (on lavapipe ~4 ms of CPU for 1536² texels) and
+/// drawing every caster again. With the depth test `Less` the map holds the
+/// nearest caster per texel whatever the order of drawing, so the result is
+/// the same to the bit.
+#[derive(Debug)]
+pub struct FixedShadow {
+    /// The map (`COPY_SRC`).
+    pub texture: wgpu::Texture,
+    /// Its view for rendering into it.
+    pub view: wgpu::TextureView,
+    /// [`super::background::caster_hash`] of the casters it holds; `None`
+    /// until drawn.
+    pub drawn_for: Option<u64>,
+}
+
+impl FixedShadow {
+    /// An undrawn map of the shadow map's size and format.
+    pub fn new(device: &wgpu::Device) -> Self {
+        let texture = device.create_texture(&shadow_descriptor(
+            "fixed casters' shadow map",
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        ));
+        let view = texture.create_view(&Default::default());
+        Self { texture, view, drawn_for: None }
+    }
+}
+
+fn shadow_descriptor(label: &str, usage: wgpu::TextureUsages) -> wgpu::TextureDescriptor<'_> {
+    wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: DEPTH_FORMAT,
+        usage,
+        view_formats: &[],
+    }
 }
 
 /// One pipeline per [`Shading`], alike but for the fragment shader.
@@ -148,17 +192,13 @@ impl Pipelines {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let shadow_tex = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow map"),
-            size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let shadow_view = shadow_tex.create_view(&Default::default());
+        let shadow_map = device.create_texture(&shadow_descriptor(
+            "shadow map",
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_DST,
+        ));
+        let shadow_view = shadow_map.create_view(&Default::default());
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shadow sampler"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -323,6 +363,7 @@ impl Pipelines {
             bind_group,
             shadow_bind_group,
             globals,
+            shadow_map,
             shadow_view,
         }
     }
