@@ -195,19 +195,35 @@ fn fs_unlit(in: VertexOut) -> @location(0) vec4<f32> {
 }
 
 // Translucent shell (the d0 envelope): brighter at grazing angles so the
-// outline reads, faint where it faces the camera. Premultiplied.
-fn shell_color(in: VertexOut) -> vec4<f32> {
-    let v = normalize(globals.camera_pos.xyz - in.world_pos);
-    let facing = abs(dot(normalize(in.normal), v));
+// outline reads, faint where it faces the camera. Premultiplied, and worked
+// out per vertex: the envelope is smooth and finely tessellated, and each
+// fragment of the ~third of a frame it covers then only interpolates one
+// colour (the fragment stage is what a software rasteriser pays for).
+struct ShellOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec4<f32>,
+};
+
+@vertex
+fn vs_shell(v: VertexIn, i: InstanceIn) -> ShellOut {
+    let model = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
+    let normal_matrix = mat3x3<f32>(i.n0.xyz, i.n1.xyz, i.n2.xyz);
+    let world = model * vec4<f32>(v.position, 1.0);
+    let n = normalize(normal_matrix * v.normal);
+    let view = normalize(globals.camera_pos.xyz - world.xyz);
+    let facing = abs(dot(n, view));
     let rim = (1.0 - facing) * (1.0 - facing) * (1.0 - facing);
-    let alpha = in.color.a * (0.25 + 1.75 * rim);
-    return vec4<f32>(encode(in.color.rgb) * alpha, alpha);
+    let alpha = i.color.a * (0.25 + 1.75 * rim);
+    var out: ShellOut;
+    out.clip = globals.view_proj * world;
+    out.color = vec4<f32>(encode(i.color.rgb) * alpha, alpha);
+    return out;
 }
 
 // The shell in the multisampled pass, depth tested there.
 @fragment
-fn fs_shell(in: VertexOut) -> @location(0) vec4<f32> {
-    return shell_color(in);
+fn fs_shell(in: ShellOut) -> @location(0) vec4<f32> {
+    return in.color;
 }
 
 // The multisampled pass's depth, for the shell drawn over the resolved
@@ -219,13 +235,13 @@ fn fs_shell(in: VertexOut) -> @location(0) vec4<f32> {
 // as in the multisampled pass), so what stands in front of it hides it
 // sample by sample.
 @fragment
-fn fs_shell_over(in: VertexOut) -> @location(0) vec4<f32> {
+fn fs_shell_over(in: ShellOut) -> @location(0) vec4<f32> {
     let c = vec2<i32>(in.clip.xy);
     let z = in.clip.z;
     let seen = select(0.0, 0.25, z < textureLoad(scene_depth, c, 0))
         + select(0.0, 0.25, z < textureLoad(scene_depth, c, 1))
         + select(0.0, 0.25, z < textureLoad(scene_depth, c, 2))
         + select(0.0, 0.25, z < textureLoad(scene_depth, c, 3));
-    return shell_color(in) * seen;
+    return in.color * seen;
 }
 

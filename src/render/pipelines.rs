@@ -235,7 +235,7 @@ impl Pipelines {
         let multisample = wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
         let make = |label: &str,
                     cull: Option<wgpu::Face>,
-                    fs: &str,
+                    (vs, fs): (&str, &str),
                     blend: Option<wgpu::BlendState>,
                     writes: wgpu::ColorWrites,
                     depth_write: bool,
@@ -245,7 +245,7 @@ impl Pipelines {
                 layout: Some(&layout),
                 vertex: wgpu::VertexState {
                     module: &shader,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some(vs),
                     compilation_options: Default::default(),
                     buffers: &buffers,
                 },
@@ -271,7 +271,9 @@ impl Pipelines {
         let back = Some(wgpu::Face::Back);
         let (all, less) = (wgpu::ColorWrites::ALL, wgpu::CompareFunction::Less);
         let surfaces = |label: &str, cull: Option<wgpu::Face>, depth_write: bool, compare: wgpu::CompareFunction| {
-            Surfaces(Shading::ALL.map(|s| make(label, cull, s.entry_point(), None, all, depth_write, compare)))
+            Surfaces(
+                Shading::ALL.map(|s| make(label, cull, ("vs_main", s.entry_point()), None, all, depth_write, compare)),
+            )
         };
         let lit = surfaces("lit", back, true, less);
         let lit_reshade = surfaces("lit re-shade", back, false, wgpu::CompareFunction::Equal);
@@ -279,7 +281,7 @@ impl Pipelines {
         let shell = make(
             "shell",
             back,
-            "fs_shell",
+            ("vs_shell", "fs_shell"),
             Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
             wgpu::ColorWrites::ALL,
             false,
@@ -309,7 +311,7 @@ impl Pipelines {
                 layout: Some(&layout),
                 vertex: wgpu::VertexState {
                     module: &shader,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some("vs_shell"),
                     compilation_options: Default::default(),
                     buffers: &buffers,
                 },
