@@ -43,7 +43,7 @@ pub use scene::{DrawList, OverlayState, Overlays, Pass, SceneStatic};
 use crate::sim::Frame;
 use background::{Background, BackgroundCache, Lookup};
 use mesh::MeshLibrary;
-use pipelines::{FixedShadow, GlobalsRaw, Pipelines, SHADOW_SIZE, Surfaces};
+use pipelines::{FixedShadow, GlobalsRaw, Pipelines, Surfaces};
 use scene::Shading;
 use target::Target;
 
@@ -172,7 +172,9 @@ impl Renderer {
         let device = &gpu.device;
         let cacheable = backgrounds_supported(&gpu.info);
         let resolver = (cacheable && settings.msaa == resolve::SAMPLES).then(|| resolve::Resolver::new(device));
-        let pipelines = Pipelines::new(device, settings.msaa, resolver.is_some());
+        // Sized for the first image: a resize keeps it.
+        let shadow_size = pipelines::shadow_size(settings.height);
+        let pipelines = Pipelines::new(device, settings.msaa, resolver.is_some(), shadow_size);
         let target = Target::new(
             device,
             settings.width,
@@ -268,7 +270,7 @@ impl Renderer {
         self.backgrounds.set_enabled(on);
         self.fixed_shadow = match (on, self.fixed_shadow.take()) {
             (true, Some(kept)) => Some(kept),
-            (true, None) => Some(FixedShadow::new(&self.gpu.device)),
+            (true, None) => Some(FixedShadow::new(&self.gpu.device, self.pipelines.shadow_size)),
             (false, _) => None,
         };
     }
@@ -346,7 +348,7 @@ impl Renderer {
             light_view_proj: (light_proj * light_view).to_cols_array_2d(),
             camera_pos: v4(camera.eye, 1.0),
             light_dir: v4(dir, if self.settings.shadows { 1.0 } else { 0.0 }),
-            key_color: [1.6, 1.54, 1.42, 1.0 / SHADOW_SIZE as f32],
+            key_color: [1.6, 1.54, 1.42, 1.0 / self.pipelines.shadow_size as f32],
             fill_dir: v4(fill, 0.0),
             fill_color: [0.30, 0.34, 0.40, 0.0],
             ambient_sky: [0.46, 0.49, 0.55, 0.0],
@@ -436,7 +438,8 @@ impl Renderer {
         // its shading from `surfaces` (none: the pass's one pipeline is set),
         // round primitives at their level of detail under `scale`.
         let view_scale = lod::Scale::of_camera(camera, self.settings.height);
-        let shadow_scale = lod::Scale::Orthographic { px_per_m: SHADOW_SIZE as f32 / (2.0 * SHADOW_HALF) };
+        let shadow_scale =
+            lod::Scale::Orthographic { px_per_m: self.pipelines.shadow_size as f32 / (2.0 * SHADOW_HALF) };
         let draw_in = |pass: &mut wgpu::RenderPass<'_>,
                        surfaces: Option<&Surfaces>,
                        scale: &lod::Scale,

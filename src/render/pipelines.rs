@@ -7,8 +7,14 @@ use super::mesh::Vertex;
 use super::scene::{InstanceRaw, Shading};
 use super::target::{COLOR_FORMAT, DEPTH_FORMAT};
 
-/// Shadow map resolution (texels per side).
-pub const SHADOW_SIZE: u32 = 1536;
+/// Shadow map resolution (texels per side) for images `height` pixels tall:
+/// 32/15 texels per image row (1536 at 720 px, the size its look was tuned
+/// at), in steps of 64 within 1024..=2048, so that a shadow's softness in
+/// pixels stays about the same at every size and a small image does not pay
+/// for texels it cannot show (each frame copies the map and draws into it).
+pub fn shadow_size(height: u32) -> u32 {
+    (height.saturating_mul(32) / 15).div_ceil(64).saturating_mul(64).clamp(1024, 2048)
+}
 
 /// The uniform block of `shaders/scene.wgsl`.
 #[repr(C)]
@@ -62,6 +68,8 @@ pub struct Pipelines {
     pub globals: wgpu::Buffer,
     /// The shadow map (`COPY_DST`: a [`FixedShadow`] is copied in).
     pub shadow_map: wgpu::Texture,
+    /// Its size, texels per side ([`shadow_size`]).
+    pub shadow_size: u32,
     /// The shadow map's view for rendering into it.
     pub shadow_view: wgpu::TextureView,
 }
@@ -84,21 +92,23 @@ pub struct FixedShadow {
 }
 
 impl FixedShadow {
-    /// An undrawn map of the shadow map's size and format.
-    pub fn new(device: &wgpu::Device) -> Self {
+    /// An undrawn map of the shadow map's format, `size` texels per side
+    /// ([`Pipelines::shadow_size`]).
+    pub fn new(device: &wgpu::Device, size: u32) -> Self {
         let texture = device.create_texture(&shadow_descriptor(
             "fixed casters' shadow map",
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            size,
         ));
         let view = texture.create_view(&Default::default());
         Self { texture, view, drawn_for: None }
     }
 }
 
-fn shadow_descriptor(label: &str, usage: wgpu::TextureUsages) -> wgpu::TextureDescriptor<'_> {
+fn shadow_descriptor(label: &str, usage: wgpu::TextureUsages, size: u32) -> wgpu::TextureDescriptor<'_> {
     wgpu::TextureDescriptor {
         label: Some(label),
-        size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
+        size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -146,8 +156,9 @@ impl ShellOver {
 
 impl Pipelines {
     /// Compile the shaders and build every pipeline for `samples`-sample
-    /// targets; with `shell_over` (4 samples), also [`ShellOver`].
-    pub fn new(device: &wgpu::Device, samples: u32, shell_over: bool) -> Self {
+    /// targets; with `shell_over` (4 samples), also [`ShellOver`]. The
+    /// shadow map is `shadow_size` texels per side ([`shadow_size`]).
+    pub fn new(device: &wgpu::Device, samples: u32, shell_over: bool, shadow_size: u32) -> Self {
         let shader = device.create_shader_module(wgpu::include_wgsl!("../../shaders/scene.wgsl"));
         let layout_entries = [
             wgpu::BindGroupLayoutEntry {
@@ -197,6 +208,7 @@ impl Pipelines {
             wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_DST,
+            shadow_size,
         ));
         let shadow_view = shadow_map.create_view(&Default::default());
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -366,7 +378,24 @@ impl Pipelines {
             shadow_bind_group,
             globals,
             shadow_map,
+            shadow_size,
             shadow_view,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shadow_size;
+
+    #[test]
+    fn the_shadow_map_follows_the_image_height_within_its_bounds() {
+        assert_eq!(shadow_size(720), 1536);
+        assert_eq!(shadow_size(480), 1024);
+        assert_eq!(shadow_size(600), 1280);
+        assert_eq!(shadow_size(240), 1024);
+        assert_eq!(shadow_size(0), 1024);
+        assert_eq!(shadow_size(1080), 2048);
+        assert_eq!(shadow_size(u32::MAX), 2048);
     }
 }
