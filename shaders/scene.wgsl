@@ -57,6 +57,12 @@ struct VertexOut {
 
 @vertex
 fn vs_main(v: VertexIn, i: InstanceIn) -> VertexOut {
+    return place(v, i);
+}
+
+// A vertex of an instance in the world and on screen (shared by the vertex
+// stages; an entry point cannot be called).
+fn place(v: VertexIn, i: InstanceIn) -> VertexOut {
     let model = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
     let normal_matrix = mat3x3<f32>(i.n0.xyz, i.n1.xyz, i.n2.xyz);
     let world = model * vec4<f32>(v.position, 1.0);
@@ -206,18 +212,12 @@ struct ShellOut {
 
 @vertex
 fn vs_shell(v: VertexIn, i: InstanceIn) -> ShellOut {
-    let model = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
-    let normal_matrix = mat3x3<f32>(i.n0.xyz, i.n1.xyz, i.n2.xyz);
-    let world = model * vec4<f32>(v.position, 1.0);
-    let n = normalize(normal_matrix * v.normal);
-    let view = normalize(globals.camera_pos.xyz - world.xyz);
-    let facing = abs(dot(n, view));
+    let p = place(v, i);
+    let view = normalize(globals.camera_pos.xyz - p.world_pos);
+    let facing = abs(dot(p.normal, view));
     let rim = (1.0 - facing) * (1.0 - facing) * (1.0 - facing);
     let alpha = i.color.a * (0.25 + 1.75 * rim);
-    var out: ShellOut;
-    out.clip = globals.view_proj * world;
-    out.color = vec4<f32>(encode(i.color.rgb) * alpha, alpha);
-    return out;
+    return ShellOut(p.clip, vec4<f32>(encode(i.color.rgb) * alpha, alpha));
 }
 
 // The shell in the multisampled pass, depth tested there.

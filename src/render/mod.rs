@@ -419,6 +419,18 @@ impl Renderer {
         }
     }
 
+    /// The mesh each item of the draw list is drawn with under `scale`: its
+    /// own, or for a round primitive the level of detail `scale` calls for.
+    fn meshes_at(&self, scale: &lod::Scale) -> Vec<mesh::MeshId> {
+        let chains = self.scene.primitives();
+        (self.list.items.iter().enumerate())
+            .map(|(i, (_, mesh, _))| match chains.chain(*mesh) {
+                Some(chain) => chain.mesh_for(scale.radius_px(&self.list.extent(i, chain.round))),
+                None => *mesh,
+            })
+            .collect()
+    }
+
     fn render_view(
         &mut self,
         prepared: &Prepared,
@@ -434,25 +446,23 @@ impl Renderer {
         let built = (lookup == Lookup::Build).then(|| self.target.background_textures(&self.gpu.device));
         let (device, queue) = (&self.gpu.device, &self.gpu.queue);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        // The mesh of each instance in the view and in the shadow map: round
+        // primitives at the level of detail each calls for.
+        let view_meshes = self.meshes_at(&lod::Scale::of_camera(camera, self.settings.height));
+        let shadow_meshes = self
+            .meshes_at(&lod::Scale::Orthographic { px_per_m: self.pipelines.shadow_size as f32 / (2.0 * SHADOW_HALF) });
         // The groups of the passes `which` selects, each with the pipeline of
         // its shading from `surfaces` (none: the pass's one pipeline is set),
-        // round primitives at their level of detail under `scale`.
-        let view_scale = lod::Scale::of_camera(camera, self.settings.height);
-        let shadow_scale =
-            lod::Scale::Orthographic { px_per_m: self.pipelines.shadow_size as f32 / (2.0 * SHADOW_HALF) };
+        // each instance with its mesh from `meshes`.
         let draw_in = |pass: &mut wgpu::RenderPass<'_>,
                        surfaces: Option<&Surfaces>,
-                       scale: &lod::Scale,
+                       meshes: &[mesh::MeshId],
                        which: &dyn Fn(Pass) -> bool,
                        reverse: bool| {
             let mut groups: Box<dyn Iterator<Item = _>> =
                 if reverse { Box::new(prepared.groups.iter().rev()) } else { Box::new(prepared.groups.iter()) };
             let mut current = None;
-            let draw_mesh = |pass: &mut wgpu::RenderPass<'_>, mesh: mesh::MeshId, instances: std::ops::Range<u32>| {
-                let r = self.meshes.ranges[mesh.0];
-                pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, instances);
-            };
-            for (p, shading, mesh, range) in &mut groups {
+            for (p, shading, _, range) in &mut groups {
                 if !which(*p) {
                     continue;
                 }
@@ -462,30 +472,20 @@ impl Renderer {
                     pass.set_pipeline(surfaces.get(*shading));
                     current = Some(*shading);
                 }
-                let Some(chain) = self.scene.primitives().chain(*mesh) else {
-                    draw_mesh(pass, *mesh, range.clone());
-                    continue;
-                };
-                // Runs of consecutive instances at the same level.
-                let mut run: Option<(mesh::MeshId, u32)> = None;
-                for i in range.clone() {
-                    let level = chain.mesh_for(scale.radius_px(&self.list.extent(i as usize, chain.round)));
-                    match run {
-                        Some((m, _)) if m == level => {}
-                        Some((m, start)) => {
-                            draw_mesh(pass, m, start..i);
-                            run = Some((level, i));
-                        }
-                        None => run = Some((level, i)),
+                // Runs of consecutive instances drawn with the same mesh.
+                let mut start = range.start;
+                for i in range.start + 1..=range.end {
+                    let mesh = meshes[start as usize];
+                    if i == range.end || meshes[i as usize] != mesh {
+                        let r = self.meshes.ranges[mesh.0];
+                        pass.draw_indexed(r.first_index..r.first_index + r.index_count, r.base_vertex, start..i);
+                        start = i;
                     }
-                }
-                if let Some((m, start)) = run {
-                    draw_mesh(pass, m, start..range.end);
                 }
             }
         };
         let draw = |pass: &mut wgpu::RenderPass<'_>, surfaces: &Surfaces, which: &dyn Fn(Pass) -> bool| {
-            draw_in(pass, Some(surfaces), &view_scale, which, false)
+            draw_in(pass, Some(surfaces), &view_meshes, which, false)
         };
         let bind = |pass: &mut wgpu::RenderPass<'_>, group: &wgpu::BindGroup| {
             pass.set_bind_group(0, group, &[]);
@@ -521,7 +521,7 @@ impl Renderer {
             });
             pass.set_pipeline(&self.pipelines.shadow);
             bind(&mut pass, &self.pipelines.shadow_bind_group);
-            draw_in(&mut pass, None, &shadow_scale, which, false);
+            draw_in(&mut pass, None, &shadow_meshes, which, false);
         };
         let fixed_casters = |p: Pass| p.casts() && !p.moves();
         let shadow_view = &self.pipelines.shadow_view;
@@ -650,7 +650,7 @@ impl Renderer {
                         draw_in(
                             &mut pass,
                             Some(&self.pipelines.lit_reshade),
-                            &view_scale,
+                            &view_meshes,
                             &|p| p.is_background(),
                             true,
                         );

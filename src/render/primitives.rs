@@ -41,16 +41,9 @@ impl Primitives {
         };
         let (cube, quad) = (push(mesh::unit_box()), push(mesh::unit_quad()));
         let chains = Round::ALL.map(|round| Chain { round, meshes: SEGMENTS.map(|n| push(round.mesh(n))) });
-        let finest = |round: Round| chains.iter().find(|c| c.round == round).map(Chain::finest);
-        Primitives {
-            cube,
-            quad,
-            cylinder: finest(Round::Cylinder).unwrap_or(cube),
-            sphere: finest(Round::Sphere).unwrap_or(cube),
-            tube: finest(Round::Tube).unwrap_or(cube),
-            hemisphere: finest(Round::Hemisphere).unwrap_or(cube),
-            chains,
-        }
+        // In `Round::ALL` order (a test holds them together).
+        let [sphere, hemisphere, tube, cylinder] = chains.map(|c| c.finest());
+        Primitives { cube, quad, cylinder, sphere, tube, hemisphere, chains }
     }
 
     /// The levels of detail of `mesh`, when it is a round primitive.
@@ -116,6 +109,20 @@ mod tests {
                 m.vertices.iter().map(|v| model.transform_point3(Vec3::from(v.position))).collect()
             })
             .collect()
+    }
+
+    #[test]
+    fn each_round_primitive_names_the_finest_level_of_its_own_chain() {
+        let prims = Primitives::new(&mut Vec::new());
+        for (mesh, round) in [
+            (prims.sphere, Round::Sphere),
+            (prims.hemisphere, Round::Hemisphere),
+            (prims.tube, Round::Tube),
+            (prims.cylinder, Round::Cylinder),
+        ] {
+            assert_eq!(prims.chain(mesh).map(|c| c.round), Some(round));
+        }
+        assert!(prims.chain(prims.cube).is_none() && prims.chain(prims.quad).is_none());
     }
 
     #[test]
