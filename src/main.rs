@@ -99,7 +99,8 @@ safecell sweep scenarios/test3.toml --runs 1000 --shard 2/8 --out out/sweep/shar
     #[command(
         long_about = "Combine the folders written by `safecell sweep --shard I/N` for I = 0..N-1 into DIR: the \
 same results.csv and summary.json as the unsharded sweep. Every shard must be given exactly once, all from the \
-same scenario text, --set, --runs, --seed and --vary.",
+same scenario text, --set, --runs, --seed and --vary. Shards of `safecell compare` merge the same way, and the \
+merged folder gets its DIR/compare.md.",
         after_help = "Example:\n  safecell merge out/sweep/shard0 out/sweep/shard1 out/sweep/shard2 out/sweep/shard3 --out out/sweep/all"
     )]
     Merge(cli::sweep::MergeArgs),
@@ -108,7 +109,8 @@ same scenario text, --set, --runs, --seed and --vary.",
         long_about = "Run a scenario N times with each strategy of --strategies (controller.strategy: paper, \
 multi_point, ssm_scaling, predictive), every strategy meeting the same N co-worker behaviours. Writes what \
 `sweep` writes plus DIR/compare.md, and prints a table of safety (collision and SSM violation rates, min \
-distances, margins) against productivity (cycles per minute).",
+distances, margins) against productivity (cycles per minute). With --shard I/N only the shard's rows are \
+written: `safecell merge` combines the shards and writes compare.md.",
         after_help = "Examples:\n  safecell compare scenarios/test3.toml --runs 1000\n  \
 safecell compare scenarios/test3.toml --strategies paper,ssm_scaling --runs 200 --set safety.reaction_time=0.2"
     )]

@@ -244,6 +244,51 @@ fn compare_runs_every_strategy_on_the_same_co_workers() {
     assert_eq!(csv.lines().count(), 1 + 8);
 }
 
+#[test]
+fn a_sharded_compare_merges_into_the_same_comparison() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |out: &Path, shard: Option<&str>| {
+        let mut args = vec![
+            "compare",
+            "scenarios/test3.toml",
+            "--strategies",
+            "paper,ssm_scaling",
+            "--runs",
+            "2",
+            "--set",
+            "sim.duration=1",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        let (ok, _, err) = safecell(&args);
+        assert!(ok, "{err}");
+    };
+    let whole = tmp.path().join("whole");
+    run(&whole, None);
+    let shards: Vec<PathBuf> = (0..2).map(|i| tmp.path().join(format!("shard{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        run(dir, Some(&format!("{i}/2")));
+        // A shard holds part of the runs: no comparison of its own.
+        assert!(!dir.join("compare.md").exists(), "{}", dir.display());
+    }
+    let merged = tmp.path().join("merged");
+    let (ok, _, err) = safecell(&[
+        "merge",
+        shards[1].to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(err.contains("compare.md"), "{err}");
+    assert_eq!(read(merged.join("compare.md")), read(whole.join("compare.md")));
+    assert_eq!(read(merged.join("summary.json")), read(whole.join("summary.json")));
+}
+
 /// The `--flags` of `text` (deploy scripts), for checking against `--help`.
 fn flags(text: &str) -> Vec<String> {
     let mut out: Vec<String> = text

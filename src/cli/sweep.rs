@@ -81,7 +81,7 @@ pub struct CompareArgs {
 /// `safecell merge`.
 #[derive(Args, Debug)]
 pub struct MergeArgs {
-    /// Shard folders written by `safecell sweep --shard I/N`.
+    /// Shard folders written by `safecell sweep --shard I/N` (or `compare --shard I/N`).
     #[arg(required = true, value_name = "DIR")]
     dirs: Vec<PathBuf>,
     /// Output directory for the merged results.
@@ -229,19 +229,37 @@ pub fn cmd_compare(args: CompareArgs) -> Result<ExitCode> {
     }
     let plan = SweepPlan::new(config(args.scenario, vec![vary], &args.runs)?)?;
     let written = execute(&plan, &out, &args.runs)?;
-    let table = sweep::table_markdown(&written.summary_data);
-    let doc = format!(
-        "# {}: strategies compared\n\nThe same {} co-worker behaviours (seed {}) for every strategy.\n\n{table}\n\
-         ![safety against productivity](plots/safety_vs_productivity.png)\n\n\
-         ![minimum distances](plots/min_distance_hist.png)\n",
-        written.summary_data.scenario, written.summary_data.runs, written.summary_data.seed
-    );
-    let md = safecell::output::atomic::write_atomic(&out.join("compare.md"), doc.as_bytes())?;
-    println!("{table}");
-    if !args.runs.quiet {
-        eprintln!("wrote {}", md.display());
+    println!("{}", sweep::table_markdown(&written.summary_data));
+    // A shard's rows are not the comparison: `merge` writes it once all
+    // shards are in.
+    if args.runs.shard.is_none_or(|s| s == Shard::ALL) {
+        let md = write_compare(&out, &written.summary_data)?;
+        if !args.runs.quiet {
+            eprintln!("wrote {}", md.display());
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Whether a sweep is a comparison of strategies: it varies
+/// `controller.strategy` alone (what `compare` runs).
+fn is_comparison(summary: &sweep::SweepSummary) -> bool {
+    matches!(summary.vary.as_slice(), [v] if v.key == "controller.strategy")
+}
+
+/// Write `DIR/compare.md`: the table of a comparison of strategies and its
+/// two figures.
+fn write_compare(out: &std::path::Path, summary: &sweep::SweepSummary) -> Result<std::path::PathBuf> {
+    let doc = format!(
+        "# {}: strategies compared\n\nThe same {} co-worker behaviours (seed {}) for every strategy.\n\n{}\n\
+         ![safety against productivity](plots/safety_vs_productivity.png)\n\n\
+         ![minimum distances](plots/min_distance_hist.png)\n",
+        summary.scenario,
+        summary.runs,
+        summary.seed,
+        sweep::table_markdown(summary)
+    );
+    Ok(safecell::output::atomic::write_atomic(&out.join("compare.md"), doc.as_bytes())?)
 }
 
 /// `safecell merge`.
@@ -254,5 +272,10 @@ pub fn cmd_merge(args: MergeArgs) -> Result<ExitCode> {
         args.out.display()
     );
     println!("{}", sweep::table_markdown(&written.summary_data));
+    // The shards of a `compare` make a comparison again.
+    if is_comparison(&written.summary_data) {
+        let md = write_compare(&args.out, &written.summary_data)?;
+        eprintln!("wrote {}", md.display());
+    }
     Ok(ExitCode::SUCCESS)
 }
