@@ -30,8 +30,8 @@ pub struct SweepMeta {
     /// Per combination: whether the co-worker's motion is random (then
     /// seeded per run; otherwise every run of it is the same).
     pub random_motion: Vec<bool>,
-    /// A digest of the robot's kinematics, limits and collision proxies
-    /// (rounded to 1e-9), so shards run against different robot files do
+    /// A digest of the robot's kinematics, limits and collision geometry
+    /// (proxies and exact shapes, meshes vertex by vertex; rounded to 1e-9), so shards run against different robot files do
     /// not merge.
     pub robot_fingerprint: String,
     /// N of `--shard I/N`.
