@@ -232,11 +232,18 @@ pub fn cmd_compare(args: CompareArgs) -> Result<ExitCode> {
     println!("{}", sweep::table_markdown(&written.summary_data));
     // A shard's rows are not the comparison: `merge` writes it once all
     // shards are in.
-    if args.runs.shard.is_none_or(|s| s == Shard::ALL) {
-        let md = write_compare(&out, &written.summary_data)?;
-        if !args.runs.quiet {
-            eprintln!("wrote {}", md.display());
+    match args.runs.shard.filter(|s| *s != Shard::ALL) {
+        None => {
+            let md = write_compare(&out, &written.summary_data)?;
+            if !args.runs.quiet {
+                eprintln!("wrote {}", md.display());
+            }
         }
+        Some(s) if !args.runs.quiet => eprintln!(
+            "shard {}/{}: no compare.md here; `safecell merge` writes it once all {} shards are in",
+            s.index, s.count, s.count
+        ),
+        Some(_) => {}
     }
     Ok(ExitCode::SUCCESS)
 }
