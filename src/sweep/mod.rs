@@ -343,8 +343,9 @@ fn load(
 
 /// A digest of what of the robot decides the results: joint limits, link
 /// poses at two configurations (so joint origins and axes) and the
-/// collision geometry ([`geometry_signature`]), rounded to 1e-9 so that last-bit differences of the
-/// maths library between machines do not count.
+/// collision geometry ([`geometry_signature`]), rounded to 1e-9 so that
+/// last-bit differences of the maths library between machines do not
+/// count.
 fn robot_signature(world: &World) -> String {
     use std::fmt::Write;
     let model = world.model();
