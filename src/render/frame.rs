@@ -127,8 +127,13 @@ impl Renderer {
         // The mesh of each instance in the view and in the shadow map: round
         // primitives at the level of detail each calls for.
         let view_meshes = self.meshes_at(&lod::Scale::of_camera(camera, self.settings.height));
-        let shadow_meshes = self
-            .meshes_at(&lod::Scale::Orthographic { px_per_m: self.pipelines.shadow_size as f32 / (2.0 * SHADOW_HALF) });
+        // (No shadow pass runs without shadows: nothing to choose then.)
+        let shadow_meshes = if self.settings.shadows {
+            let px_per_m = self.pipelines.shadow_size as f32 / (2.0 * SHADOW_HALF);
+            self.meshes_at(&lod::Scale::Orthographic { px_per_m })
+        } else {
+            Vec::new()
+        };
         // The groups of the passes `which` selects, each with the pipeline of
         // its shading from `surfaces` (none: the pass's one pipeline is set),
         // each instance with its mesh from `meshes`.
