@@ -132,7 +132,8 @@ Cameras: iso, front, side, top, or one defined in the scenario's [render.camera.
     RenderFrame(RenderFrameArgs),
     /// Validate a scenario (and the robot it names) without running it.
     #[command(long_about = "Validate a scenario: schema, every value, and the robot it names (URDF, meshes, \
-chain, joint counts). Exit status 0 when valid, 1 with every problem listed otherwise.")]
+chain, joint counts). Exit status 0 when valid, 1 otherwise, with every out-of-range value \
+listed at once; a TOML syntax error, an unknown key or a wrong type is reported first, on its own.")]
     Check(CheckArgs),
     /// Forward kinematics and Jacobian of a robot, as JSON.
     #[command(
@@ -540,6 +541,12 @@ fn cmd_check(args: CheckArgs) -> Result<ExitCode> {
                 m.dof(),
                 m.link(m.tip()).name
             );
+            if let Some(reason) = scenario.render.rate_problem(scenario.dt) {
+                println!(
+                    "note: {}: {reason} (rendering would stop here; headless runs and sweeps are fine)",
+                    scenario.path.display()
+                );
+            }
             Ok(ExitCode::SUCCESS)
         }
         Err(e) => {

@@ -148,7 +148,6 @@ fn render_settings_are_validated() {
             "render.cameras=[\"iso\", \"drone\"]",
             "render.cameras[1] = \"drone\": unknown camera (known: iso, front, side, top)",
         ),
-        ("render.fps=5000", "render.fps = 5000: must not exceed one frame per control step"),
         (
             "render.backend=metal",
             "render.backend = \"metal\": unknown variant `metal`, expected one of `auto`, `vulkan`, `gl`",
@@ -159,6 +158,43 @@ fn render_settings_are_validated() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(expect), "{set}: {err}");
     }
+}
+
+#[test]
+fn a_frame_rate_above_the_step_rate_stops_rendering_only() {
+    // Rendering needs at least one control step per frame ...
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("run");
+    let args = ["--set", "sim.dt=0.05", "--set", "sim.duration=1"];
+    let out = safecell().args(["run", "scenarios/test1.toml", "--out"]).arg(&out_dir).args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let expect = "scenarios/test1.toml: render.fps = 30: must not exceed one frame per control step (1/sim.dt = 20); \
+                  lower render.fps, or run with --no-render";
+    assert!(err.contains(expect), "{err}");
+    assert!(!out_dir.join("trace.csv").exists(), "nothing written under the final names");
+    let out = safecell()
+        .args(["render-frame", "scenarios/test1.toml", "--time", "0.5", "--out"])
+        .arg(tmp.path().join("f.png"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains(expect));
+    assert!(!tmp.path().join("f.png").exists());
+    // ... but a headless run steps as coarsely as it likes, and `check` only notes it.
+    let out = safecell()
+        .args(["run", "scenarios/test1.toml", "--no-render", "--out"])
+        .arg(&out_dir)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out_dir.join("trace.csv").is_file());
+    let out = safecell().args(["check", "scenarios/test1.toml"]).args(args).output().unwrap();
+    assert!(out.status.success());
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains(&format!("note: {expect} (rendering would stop here")), "{said}");
 }
 
 #[test]

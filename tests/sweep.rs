@@ -98,6 +98,18 @@ fn results_do_not_depend_on_threads_and_shards_merge_back_exactly() {
     assert!(err.ends_with("results.csv:2: episode 0 (combination 0, run 1) does not match this shard's sweep: its index, values or seed were changed"), "{err}");
     let err = sweep::merge(&[tmp.path().join("nowhere")], &tmp.path().join("m5")).unwrap_err().to_string();
     assert!(err.contains("nowhere/sweep.json: No such file"), "{err}");
+    // A folder that is not a sweep's, and an --out that is one of the shards.
+    let plain = tmp.path().join("plain");
+    std::fs::create_dir_all(&plain).unwrap();
+    let err = sweep::merge(&[plain], &tmp.path().join("m7")).unwrap_err().to_string();
+    assert!(
+        err.ends_with("plain/sweep.json: missing: this folder was not written by `safecell sweep` or `compare`"),
+        "{err}"
+    );
+    let before = read(shards[0].join("sweep.json"));
+    let err = sweep::merge(&shards, &shards[0]).unwrap_err().to_string();
+    assert!(err.contains("is one of the shard folders") && err.ends_with("merge into a new folder"), "{err}");
+    assert_eq!(read(shards[0].join("sweep.json")), before, "the shard is left as it was");
 }
 
 #[test]

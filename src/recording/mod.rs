@@ -28,6 +28,15 @@ pub enum RecordingError {
     /// Files.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The frame rate asks for more than one frame per control step
+    /// ([`crate::scenario::RenderSpec::rate_problem`]).
+    #[error("{path}: {reason}", path = path.display())]
+    Rate {
+        /// The scenario file.
+        path: std::path::PathBuf,
+        /// Key, value and reason.
+        reason: String,
+    },
 }
 
 /// Which simulation steps become frames: frame `n` is step
@@ -169,6 +178,9 @@ impl Recording {
         out_dir: &Path,
         options: RecordingOptions,
     ) -> Result<(Self, Vec<String>), RecordingError> {
+        if let Some(reason) = scenario.render.rate_problem(scenario.dt) {
+            return Err(RecordingError::Rate { path: scenario.path.clone(), reason });
+        }
         let renderer = renderer_for(scenario, world, options.backend)?;
         let adapter = render::gpu::describe(renderer.adapter());
         let size = (renderer.settings().width, renderer.settings().height);
@@ -337,6 +349,9 @@ pub fn render_frame(
         return Err(RenderFrameError::TimeOutOfRange { time: t, last });
     }
     let target_step = rounded as u64;
+    if let Some(reason) = scenario.render.rate_problem(scenario.dt) {
+        return Err(RenderFrameError::Rate { path: scenario.path.clone(), reason });
+    }
     let mut world = World::from_scenario(scenario)?;
     let mut renderer = renderer_with(scenario, &world, gpu()?)?;
     let mut schedule = FrameSchedule::new(scenario.render.fps, scenario.dt);
@@ -392,6 +407,15 @@ pub enum RenderFrameError {
     /// Writing failed.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The frame rate asks for more than one frame per control step (the
+    /// trail follows the frames a recording would take).
+    #[error("{path}: {reason}", path = path.display())]
+    Rate {
+        /// The scenario file.
+        path: std::path::PathBuf,
+        /// Key, value and reason.
+        reason: String,
+    },
 }
 
 /// Remove the frames of an earlier run (`NNNNNN.png` and unfinished

@@ -24,7 +24,23 @@ pub struct RenderSpec {
     pub frames: bool,
 }
 
-pub(crate) fn render(c: &mut Checker, file: &ScenarioFile, dt: f64) -> RenderSpec {
+impl RenderSpec {
+    /// Why frames at `fps` cannot be taken from steps of `dt` s (more than
+    /// one frame per control step), as `render.fps = V: reason`; checked by
+    /// whatever renders a sequence, not when the scenario loads.
+    pub fn rate_problem(&self, dt: f64) -> Option<String> {
+        (self.fps * dt > 1.0 + 1e-9).then(|| {
+            format!(
+                "render.fps = {}: must not exceed one frame per control step (1/sim.dt = {}); \
+                 lower render.fps, or run with --no-render",
+                fmt_value(self.fps),
+                fmt_value(1.0 / dt)
+            )
+        })
+    }
+}
+
+pub(crate) fn render(c: &mut Checker, file: &ScenarioFile) -> RenderSpec {
     let r = &file.render;
     for (key, v) in [("render.width", r.width), ("render.height", r.height)] {
         if !(16..=8192).contains(&v) {
@@ -34,14 +50,10 @@ pub(crate) fn render(c: &mut Checker, file: &ScenarioFile, dt: f64) -> RenderSpe
     if r.msaa != 1 && r.msaa != 4 {
         c.issue("render.msaa", Some(r.msaa.to_string()), "must be 1 or 4 (what every adapter supports)");
     }
+    // Its ratio to sim.dt matters only where frames are rendered
+    // ([`RenderSpec::rate_problem`]): a headless run or a sweep may step
+    // more coarsely than the frame rate.
     let fps = c.positive("render.fps", r.fps);
-    if fps.is_finite() && fps > 0.0 && dt > 0.0 && fps * dt > 1.0 + 1e-9 {
-        c.issue(
-            "render.fps",
-            Some(fmt_value(fps)),
-            format!("must not exceed one frame per control step (1/sim.dt = {})", 1.0 / dt),
-        );
-    }
     if !(0.0..=600.0).contains(&r.overlays.trail_seconds) {
         c.issue(
             "render.overlays.trail_seconds",

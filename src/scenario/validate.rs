@@ -392,7 +392,7 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
     if file.output.trace_every == 0 {
         c.issue("output.trace_every", Some("0".into()), "must be >= 1");
     }
-    let render = super::render_spec::render(&mut c, &file, dt);
+    let render = super::render_spec::render(&mut c, &file);
     let tables = file
         .cell
         .tables

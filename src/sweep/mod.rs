@@ -519,10 +519,26 @@ fn check_rows(meta: &SweepMeta, rows: &[RunResult], path: &Path) -> Result<(), S
 /// and `summary.json` as the unsharded sweep. Every shard of the sweep
 /// must be there exactly once, all from the same scenario and arguments.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
+    // The merged result replaces what `out` holds: never one of the shards.
+    if let Ok(target) = out.canonicalize()
+        && let Some(dir) = dirs.iter().find(|d| d.canonicalize().is_ok_and(|d| d == target))
+    {
+        return Err(SweepError::Shards(format!(
+            "--out {} is one of the shard folders ({}): merge into a new folder",
+            out.display(),
+            dir.display()
+        )));
+    }
     let mut merged: Option<SweepMeta> = None;
     let mut rows = Vec::new();
     for dir in dirs {
         let path = dir.join("sweep.json");
+        if dir.is_dir() && !path.exists() {
+            return Err(SweepError::Meta {
+                path,
+                reason: "missing: this folder was not written by `safecell sweep` or `compare`".into(),
+            });
+        }
         let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Read { path: path.clone(), source })?;
         let meta: SweepMeta = serde_json::from_str(&text)
             .map_err(|e| SweepError::Meta { path: path.clone(), reason: format!("not a safecell sweep.json: {e}") })?;
