@@ -102,6 +102,15 @@ pub fn run_to_dir(
 ) -> Result<RunOutcome, RunError> {
     let mut world = World::from_scenario(scenario)?;
     std::fs::create_dir_all(out_dir).map_err(|source| OutputError::Io { path: out_dir.to_path_buf(), source })?;
+    // What an interrupted run into this folder left half-written.
+    let ours = |name: &str| matches!(name, "trace.csv" | "summary.json") || name.ends_with(".mp4");
+    let stale = crate::output::remove_stale_partials(out_dir, &ours)?
+        + crate::output::remove_stale_partials(&out_dir.join("plots"), &|name| {
+            crate::plots::figures::NAMES.iter().any(|n| name == format!("{n}.png") || name == format!("{n}.svg"))
+        })?;
+    if stale > 0 {
+        notes(&format!("removed {stale} unfinished file(s) an interrupted run had left in {}", out_dir.display()));
+    }
     let mut recording = match options.render {
         Some(opts) => {
             let (rec, messages) = Recording::new(scenario, &world, out_dir, opts)?;

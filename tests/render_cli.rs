@@ -40,6 +40,35 @@ fn run_renders_numbered_frames_per_camera() {
         let img = image::open(dir.path().join("frames").join(cam).join("000005.png")).unwrap();
         assert_eq!((img.width(), img.height()), (160, 120));
     }
+
+    // A second, shorter run with one camera into the same folder replaces
+    // every earlier frame and video, and what an interrupted run left.
+    let d = dir.path();
+    let plant = |name: &str| std::fs::write(d.join(name), b"old").unwrap();
+    for name in ["top.mp4", "iso.mp4", ".trace.csv.Ab12Cd.partial", ".top.mp4.4242.partial.mp4", "notes.txt"] {
+        plant(name);
+    }
+    plant("frames/top/keep.txt");
+    let listing = |sub: &str| {
+        let mut names: Vec<String> = std::fs::read_dir(d.join(sub))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    let out = safecell()
+        .args(["run", "scenarios/test3.toml", "--no-plots", "--out", d.to_str().unwrap()])
+        .args(SMALL)
+        .args(["--set", "sim.duration=0.5"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("removed 2 unfinished file(s) an interrupted run had left in"), "{stderr}");
+    assert_eq!(listing("frames/iso").len(), 5, "{:?}", listing("frames/iso"));
+    assert_eq!(listing("frames/top"), ["keep.txt"], "only what safecell did not write stays");
+    assert_eq!(listing(""), ["frames", "notes.txt", "plots", "summary.json", "trace.csv"]);
 }
 
 /// A run draws its frames on two renderers in turn on the software Vulkan

@@ -54,6 +54,31 @@ impl AtomicFile {
     }
 }
 
+/// Remove the temporaries that interrupted writes (a killed run, Ctrl-C)
+/// left in `dir`: hidden `.NAME.*.partial` files of [`AtomicFile`] and
+/// `.NAME.*.partial.mp4` files of the video writer, for every `NAME` that
+/// `ours` accepts. Returns how many were removed.
+pub fn remove_stale_partials(dir: &Path, ours: &dyn Fn(&str) -> bool) -> Result<usize, OutputError> {
+    let io = |source| OutputError::Io { path: dir.to_path_buf(), source };
+    let mut removed = 0;
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(0) };
+    for entry in entries {
+        let entry = entry.map_err(io)?;
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some(rest) = file.strip_prefix('.') else { continue };
+        let Some(rest) = rest.strip_suffix(".partial").or_else(|| rest.strip_suffix(".partial.mp4")) else {
+            continue;
+        };
+        // NAME, then '.', then the temporary's own part (no dots in it).
+        let Some((name, _)) = rest.rsplit_once('.') else { continue };
+        if ours(name) && entry.file_type().map_err(io)?.is_file() {
+            std::fs::remove_file(entry.path()).map_err(io)?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
 /// Write a whole file atomically.
 pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<PathBuf, OutputError> {
     let mut f = AtomicFile::create(target)?;

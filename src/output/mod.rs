@@ -8,7 +8,7 @@ pub mod video;
 
 use std::path::PathBuf;
 
-pub use atomic::{AtomicFile, write_atomic};
+pub use atomic::{AtomicFile, remove_stale_partials, write_atomic};
 pub use trace::TraceWriter;
 
 /// Output failures.

@@ -209,12 +209,12 @@ impl Recording {
             ok
         };
         let frames = options.frames || (options.video && !video);
+        clear_earlier_renders(out_dir, spec)?;
         let mut outputs = Vec::new();
         for (name, camera) in &spec.cameras {
             let frames_dir = if frames {
                 let dir = out_dir.join("frames").join(name);
                 std::fs::create_dir_all(&dir).map_err(|source| OutputError::Io { path: dir.clone(), source })?;
-                clear_frames(&dir)?;
                 Some(dir)
             } else {
                 None
@@ -416,6 +416,36 @@ pub enum RenderFrameError {
         /// Key, value and reason.
         reason: String,
     },
+}
+
+/// Remove what earlier recordings left in `out_dir`, so that its frames
+/// and videos all come from this run: the numbered frames of every camera
+/// folder under `frames/` (emptied folders go too), and the `CAMERA.mp4` of
+/// every camera named there, in the scenario or as a preset. Anything else
+/// (files of other names, folders with other files) is left alone.
+fn clear_earlier_renders(out_dir: &Path, spec: &crate::scenario::RenderSpec) -> Result<(), OutputError> {
+    let mut names: Vec<String> = render::camera::PRESETS.iter().map(|s| s.to_string()).collect();
+    names.extend(spec.cameras.iter().chain(&spec.custom).map(|(n, _)| n.clone()));
+    let frames = out_dir.join("frames");
+    if frames.is_dir() {
+        let io = |source| OutputError::Io { path: frames.clone(), source };
+        for entry in std::fs::read_dir(&frames).map_err(io)? {
+            let path = entry.map_err(io)?.path();
+            if path.is_dir() {
+                clear_frames(&path)?;
+                // Fails (and stays) where other files remain.
+                let _ = std::fs::remove_dir(&path);
+                names.extend(path.file_name().map(|n| n.to_string_lossy().into_owned()));
+            }
+        }
+    }
+    for name in names {
+        let video = out_dir.join(format!("{name}.mp4"));
+        if video.is_file() {
+            std::fs::remove_file(&video).map_err(|source| OutputError::Io { path: video.clone(), source })?;
+        }
+    }
+    Ok(())
 }
 
 /// Remove the frames of an earlier run (`NNNNNN.png` and unfinished
