@@ -299,6 +299,21 @@ fn a_sharded_compare_merges_into_the_same_comparison() {
     assert!(err.contains("compare.md"), "{err}");
     assert_eq!(read(merged.join("compare.md")), read(whole.join("compare.md")));
     assert_eq!(read(merged.join("summary.json")), read(whole.join("summary.json")));
+
+    // A plain sweep into the comparison's folder: the comparison's table and
+    // its per-key plot go, the sweep's own plots come; other files stay.
+    std::fs::write(whole.join("plots").join("notes.png"), b"mine").unwrap();
+    let out = whole.to_str().unwrap();
+    let base = ["scenarios/test3.toml", "--runs", "2", "--set", "sim.duration=1", "--out", out, "--quiet"];
+    let (ok, _, err) = safecell(&[&["sweep"][..], &base, &["--vary", "controller.d0=0.8,1.0"]].concat());
+    assert!(ok, "{err}");
+    assert!(!whole.join("compare.md").exists(), "a sweep is not a comparison");
+    let plots = whole.join("plots");
+    assert!(!plots.join("vs_controller_strategy.png").exists() && !plots.join("vs_controller_strategy.svg").exists());
+    assert!(plots.join("vs_controller_d0.png").is_file() && plots.join("notes.png").is_file());
+    let (ok, _, err) = safecell(&[&["sweep"][..], &base].concat());
+    assert!(ok, "{err}");
+    assert!(!plots.join("vs_controller_d0.png").exists() && plots.join("min_distance_hist.png").is_file());
 }
 
 /// The `--flags` of `text` (deploy scripts), for checking against `--help`.

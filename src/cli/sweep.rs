@@ -187,6 +187,9 @@ fn execute(plan: &SweepPlan, out: &Path, args: &RunsArgs) -> Result<Written> {
     let secs = start.elapsed().as_secs_f64();
     let written = plan.write(out, &rows)?;
     journal.finish()?;
+    // An earlier comparison's table no longer goes with these results
+    // (`compare` writes its own afresh).
+    remove_compare(out)?;
     let ran = episodes - resumed;
     if !quiet {
         let timing = if ran == 0 {
@@ -283,6 +286,17 @@ pub fn cmd_merge(args: MergeArgs) -> Result<ExitCode> {
     if is_comparison(&written.summary_data) {
         let md = write_compare(&args.out, &written.summary_data)?;
         eprintln!("wrote {}", md.display());
+    } else {
+        remove_compare(&args.out)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Remove a `compare.md` an earlier comparison left in `out`.
+fn remove_compare(out: &Path) -> Result<()> {
+    let md = out.join("compare.md");
+    match std::fs::remove_file(&md) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(anyhow::anyhow!("{}: {e}", md.display())),
+        _ => Ok(()),
+    }
 }

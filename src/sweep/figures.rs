@@ -27,12 +27,32 @@ const BINS: usize = 30;
 /// Draw every sweep figure into `dir` (created if needed).
 pub fn write_all(summary: &SweepSummary, rows: &[RunResult], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    remove_stale_versus(dir, summary)?;
     let mut out = crate::plots::save(&Histogram { summary, rows }, dir)?;
     for (k, v) in summary.vary.iter().enumerate() {
         out.extend(crate::plots::save(&VersusKey { summary, key: k, name: file_name(&v.key) }, dir)?);
     }
     out.extend(crate::plots::save(&Tradeoff { summary }, dir)?);
     Ok(out)
+}
+
+/// Remove the `vs_KEY.png` / `.svg` of keys this sweep does not vary (an
+/// earlier sweep's, into the same folder).
+fn remove_stale_versus(dir: &Path, summary: &SweepSummary) -> Result<(), PlotError> {
+    let io = |source| OutputError::Io { path: dir.to_path_buf(), source };
+    let current: Vec<String> = summary.vary.iter().map(|v| file_name(&v.key)).collect();
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let entry = entry.map_err(io)?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(stem) = name.strip_suffix(".png").or_else(|| name.strip_suffix(".svg")) else { continue };
+        let ours = stem
+            .strip_prefix("vs_")
+            .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_'));
+        if ours && !current.iter().any(|c| c == stem) {
+            std::fs::remove_file(entry.path()).map_err(io)?;
+        }
+    }
+    Ok(())
 }
 
 /// `vs_controller_d0` for `controller.d0`.
