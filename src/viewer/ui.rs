@@ -95,6 +95,9 @@ pub fn draw(ui: &mut egui::Ui, session: &Session, state: &mut UiState, view: Opt
     let mut actions = Actions::default();
     keys(ui, state, &mut actions);
     egui::Panel::left("controls").resizable(false).exact_size(300.0).show(ui, |ui| {
+        // A solid scroll bar: the floating one shows only under the mouse,
+        // and a window shorter than the panel then hides its last rows.
+        ui.spacing_mut().scroll = egui::style::ScrollStyle::solid();
         egui::ScrollArea::vertical().show(ui, |ui| side_panel(ui, session, state, &mut actions));
     });
     egui::Panel::bottom("timeline").resizable(false).exact_size(205.0).show(ui, |ui| {
@@ -382,6 +385,9 @@ fn bottom_panel(ui: &mut egui::Ui, session: &Session, a: &mut Actions) {
             .include_x(now)
             .include_y(0.0)
             .include_y(top)
+            // Marks at powers of 5 (…, 0.2, 1, 5, …): with powers of 10, a
+            // range up to 0.6 in a plot this short labels only its 0.
+            .y_grid_spacer(egui_plot::log_grid_spacer(5))
             .x_axis_label("t (s)")
     };
     ui.horizontal(|ui| {
