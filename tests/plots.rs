@@ -58,7 +58,21 @@ fn plot_command_redraws_every_figure_from_a_trace() {
         assert!(svg.contains("time (s)") || name == "top_view", "{name}.svg has its axis label");
     }
     let svg = std::fs::read_to_string(out.join("min_distance.svg")).unwrap();
-    assert!(svg.contains("min 0.3"), "the minimum is annotated");
+    // The minimum marked is the run's (every step, from summary.json), not
+    // the closest of the thinned rows; the legend says when they differ.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
+    let run_min = summary["min_distance_m"].as_f64().unwrap();
+    assert!(svg.contains(&format!("minimum {run_min:.3} m at")), "the run's minimum is annotated");
+    let trace = std::fs::read_to_string(dir.path().join("trace.csv")).unwrap();
+    let col = trace.lines().next().unwrap().split(',').position(|c| c == "d_min").unwrap();
+    let rows_min = trace
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).unwrap().parse::<f64>().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert!(rows_min >= run_min);
+    assert_eq!(svg.contains("(between trace rows)"), rows_min > run_min + 1e-9, "rows {rows_min}, run {run_min}");
     assert!(svg.contains("d0 (repulsion starts)"), "the d0 line is drawn and labelled");
     // No contact in Test 2: no red contact band (the d0 line is red, but a
     // stroke, not a fill).

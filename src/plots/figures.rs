@@ -221,7 +221,12 @@ impl Figure for MinDistance<'_> {
         let sp = self.table.column("s_p");
         let (lo, hi) =
             range(d.iter().copied().chain(d0.into_iter().flatten().copied()).chain(sp.into_iter().flatten().copied()));
-        let raw_min = d.iter().copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
+        let rows_min = d.iter().enumerate().filter(|(_, v)| v.is_finite()).min_by(|a, b| a.1.total_cmp(b.1));
+        // The run's own minimum where the summary gives it (every step; the
+        // trace may be thinned), else the trace's.
+        let min = self.ctx.min_distance.or(rows_min.map(|(i, m)| (*m, t[i])));
+        let lo = lo.min(min.map_or(lo, |(m, _)| m));
+        let raw_min = min.map_or(f64::INFINITY, |(m, _)| m);
         let title = format!("{}: minimum robot–co-worker distance", self.ctx.title);
         let mut chart = time_chart(root, &title, t, (lo.min(0.0), hi), "d_min (m)")?;
         // Shade the contact band only when there was contact.
@@ -244,17 +249,16 @@ impl Figure for MinDistance<'_> {
                 .label("S_p (ISO/TS 15066 protective separation)")
                 .legend(legend_line(PURPLE_));
         }
-        if let Some((i, m)) = d.iter().enumerate().filter(|(_, v)| v.is_finite()).min_by(|a, b| a.1.total_cmp(b.1)) {
-            let at = (t[i], *m);
-            e(chart.draw_series(std::iter::once(Circle::new(at, 6, BLACK.filled()))))?;
-            e(chart.draw_series(std::iter::once(Text::new(
-                format!("min {:.3} m at {:.1} s", m, t[i]),
-                (t[i], m - (hi - lo) * 0.03),
-                ("sans-serif", 18).into_font().color(&BLACK).pos(plotters::style::text_anchor::Pos::new(
-                    plotters::style::text_anchor::HPos::Center,
-                    plotters::style::text_anchor::VPos::Top,
-                )),
-            ))))?;
+        if let Some((m, at)) = min {
+            // The value goes in the legend, so it never sits on a curve.
+            let label = match rows_min {
+                // Thinned: the closest step is not among the rows drawn.
+                Some((_, r)) if *r > m + 1e-9 => format!("minimum {m:.3} m at {at:.1} s (between trace rows)"),
+                _ => format!("minimum {m:.3} m at {at:.1} s"),
+            };
+            e(chart.draw_series(std::iter::once(Circle::new((at, m), 6, BLACK.filled()))))?
+                .label(label)
+                .legend(|(x, y)| Circle::new((x + 12, y), 6, BLACK.filled()));
         }
         legend(&mut chart)
     }

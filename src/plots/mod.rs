@@ -74,6 +74,10 @@ pub struct PlotContext {
     pub joint_names: Vec<String>,
     /// Conveyor outlines.
     pub conveyors: Vec<ConveyorOutline>,
+    /// The run's minimum distance (m) and its time (s), over every control
+    /// step (the summary's): a thinned trace (`output.trace_every`) may
+    /// miss the step it happened at.
+    pub min_distance: Option<(f64, f64)>,
 }
 
 impl PlotContext {
@@ -84,6 +88,8 @@ impl PlotContext {
             joint_limits: Some(s.joint_speed_limits.clone()),
             joint_names: s.joint_names.clone(),
             conveyors: s.conveyors.clone(),
+            min_distance: Some((s.min_distance_m, s.min_distance_time_s))
+                .filter(|(d, t)| d.is_finite() && t.is_finite()),
         }
     }
 }
