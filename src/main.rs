@@ -13,7 +13,6 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use safecell::recording::{self, RecordingOptions};
 use safecell::render::{BackendChoice, RenderError};
-use safecell::robot::PackageMap;
 use safecell::runner;
 use safecell::scenario::Scenario;
 use safecell::sim::World;
@@ -176,12 +175,12 @@ struct RunArgs {
 #[derive(Args, Debug)]
 struct Overrides {
     /// Override a scenario key, e.g. --set sim.dt=0.005 (VALUE in TOML syntax; repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = cli::parse_set)]
     set: Vec<String>,
     /// Resolve package://NAME/ in the robot's URDF to DIR (repeatable; wins over
     /// robot.package_paths and ROS_PACKAGE_PATH).
-    #[arg(long = "package-path", value_name = "NAME=DIR")]
-    package_path: Vec<String>,
+    #[arg(long = "package-path", value_name = "NAME=DIR", value_parser = cli::parse_package_path)]
+    package_path: Vec<(String, PathBuf)>,
 }
 
 #[derive(Args, Debug)]
@@ -281,8 +280,9 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(err) => {
             eprintln!("error: {}", error_text(&err));
-            // A missing graphics adapter is the machine's problem, not the input's.
-            if is_no_adapter(&err) { ExitCode::from(2) } else { ExitCode::from(1) }
+            // A missing graphics adapter is the machine's problem, not the
+            // input's; a wrong call is a usage error, as clap's own are.
+            if is_no_adapter(&err) || is_usage(&err) { ExitCode::from(2) } else { ExitCode::from(1) }
         }
     }
 }
@@ -301,6 +301,15 @@ fn error_text(err: &anyhow::Error) -> String {
     text
 }
 
+fn is_usage(err: &anyhow::Error) -> bool {
+    use safecell::sweep::SweepError;
+    err.is::<cli::UsageError>()
+        || matches!(
+            err.downcast_ref::<SweepError>(),
+            Some(SweepError::Vary { .. } | SweepError::Shard { .. } | SweepError::NoRuns)
+        )
+}
+
 fn is_no_adapter(err: &anyhow::Error) -> bool {
     use safecell::recording::{RecordingError, RenderFrameError};
     let render = match (err.downcast_ref::<runner::RunError>(), err.downcast_ref::<RenderFrameError>()) {
@@ -316,16 +325,11 @@ fn default_out(scenario: &Path) -> PathBuf {
     PathBuf::from("out").join(stem)
 }
 
-fn package_entries(args: &[String]) -> Result<Vec<(String, PathBuf)>> {
-    args.iter().map(|a| PackageMap::parse_entry(a).map_err(|e| anyhow::anyhow!("--package-path: {e}"))).collect()
-}
-
 /// Load a scenario with the command line's overrides and package paths.
 fn load(path: &Path, overrides: &Overrides) -> Result<Scenario, Vec<String>> {
-    let packages = package_entries(&overrides.package_path).map_err(|e| vec![e.to_string()])?;
     let mut scenario = Scenario::load(path, &overrides.set).map_err(|e| e.messages())?;
-    for (name, dir) in packages {
-        scenario.robot.source.packages.insert(name, dir);
+    for (name, dir) in &overrides.package_path {
+        scenario.robot.source.packages.insert(name.clone(), dir.clone());
     }
     Ok(scenario)
 }

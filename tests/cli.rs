@@ -241,4 +241,44 @@ fn help_teaches_and_usage_errors_exit_2() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("<SCENARIO>"));
     let out = safecell().args(["fly"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
+    // Malformed options and contradictory ones are usage errors too, found
+    // before anything is read or run; a value the scenario rejects is bad
+    // input (status 1, see check_exits_0_or_1_with_every_message).
+    for (args, expect) in [
+        (
+            &["run", "scenarios/test1.toml", "--set", "sim.dt"][..],
+            "invalid value 'sim.dt' for '--set <KEY=VALUE>': expected KEY=VALUE, e.g. --set sim.dt=0.005",
+        ),
+        (
+            &["check", "scenarios/test1.toml", "--set", "controller.kp=[1,2"],
+            "'--set <KEY=VALUE>': the value is not valid TOML: unclosed array",
+        ),
+        (
+            &["check", "scenarios/test1.toml", "--package-path", "mesh_arm"],
+            "'--package-path <NAME=DIR>': expected NAME=DIR",
+        ),
+        (&["sweep", "scenarios/test3.toml", "--runs", "0"], "invalid value '0' for '--runs <N>': must be at least 1"),
+        (
+            &[
+                "sweep",
+                "scenarios/test3.toml",
+                "--runs",
+                "1",
+                "--vary",
+                "controller.d0=1,2",
+                "--vary",
+                "controller.d0=3",
+            ],
+            "--vary controller.d0=3: controller.d0 is already varied by another --vary",
+        ),
+        (
+            &["compare", "scenarios/test3.toml", "--strategies", "paper,paper"],
+            "--strategies: \"paper\" is listed twice",
+        ),
+    ] {
+        let out = safecell().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
 }

@@ -42,7 +42,7 @@ fn unknown_section_is_rejected() {
 fn wrong_type_names_the_key() {
     assert_eq!(
         load_err("[controller]\nk_rep = \"strong\"\n"),
-        "x.toml: controller.k_rep = \"strong\": invalid type: string \"strong\", expected f64 (line 2)"
+        "x.toml: controller.k_rep = \"strong\": expected a number, got a string (line 2)"
     );
     assert_eq!(
         load_err("[controller]\nkp = [1, 2]\n"),

@@ -117,7 +117,7 @@ fn a_bad_combination_is_named_before_anything_runs() {
     let cfg = SweepConfig { vary: vec!["controller.d0=0.5,-1".parse().unwrap()], ..config(2, 1, Shard::ALL) };
     let err = SweepPlan::new(cfg).unwrap_err().to_string();
     assert!(err.starts_with("combination controller.d0=-1:\n"), "{err}");
-    assert!(err.ends_with("controller.d0 = -1: must be > 0 (set by --set)"), "{err}");
+    assert!(err.ends_with("controller.d0 = -1: must be > 0 (set by --vary)"), "{err}");
     let err = SweepPlan::new(SweepConfig { runs: 0, ..config(2, 1, Shard::ALL) }).unwrap_err().to_string();
     assert_eq!(err, "--runs must be at least 1");
     let twice = vec!["controller.d0=0.5,1".parse().unwrap(), "controller.d0=0.7".parse().unwrap()];

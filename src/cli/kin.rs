@@ -8,8 +8,6 @@ use clap::Args;
 use safecell::math::quat_of;
 use safecell::robot::{self, PackageMap, RobotSource, forward_kinematics, frame_jacobian};
 
-use crate::package_entries;
-
 #[derive(Args, Debug)]
 pub struct KinArgs {
     /// builtin:NAME or a URDF file.
@@ -34,8 +32,8 @@ pub struct KinArgs {
     #[arg(long, value_name = "NAME")]
     tip: Option<String>,
     /// Resolve package://NAME/ to DIR (repeatable; ROS_PACKAGE_PATH is also searched).
-    #[arg(long = "package-path", value_name = "NAME=DIR")]
-    package_path: Vec<String>,
+    #[arg(long = "package-path", value_name = "NAME=DIR", value_parser = crate::cli::parse_package_path)]
+    package_path: Vec<(String, std::path::PathBuf)>,
 }
 
 fn parse_list(what: &str, text: &str) -> Result<Vec<f64>> {
@@ -49,7 +47,7 @@ fn parse_list(what: &str, text: &str) -> Result<Vec<f64>> {
 
 pub fn cmd_kin(args: KinArgs) -> Result<ExitCode> {
     let mut packages = PackageMap::from_env();
-    for (name, dir) in package_entries(&args.package_path)? {
+    for (name, dir) in args.package_path {
         packages.insert(name, dir);
     }
     let source = RobotSource { model: args.robot.clone(), base_link: args.base, tip_link: args.tip, packages };

@@ -12,11 +12,13 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use safecell::scenario::schema::StrategyKind;
 use safecell::sweep::{self, Shard, SweepConfig, SweepPlan, Vary, Written};
 
+use crate::cli::UsageError;
+
 /// Arguments shared by `sweep` and `compare`.
 #[derive(Args, Debug)]
 pub struct RunsArgs {
     /// Runs per combination (each with its own co-worker behaviour).
-    #[arg(long, value_name = "N", default_value_t = 100)]
+    #[arg(long, value_name = "N", default_value_t = 100, value_parser = crate::cli::parse_count)]
     runs: u64,
     /// Seed of the co-worker behaviours: run r uses a seed derived from (SEED, r).
     #[arg(long, value_name = "SEED", default_value_t = 1)]
@@ -28,11 +30,11 @@ pub struct RunsArgs {
     #[arg(long, value_name = "I/N", value_parser = parse_shard)]
     shard: Option<Shard>,
     /// Override a scenario key for every run, e.g. --set sim.duration=60 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::cli::parse_set)]
     set: Vec<String>,
     /// Resolve package://NAME/ in the robot's URDF to DIR (repeatable).
-    #[arg(long = "package-path", value_name = "NAME=DIR")]
-    package_path: Vec<String>,
+    #[arg(long = "package-path", value_name = "NAME=DIR", value_parser = crate::cli::parse_package_path)]
+    package_path: Vec<(String, PathBuf)>,
     /// Print nothing but errors and the final table.
     #[arg(long, short)]
     quiet: bool,
@@ -118,11 +120,10 @@ fn default_out(kind: &str, scenario: &Path) -> PathBuf {
 }
 
 fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> Result<SweepConfig> {
-    let packages = crate::package_entries(&a.package_path)?;
     Ok(SweepConfig {
         scenario,
         overrides: a.set.clone(),
-        packages,
+        packages: a.package_path.clone(),
         runs: a.runs,
         seed: a.seed,
         vary,
@@ -222,13 +223,15 @@ pub fn cmd_compare(args: CompareArgs) -> Result<ExitCode> {
     let mut names: Vec<&str> = Vec::new();
     for s in &args.strategies {
         if names.contains(&s.name()) {
-            anyhow::bail!("--strategies: \"{}\" is listed twice", s.name());
+            return Err(UsageError(format!("--strategies: \"{}\" is listed twice", s.name())).into());
         }
         names.push(s.name());
     }
     let vary = Vary { key: "controller.strategy".into(), values: names.iter().map(|s| s.to_string()).collect() };
     if args.runs.set.iter().any(|s| s.trim_start().starts_with("controller.strategy")) {
-        anyhow::bail!("--set controller.strategy: compare sets the strategy itself; use --strategies");
+        return Err(
+            UsageError("--set controller.strategy: compare sets the strategy itself; use --strategies".into()).into()
+        );
     }
     let plan = SweepPlan::new(config(args.scenario, vec![vary], &args.runs)?)?;
     let written = execute(&plan, &out, &args.runs)?;

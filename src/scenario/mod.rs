@@ -76,8 +76,9 @@ struct Origin {
 impl Origin {
     fn locate(&self, path: &Path, mut issues: Vec<Issue>) -> ScenarioError {
         for issue in &mut issues {
-            issue.from_override = self.overridden.iter().any(|k| source::same_or_inside(&issue.key, k));
-            if !issue.from_override {
+            if self.overridden.iter().any(|k| source::same_or_inside(&issue.key, k)) {
+                issue.set_by = Some("--set");
+            } else {
                 issue.line = source::line_of_key_or_parent(&self.text, &issue.key);
             }
         }
@@ -98,8 +99,9 @@ pub struct Issue {
     pub reason: String,
     /// Line in the file, when the key is written there.
     pub line: Option<usize>,
-    /// Whether the value came from `--set`.
-    pub from_override: bool,
+    /// The command-line option the value came from (`--set`, or `--vary`
+    /// in a sweep), or `None` when it is the file's.
+    pub set_by: Option<&'static str>,
 }
 
 impl fmt::Display for Issue {
@@ -108,8 +110,8 @@ impl fmt::Display for Issue {
             Some(v) => write!(f, "{} = {}: {}", self.key, v, self.reason)?,
             None => write!(f, "{}: {}", self.key, self.reason)?,
         }
-        if self.from_override {
-            write!(f, " (set by --set)")
+        if let Some(option) = self.set_by {
+            write!(f, " (set by {option})")
         } else if let Some(line) = self.line {
             write!(f, " (line {line})")
         } else {
@@ -175,6 +177,25 @@ impl ScenarioError {
             other => vec![other.to_string()],
         }
     }
+
+    /// Say that the values of `keys` (and of keys inside them) came from
+    /// the command-line `option` (e.g. a sweep's `--vary`), not the file.
+    pub fn set_by(mut self, keys: &[&str], option: &'static str) -> Self {
+        if let ScenarioError::Invalid { issues, .. } = &mut self {
+            for issue in issues.iter_mut().filter(|i| keys.iter().any(|k| source::same_or_inside(&i.key, k))) {
+                issue.set_by = Some(option);
+                issue.line = None;
+            }
+        }
+        self
+    }
+}
+
+/// Check the form of one `KEY=VALUE` override without a scenario (the
+/// key's syntax, and a VALUE that starts like an array, table or quoted
+/// string must parse as TOML); whether the key exists is checked on load.
+pub fn check_override(arg: &str) -> Result<(), ScenarioError> {
+    source::apply_override(&mut toml::Table::new(), arg).map(|_| ())
 }
 
 impl Scenario {
@@ -204,7 +225,7 @@ impl Scenario {
                 let key = e.path().to_string();
                 let reason = source::explain_serde(e.inner().to_string().trim());
                 let value = source::value_at(&table, &key);
-                return Err(locate(vec![Issue { key, value, reason, line: None, from_override: false }]));
+                return Err(locate(vec![Issue { key, value, reason, line: None, set_by: None }]));
             }
         };
         let mut scenario = validate::validate(file, path).map_err(locate)?;
@@ -216,7 +237,7 @@ impl Scenario {
     /// robot), reported like the loader's own: with its line, or marked as
     /// coming from `--set`.
     pub fn invalid(&self, key: &str, value: Option<String>, reason: impl Into<String>) -> ScenarioError {
-        let issue = Issue { key: key.to_string(), value, reason: reason.into(), line: None, from_override: false };
+        let issue = Issue { key: key.to_string(), value, reason: reason.into(), line: None, set_by: None };
         self.origin.locate(&self.path, vec![issue])
     }
 }

@@ -94,8 +94,35 @@ pub(crate) fn explain_serde(message: &str) -> String {
         "expected a number or an array of 3 numbers".to_string()
     } else if message.contains("untagged enum OneOrMany") {
         "expected a number or an array of numbers".to_string()
+    } else if let Some((got, expected)) =
+        message.strip_prefix("invalid type: ").and_then(|m| m.split_once(", expected "))
+    {
+        // `invalid type: string "abc", expected f64`: the value is shown
+        // beside the key already; name the kinds in TOML's words.
+        let got = match got.split_whitespace().next().unwrap_or(got) {
+            "string" => "a string",
+            "integer" => "an integer",
+            "floating" => "a decimal number",
+            "boolean" => "a boolean",
+            "sequence" => "an array",
+            "map" => "a table",
+            other => other,
+        };
+        format!("expected {}, got {got}", plain_type(expected))
     } else {
         message.to_string()
+    }
+}
+
+/// A Rust type as serde names it, in TOML's words.
+fn plain_type(expected: &str) -> String {
+    match expected {
+        "f64" | "f32" => "a number".into(),
+        "u8" | "u16" | "u32" | "u64" | "usize" => "a whole number >= 0".into(),
+        "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number".into(),
+        "a sequence" => "an array".into(),
+        e if e.starts_with("struct ") || e == "a map" => "a table".into(),
+        e => e.into(),
     }
 }
 
@@ -117,6 +144,11 @@ pub(crate) fn apply_override(table: &mut toml::Table, arg: &str) -> Result<Strin
     }
     let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
         Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.to_string())),
+        // An array, table or quoted string that does not parse is a typo,
+        // not a bare word.
+        Err(e) if raw.starts_with(['[', '{', '"', '\'']) => {
+            return Err(bad(&format!("the value is not valid TOML: {}", e.message().trim())));
+        }
         Err(_) => toml::Value::String(raw.to_string()),
     };
     let (last, parents) = parts.split_last().ok_or_else(|| bad("the key is empty"))?;

@@ -133,13 +133,7 @@ impl Checker {
     }
 
     pub fn issue(&mut self, key: &str, value: Option<String>, reason: impl Into<String>) {
-        self.issues.push(Issue {
-            key: key.to_string(),
-            value,
-            reason: reason.into(),
-            line: None,
-            from_override: false,
-        });
+        self.issues.push(Issue { key: key.to_string(), value, reason: reason.into(), line: None, set_by: None });
     }
 
     fn check(&mut self, key: &str, v: f64, ok: bool, reason: &str) -> f64 {

@@ -398,6 +398,13 @@ fn combination_error(combo: &[(String, String)], e: SimError) -> SweepError {
         };
     }
     let values = combo.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ");
+    // The varied values reach the scenario as overrides: say which option
+    // they came from.
+    let keys: Vec<&str> = combo.iter().map(|(k, _)| k.as_str()).collect();
+    let e = match e {
+        SimError::Scenario(s) => SimError::Scenario(s.set_by(&keys, "--vary")),
+        other => other,
+    };
     SweepError::Combination { values, source: Box::new(e) }
 }
 
