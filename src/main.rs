@@ -264,6 +264,7 @@ fn quiet_vulkan_loader() {
 fn main() -> ExitCode {
     quiet_vulkan_loader();
     let cli = Cli::parse();
+    let can_skip_rendering = matches!(cli.command, Command::Run(_));
     let result = match cli.command {
         Command::Run(args) => cmd_run(args),
         Command::RenderFrame(args) => cmd_render_frame(args),
@@ -280,6 +281,9 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(err) => {
             eprintln!("error: {}", error_text(&err));
+            if can_skip_rendering && is_no_adapter(&err) {
+                eprintln!("hint: `safecell run --no-render` writes the trace, summary and plots without drawing");
+            }
             // A missing graphics adapter is the machine's problem, not the
             // input's; a wrong call is a usage error, as clap's own are.
             if is_no_adapter(&err) || is_usage(&err) { ExitCode::from(2) } else { ExitCode::from(1) }

@@ -239,7 +239,29 @@ fn no_adapter_exits_2_with_the_install_hint() {
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("no graphics adapter found") && err.contains("apt-get install -y mesa-vulkan-drivers"),
+        err.contains("no graphics adapter found (backends tried: Vulkan)")
+            && err.contains("apt-get install -y mesa-vulkan-drivers"),
         "{err}"
     );
+    // render-frame has no --no-render to suggest; run does.
+    assert!(!err.contains("--no-render"), "{err}");
+    let out = safecell()
+        .args(["run", "scenarios/test1.toml", "--out", "/tmp/never", "--backend", "vulkan"])
+        .args(["--set", "sim.duration=0.1"])
+        .env("VK_ICD_FILENAMES", "/nonexistent.json")
+        .env("VK_DRIVER_FILES", "/nonexistent.json")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("hint: `safecell run --no-render` writes the trace"), "{err}");
+    // A WGPU_BACKEND that names nothing is said so, not searched as "no backends".
+    let out = safecell()
+        .args(["render-frame", "scenarios/test1.toml", "--time", "1", "--out", "/tmp/never.png"])
+        .env("WGPU_BACKEND", "bogus")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("WGPU_BACKEND=\"bogus\" names no graphics backend: use vulkan, gl"), "{err}");
 }

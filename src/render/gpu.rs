@@ -72,12 +72,35 @@ fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
     (device, backend)
 }
 
-fn backends(choice: BackendChoice) -> wgpu::Backends {
-    match choice {
+fn backends(choice: BackendChoice) -> Result<wgpu::Backends, RenderError> {
+    Ok(match choice {
         BackendChoice::Vulkan => wgpu::Backends::VULKAN,
         BackendChoice::Gl => wgpu::Backends::GL,
-        BackendChoice::Auto => wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL),
-    }
+        BackendChoice::Auto => match std::env::var("WGPU_BACKEND") {
+            Ok(value) if !value.trim().is_empty() => {
+                // wgpu ignores the names it does not know.
+                let named = wgpu::Backends::from_comma_list(&value);
+                if named.is_empty() {
+                    return Err(RenderError::BackendEnv { value });
+                }
+                named
+            }
+            _ => wgpu::Backends::VULKAN | wgpu::Backends::GL,
+        },
+    })
+}
+
+/// `Vulkan, GL` rather than `Backends(VULKAN | GL)`.
+fn names(backends: wgpu::Backends) -> String {
+    let all = [
+        (wgpu::Backends::VULKAN, "Vulkan"),
+        (wgpu::Backends::GL, "GL"),
+        (wgpu::Backends::METAL, "Metal"),
+        (wgpu::Backends::DX12, "DX12"),
+        (wgpu::Backends::BROWSER_WEBGPU, "WebGPU"),
+    ];
+    let named: Vec<&str> = all.iter().filter(|(b, _)| backends.contains(*b)).map(|(_, n)| *n).collect();
+    if named.is_empty() { "none".into() } else { named.join(", ") }
 }
 
 impl Gpu {
@@ -90,7 +113,7 @@ impl Gpu {
     /// errors that wgpu reports asynchronously are collected and returned
     /// by [`Gpu::take_error`] instead of aborting the process.
     pub fn with_preference(choice: BackendChoice, preference: Preference) -> Result<Self, RenderError> {
-        let backends = backends(choice);
+        let backends = backends(choice)?;
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
         Self::open(&wgpu::Instance::new(desc), backends, preference, None)
@@ -104,7 +127,7 @@ impl Gpu {
         display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
         window: impl Into<wgpu::SurfaceTarget<'static>>,
     ) -> Result<(Self, wgpu::Surface<'static>), RenderError> {
-        let backends = backends(choice);
+        let backends = backends(choice)?;
         let mut desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(display);
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
@@ -129,7 +152,7 @@ impl Gpu {
             (device, backend)
         });
         let Some(adapter) = adapters.into_iter().next() else {
-            return Err(RenderError::NoAdapter { backends: format!("{backends:?}") });
+            return Err(RenderError::NoAdapter { backends: names(backends) });
         };
         let info = adapter.get_info();
         let limits = adapter.limits();

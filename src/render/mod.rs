@@ -58,11 +58,20 @@ pub enum RenderError {
     #[error(
         "no graphics adapter found (backends tried: {backends}). Without a GPU, install Mesa's software \
          drivers: `apt-get install -y mesa-vulkan-drivers` (Vulkan/lavapipe) or `libegl-mesa0 \
-         libgl1-mesa-dri` (GL/llvmpipe); or run with --no-render"
+         libgl1-mesa-dri` (GL/llvmpipe)"
     )]
     NoAdapter {
         /// The backends that were searched.
         backends: String,
+    },
+    /// `WGPU_BACKEND` names no backend.
+    #[error(
+        "WGPU_BACKEND={value:?} names no graphics backend: use vulkan, gl (or metal, dx12 where they exist), \
+         comma-separated, or unset it"
+    )]
+    BackendEnv {
+        /// The variable's value.
+        value: String,
     },
     /// A window's surface could not be created.
     #[error("cannot create a drawing surface for the window: {0}")]
