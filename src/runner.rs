@@ -101,6 +101,7 @@ pub fn run_to_dir(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<RunOutcome, RunError> {
     let mut world = World::from_scenario(scenario)?;
+    let created = !out_dir.exists();
     std::fs::create_dir_all(out_dir).map_err(|source| OutputError::Io { path: out_dir.to_path_buf(), source })?;
     // What an interrupted run into this folder left half-written.
     let ours = |name: &str| matches!(name, "trace.csv" | "summary.json") || name.ends_with(".mp4");
@@ -113,7 +114,13 @@ pub fn run_to_dir(
     }
     let mut recording = match options.render {
         Some(opts) => {
-            let (rec, messages) = Recording::new(scenario, &world, out_dir, opts)?;
+            let (rec, messages) = Recording::new(scenario, &world, out_dir, opts).inspect_err(|_| {
+                // A run refused before it started (no adapter, a bad
+                // camera) leaves no empty folder behind.
+                if created {
+                    let _ = std::fs::remove_dir(out_dir);
+                }
+            })?;
             notes(&format!("renderer: {}", rec.adapter()));
             for m in &messages {
                 notes(m);

@@ -245,8 +245,10 @@ fn no_adapter_exits_2_with_the_install_hint() {
     );
     // render-frame has no --no-render to suggest; run does.
     assert!(!err.contains("--no-render"), "{err}");
+    let tmp = tempfile::tempdir().unwrap();
+    let never = tmp.path().join("never");
     let out = safecell()
-        .args(["run", "scenarios/test1.toml", "--out", "/tmp/never", "--backend", "vulkan"])
+        .args(["run", "scenarios/test1.toml", "--out", never.to_str().unwrap(), "--backend", "vulkan"])
         .args(["--set", "sim.duration=0.1"])
         .env("VK_ICD_FILENAMES", "/nonexistent.json")
         .env("VK_DRIVER_FILES", "/nonexistent.json")
@@ -255,6 +257,7 @@ fn no_adapter_exits_2_with_the_install_hint() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("hint: `safecell run --no-render` writes the trace"), "{err}");
+    assert!(!never.exists(), "a run that never started leaves no folder");
     // A WGPU_BACKEND that names nothing is said so, not searched as "no backends".
     let out = safecell()
         .args(["render-frame", "scenarios/test1.toml", "--time", "1", "--out", "/tmp/never.png"])
