@@ -102,7 +102,7 @@ pub fn run_to_dir(
 ) -> Result<RunOutcome, RunError> {
     let mut world = World::from_scenario(scenario)?;
     let created = !out_dir.exists();
-    std::fs::create_dir_all(out_dir).map_err(|source| OutputError::Io { path: out_dir.to_path_buf(), source })?;
+    crate::output::create_dir(out_dir)?;
     // What an interrupted run into this folder left half-written.
     let ours = |name: &str| matches!(name, "trace.csv" | "summary.json") || name.ends_with(".mp4");
     let stale = crate::output::remove_stale_partials(out_dir, &ours)?

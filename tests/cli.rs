@@ -151,6 +151,24 @@ fn a_run_that_fails_while_publishing_leaves_no_partial_or_mismatched_files() {
 }
 
 #[test]
+fn an_output_folder_that_is_a_file_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("taken");
+    std::fs::write(&file, "mine").unwrap();
+    for out in [file.clone(), file.join("below")] {
+        let o = safecell()
+            .args(["run", "scenarios/test1.toml", "--no-render", "--set", "sim.duration=0.1", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("{} is a file, not a folder", file.display())), "{err}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+}
+
+#[test]
 fn check_exits_0_or_1_with_every_message() {
     let ok = safecell().args(["check", "scenarios/test3.toml"]).output().unwrap();
     assert_eq!(ok.status.code(), Some(0));

@@ -6,7 +6,7 @@ pub mod frames;
 pub mod trace;
 pub mod video;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 pub use atomic::{AtomicFile, remove_stale_partials, write_atomic};
 pub use trace::TraceWriter;
@@ -15,6 +15,12 @@ pub use trace::TraceWriter;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum OutputError {
+    /// An output folder, or a folder above it, is a file.
+    #[error("{path} is a file, not a folder: choose another output folder", path = path.display())]
+    NotAFolder {
+        /// The file in the way.
+        path: PathBuf,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}", path = path.display())]
     Io {
@@ -47,4 +53,15 @@ pub enum OutputError {
         /// Cause.
         source: serde_json::Error,
     },
+}
+
+/// Create `dir` and the folders above it; a file in the way is named as
+/// such rather than reported as `File exists`.
+pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|source| {
+        match dir.ancestors().find(|a| !a.as_os_str().is_empty() && a.exists()) {
+            Some(a) if !a.is_dir() => OutputError::NotAFolder { path: a.to_path_buf() },
+            _ => OutputError::Io { path: dir.to_path_buf(), source },
+        }
+    })
 }

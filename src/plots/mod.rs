@@ -145,7 +145,7 @@ fn spread(values: &[f64]) -> f64 {
 /// Draw every figure that applies to the trace into `dir` (created if
 /// needed). Returns the files written.
 pub fn write_plots(table: &TraceTable, ctx: &PlotContext, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    crate::output::create_dir(dir)?;
     // A figure that does not apply this time must not survive from an
     // earlier run; other files in the folder are left alone.
     for name in figures::NAMES {

@@ -214,7 +214,7 @@ impl Recording {
         for (name, camera) in &spec.cameras {
             let frames_dir = if frames {
                 let dir = out_dir.join("frames").join(name);
-                std::fs::create_dir_all(&dir).map_err(|source| OutputError::Io { path: dir.clone(), source })?;
+                crate::output::create_dir(&dir)?;
                 Some(dir)
             } else {
                 None
@@ -372,7 +372,7 @@ pub fn render_frame(
     renderer.render(&frame, &overlays, &camera, Some(&text), &mut pixels)?;
     let (w, h) = (renderer.settings().width, renderer.settings().height);
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+        crate::output::create_dir(dir)?;
     }
     write_png(out, w, h, &pixels)?;
     Ok(render::gpu::describe(renderer.adapter()))

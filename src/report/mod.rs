@@ -221,7 +221,7 @@ fn keep_only(test_dir: &Path, frames_dir: &Path, shots: &[figures::Shot]) -> Res
         let path = path.to_path_buf();
         move |source| OutputError::Io { path, source }
     };
-    std::fs::create_dir_all(&keep).map_err(io(&keep))?;
+    crate::output::create_dir(&keep)?;
     for shot in shots {
         if let Some(name) = shot.frame.file_name().filter(|_| shot.frame.is_file()) {
             std::fs::copy(&shot.frame, keep.join(name)).map_err(io(&shot.frame))?;
@@ -271,7 +271,7 @@ pub fn run_paper(
     progress: &mut dyn FnMut(&PaperProgress),
 ) -> Result<PaperReport, ReportError> {
     let start = Instant::now();
-    std::fs::create_dir_all(&opts.out).map_err(|source| OutputError::Io { path: opts.out.clone(), source })?;
+    crate::output::create_dir(&opts.out)?;
     let mut scenarios = Vec::new();
     for def in &TESTS {
         let (s, embedded) = load_test(def, &opts.scenarios, &overrides(def, opts.quick))?;

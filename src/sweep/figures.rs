@@ -26,7 +26,7 @@ const BINS: usize = 30;
 
 /// Draw every sweep figure into `dir` (created if needed).
 pub fn write_all(summary: &SweepSummary, rows: &[RunResult], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    crate::output::create_dir(dir)?;
     remove_stale_versus(dir, summary)?;
     let mut out = crate::plots::save(&Histogram { summary, rows }, dir)?;
     for (k, v) in summary.vary.iter().enumerate() {

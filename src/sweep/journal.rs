@@ -53,7 +53,7 @@ impl Journal {
             let path = path.to_path_buf();
             move |source| SweepError::Output(OutputError::Io { path, source })
         };
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        crate::output::create_dir(dir)?;
         let (rows_path, meta_path) = (dir.join(ROWS), dir.join(META));
         let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
         let mut done = Vec::new();

@@ -430,7 +430,7 @@ pub fn summarise(meta: &SweepMeta, rows: &[RunResult]) -> SweepSummary {
 }
 
 fn write_outputs(dir: &Path, meta: &SweepMeta, rows: &[RunResult]) -> Result<Written, SweepError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    crate::output::create_dir(dir)?;
     let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
     let summary = summarise(meta, rows);
     let results = write_atomic(&dir.join("results.csv"), results::to_csv(&keys, rows).as_bytes())?;
