@@ -442,8 +442,13 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
             }
         );
         println!("  max TCP speed    {:.3} m/s, accel {:.2} m/s^2", s.max_tcp_speed_mps, s.max_tcp_accel_mps2);
-        println!("  avoidance time   {:.2} s, cycles completed {}", s.avoidance_time_s, s.cycles_completed);
-        println!("  final rest error {:.4} m", s.final_rest_error_m);
+        let in_avoid = s.time_in_state_s.get("avoid").copied().unwrap_or(0.0);
+        println!("  repulsion on     {:.2} s (f_rep > 0), {in_avoid:.2} s in Avoid", s.avoidance_time_s);
+        if s.time_in_state_s.contains_key("hold") {
+            println!("  final rest error {:.4} m (TCP to its resting pose at the end)", s.final_rest_error_m);
+        } else {
+            println!("  cycles completed {}", s.cycles_completed);
+        }
         println!("wrote {} and {}", outcome.trace_path.display(), outcome.summary_path.display());
         if let Some(r) = &outcome.recording {
             let secs = outcome.summary.wall_time_s.max(1e-9);
