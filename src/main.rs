@@ -41,10 +41,10 @@ enum Command {
     /// Re-run the paper's Tests 1-3 and write out/paper/report.html and report.md.
     #[command(
         long_about = "Run Tests 1-3 of Safeea & Neto (frames, video where ffmpeg exists, plots) and write \
-DIR/report.md and a self-contained DIR/report.html: the paper's values beside safecell's with tolerances \
+DIR/report.md and DIR/report.html (images embedded, videos linked beside it): the paper's values beside safecell's with tolerances \
 and pass/fail, the parameters, the plots (Figs. 2-6), contact sheets of frames at key moments (Fig. 8), \
 the state machine (Fig. 7), timings and the graphics adapter. Exit status 1 when a check fails. \
-The scenarios are read from scenarios/test1.toml ... (built-in copies when missing).",
+The scenarios are read from scenarios/test1.toml ... (built-in copies when missing), or from --scenarios DIR.",
         after_help = "Examples:\n  safecell paper                 # the full report, a few minutes\n  \
 safecell paper --quick         # short runs and small frames, under a minute"
     )]
@@ -90,7 +90,7 @@ Large sweeps: run shards 0/N .. N-1/N on different machines (deploy/ has a Slurm
 Indexed Job) and combine them with `safecell merge`.",
         after_help = "Examples:\n  safecell sweep scenarios/test3.toml --runs 1000\n  \
 safecell sweep scenarios/test3.toml --runs 200 --vary controller.d0=0.6:1.4:0.2\n  \
-safecell sweep scenarios/test3.toml --runs 100 --vary controller.k_rep=0.4,0.8 --vary safety.reaction_time=0.1,0.3\n  \
+safecell sweep scenarios/test3.toml --vary controller.k_rep=0.4,0.8 --vary controller.d0=0.8,1.2\n  \
 safecell sweep scenarios/test3.toml --runs 1000 --shard 2/8 --out out/sweep/shard2"
     )]
     Sweep(cli::sweep::SweepArgs),
@@ -111,7 +111,8 @@ multi_point, ssm_scaling, predictive), every strategy meeting the same N co-work
 distances, margins) against productivity (cycles per minute). With --shard I/N only the shard's rows are \
 written: `safecell merge` combines the shards and writes compare.md.",
         after_help = "Examples:\n  safecell compare scenarios/test3.toml --runs 1000\n  \
-safecell compare scenarios/test3.toml --strategies paper,ssm_scaling --runs 200 --set safety.reaction_time=0.2"
+safecell compare scenarios/test3.toml --strategies paper,ssm_scaling --runs 200\n  \
+safecell compare scenarios/test3.toml --set safety.reaction_time=0.2 --out out/slow-stop"
     )]
     Compare(cli::sweep::CompareArgs),
     /// Redraw the plots of an existing trace (no simulation).
@@ -140,8 +141,8 @@ listed at once; a TOML syntax error, an unknown key or a wrong type is reported 
 a point on that link: rows 0-2 are the point's linear velocity, rows 3-5 the link's angular velocity, \
 both in the base frame, one column per actuated joint.",
         after_help = "Examples:\n  safecell kin --robot builtin:fanuc_m710ic50 --q 0,0,0,0,0,0\n  \
-safecell kin --robot my_arm.urdf --q 0.1,0.2,0.3 --link forearm --point 0,0,0.25 \
---package-path my_arm=./my_arm_description"
+safecell kin --robot my_arm.urdf --q 0.1,0.2,0.3 --link forearm --point 0,0,0.25\n  \
+safecell kin --robot my_arm.urdf --q 0.1,0.2,0.3 --package-path my_arm=./urdf"
     )]
     Kin(cli::kin::KinArgs),
 }
@@ -191,18 +192,19 @@ struct PaperArgs {
     /// Short runs and small frames: a smoke check in under a minute.
     #[arg(long)]
     quick: bool,
-    /// Directory with test1.toml, test2.toml, test3.toml.
-    #[arg(long, value_name = "DIR", default_value = "scenarios")]
-    scenarios: PathBuf,
+    /// Directory with test1.toml, test2.toml, test3.toml (each must be there)
+    /// [default: scenarios/, with the built-in copy of any file missing there].
+    #[arg(long, value_name = "DIR")]
+    scenarios: Option<PathBuf>,
     /// Do not encode videos (all PNG frames are then kept).
     #[arg(long)]
     no_video: bool,
     /// Keep every PNG frame even where a video was written (over 1 GB for the full report).
     #[arg(long)]
     keep_frames: bool,
-    /// Graphics backend [default: WGPU_BACKEND, then auto].
-    #[arg(long, value_enum, default_value = "auto")]
-    backend: BackendChoice,
+    /// Graphics backend [default: auto].
+    #[arg(long, value_enum)]
+    backend: Option<BackendChoice>,
 }
 
 #[derive(Args, Debug)]
@@ -483,7 +485,7 @@ fn cmd_paper(args: PaperArgs) -> Result<ExitCode> {
         out: args.out.clone(),
         quick: args.quick,
         scenarios: args.scenarios,
-        backend: args.backend,
+        backend: args.backend.unwrap_or_default(),
         video: !args.no_video,
         keep_frames: args.keep_frames,
     };

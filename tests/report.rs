@@ -204,3 +204,20 @@ fn paper_quick_writes_a_self_contained_report() {
     assert!(html.matches("<img src=\"data:image/png;base64,").count() >= 12);
     assert!(html.contains("<td class=\"pass\">pass</td>"));
 }
+
+#[test]
+fn paper_with_a_scenarios_folder_that_lacks_a_test_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("mine");
+    std::fs::create_dir(&empty).unwrap();
+    let out = dir.path().join("report");
+    let o = Command::new(env!("CARGO_BIN_EXE_safecell"))
+        .current_dir(root())
+        .args(["paper", "--quick", "--scenarios", empty.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("{}: cannot read scenario", empty.join("test1.toml").display())), "{err}");
+    assert!(!out.exists(), "nothing is written before the scenarios are read");
+}

@@ -86,9 +86,10 @@ pub struct PaperOptions {
     pub out: PathBuf,
     /// Small images and short runs, for a smoke check.
     pub quick: bool,
-    /// Where `test1.toml` … are read from (the shipped copies are used when
-    /// a file is missing).
-    pub scenarios: PathBuf,
+    /// Where `test1.toml` … are read from; each must be there. `None`:
+    /// from `scenarios/`, with the shipped copy of any file missing there
+    /// (so that `paper` works from any folder).
+    pub scenarios: Option<PathBuf>,
     /// Graphics backend.
     pub backend: BackendChoice,
     /// Encode videos (when ffmpeg exists).
@@ -146,10 +147,12 @@ fn ssm_blocks(scenarios: &[Scenario], outcomes: &[(RunOutcome, f64)]) -> Vec<Blo
     b
 }
 
-/// The scenario of one test, from `dir/KEY.toml` or the shipped copy.
-pub fn load_test(def: &TestDef, dir: &Path, overrides: &[String]) -> Result<(Scenario, bool), ScenarioError> {
-    let file = dir.join(format!("{}.toml", def.key));
-    if file.is_file() {
+/// The scenario of one test: `dir/KEY.toml`, or without `dir`
+/// `scenarios/KEY.toml` where it exists and the shipped copy where not
+/// (the `bool`).
+pub fn load_test(def: &TestDef, dir: Option<&Path>, overrides: &[String]) -> Result<(Scenario, bool), ScenarioError> {
+    let file = dir.unwrap_or(Path::new("scenarios")).join(format!("{}.toml", def.key));
+    if dir.is_some() || file.is_file() {
         Ok((Scenario::load(&file, overrides)?, false))
     } else {
         let label = PathBuf::from(format!("scenarios/{}.toml (built in)", def.key));
@@ -271,19 +274,15 @@ pub fn run_paper(
     progress: &mut dyn FnMut(&PaperProgress),
 ) -> Result<PaperReport, ReportError> {
     let start = Instant::now();
-    crate::output::create_dir(&opts.out)?;
     let mut scenarios = Vec::new();
     for def in &TESTS {
-        let (s, embedded) = load_test(def, &opts.scenarios, &overrides(def, opts.quick))?;
+        let (s, embedded) = load_test(def, opts.scenarios.as_deref(), &overrides(def, opts.quick))?;
         if embedded {
-            notes(&format!(
-                "{}: {} not found, using the built-in copy",
-                def.key,
-                opts.scenarios.join(format!("{}.toml", def.key)).display()
-            ));
+            notes(&format!("{}: scenarios/{}.toml not found, using the built-in copy", def.key, def.key));
         }
         scenarios.push(s);
     }
+    crate::output::create_dir(&opts.out)?;
     let total_steps: u64 = scenarios.iter().map(|s| s.steps).sum();
     let mut done_steps = 0;
     let mut frames = 0;
