@@ -227,7 +227,7 @@ struct RenderFrameArgs {
     #[arg(long, default_value = "iso")]
     camera: String,
     /// Output PNG file.
-    #[arg(long, value_name = "FILE.png")]
+    #[arg(long, value_name = "FILE.png", value_parser = cli::parse_png_path)]
     out: PathBuf,
     /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
     #[arg(long, value_enum)]
@@ -398,11 +398,16 @@ fn cmd_run(args: RunArgs) -> Result<ExitCode> {
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.scenario));
     let interactive = std::io::stdout().is_terminal() && std::io::stderr().is_terminal() && !args.quiet;
     let mut progress = Progress::new(scenario.steps, interactive, scenario.name.clone());
+    let video = args.video || scenario.render.video;
+    let nothing_to_draw = !args.no_render && !scenario.render.frames && !video;
+    if nothing_to_draw && !args.quiet {
+        eprintln!("note: output.frames = false and no video asked for: nothing to draw, rendering skipped");
+    }
     let options = runner::RunOptions {
         plots: !args.no_plots,
-        render: (!args.no_render).then(|| RecordingOptions {
+        render: (!args.no_render && !nothing_to_draw).then(|| RecordingOptions {
             frames: scenario.render.frames,
-            video: args.video || scenario.render.video,
+            video,
             backend: args.backend.unwrap_or(scenario.render.backend),
         }),
     };

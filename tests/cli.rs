@@ -293,6 +293,10 @@ fn help_teaches_and_usage_errors_exit_2() {
             &["compare", "scenarios/test3.toml", "--strategies", "paper,paper"],
             "--strategies: \"paper\" is listed twice",
         ),
+        (
+            &["render-frame", "scenarios/test1.toml", "--time", "1", "--out", "frame.jpg"],
+            "invalid value 'frame.jpg' for '--out <FILE.png>': images are written as PNG",
+        ),
     ] {
         let out = safecell().args(args).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);

@@ -40,3 +40,12 @@ pub fn parse_count(arg: &str) -> Result<u64, String> {
         Err(_) => Err("expected a whole number >= 1".into()),
     }
 }
+
+/// An image file to write: safecell writes PNG, so the name must say so.
+pub fn parse_png_path(arg: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(arg);
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("png") => Ok(path),
+        _ => Err("images are written as PNG: give a file name ending in .png".into()),
+    }
+}

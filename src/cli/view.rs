@@ -21,7 +21,7 @@ pub struct ViewArgs {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     exit_after_frames: Option<u64>,
     /// After --exit-after-frames, write the window to FILE.png and the 3-D view alone to FILE_3d.png.
-    #[arg(long, value_name = "FILE.png", requires = "exit_after_frames")]
+    #[arg(long, value_name = "FILE.png", requires = "exit_after_frames", value_parser = crate::cli::parse_png_path)]
     screenshot: Option<PathBuf>,
     /// Where the screenshot key writes.
     #[arg(long, value_name = "DIR", default_value = "out")]

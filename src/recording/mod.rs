@@ -208,6 +208,14 @@ impl Recording {
             }
             ok
         };
+        let (w, h) = (spec.settings.width, spec.settings.height);
+        if video && (w % 2 == 1 || h % 2 == 1) {
+            notes.push(format!(
+                "video: {w}x{h} is cropped to {}x{} (H.264 in yuv420p needs even sizes); the PNG frames are not",
+                w & !1,
+                h & !1
+            ));
+        }
         let frames = options.frames || (options.video && !video);
         clear_earlier_renders(out_dir, spec)?;
         let mut outputs = Vec::new();
