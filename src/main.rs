@@ -552,13 +552,13 @@ fn cmd_check(args: CheckArgs) -> Result<ExitCode> {
         Ok(world) => {
             let m = world.model();
             println!(
-                "ok: {} (\"{}\"): {} steps of {} s; robot {} with {} joints, tip \"{}\"",
+                "ok: {} (\"{}\"): {} of {} s; robot {} with {}, tip \"{}\"",
                 args.scenario.display(),
                 scenario.name,
-                scenario.steps,
+                cli::count(scenario.steps, "step"),
                 scenario.dt,
                 m.name,
-                m.dof(),
+                cli::count(m.dof() as u64, "joint"),
                 m.link(m.tip()).name
             );
             if let Some(reason) = scenario.render.rate_problem(scenario.dt) {

@@ -49,3 +49,9 @@ pub fn parse_png_path(arg: &str) -> Result<PathBuf, String> {
         _ => Err("images are written as PNG: give a file name ending in .png".into()),
     }
 }
+
+/// `1 run`, `2 runs`: a count and its noun (English plural in -s).
+pub fn count(n: impl Into<u64>, noun: &str) -> String {
+    let n = n.into();
+    if n == 1 { format!("1 {noun}") } else { format!("{n} {noun}s") }
+}

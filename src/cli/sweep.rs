@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use safecell::scenario::schema::StrategyKind;
 use safecell::sweep::{self, Shard, SweepConfig, SweepPlan, Vary, Written};
 
-use crate::cli::UsageError;
+use crate::cli::{UsageError, count};
 
 /// Arguments shared by `sweep` and `compare`.
 #[derive(Args, Debug)]
@@ -145,19 +145,21 @@ fn execute(plan: &SweepPlan, out: &Path, args: &RunsArgs) -> Result<Written> {
         };
         let combos = meta.durations_s.len();
         eprintln!(
-            "{}: {episodes} runs{shard}: {combos} combination{} x {} runs of {} s",
+            "{}: {}{shard}: {} x {} of {} s",
             meta.scenario_name,
-            if combos == 1 { "" } else { "s" },
-            meta.runs,
+            count(episodes, "run"),
+            count(combos as u64, "combination"),
+            count(meta.runs, "run"),
             meta.durations_s.first().copied().unwrap_or(0.0)
         );
         let fixed = meta.random_motion.iter().filter(|r| !**r).count();
         if fixed > 0 && meta.runs > 1 {
-            eprintln!(
-                "note: the co-worker's motion is not random in {fixed} of {combos} combinations: their {} runs \
-                 are identical",
-                meta.runs
-            );
+            let (which, each) = if combos == 1 {
+                (String::new(), "")
+            } else {
+                (format!(" in {fixed} of {combos} combinations"), " of each")
+            };
+            eprintln!("note: the co-worker's motion is not random{which}: the {} runs{each} are identical", meta.runs);
         }
     }
     let bar = ProgressBar::with_draw_target(Some(episodes), ProgressDrawTarget::hidden());
@@ -279,9 +281,9 @@ fn write_compare(out: &std::path::Path, summary: &sweep::SweepSummary) -> Result
 pub fn cmd_merge(args: MergeArgs) -> Result<ExitCode> {
     let written = sweep::merge(&args.dirs, &args.out)?;
     eprintln!(
-        "merged {} shard folders ({} runs) into {}",
-        args.dirs.len(),
-        written.summary_data.episodes,
+        "merged {} ({}) into {}",
+        count(args.dirs.len() as u64, "shard folder"),
+        count(written.summary_data.episodes, "run"),
         args.out.display()
     );
     println!("{}", sweep::table_markdown(&written.summary_data));
