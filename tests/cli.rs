@@ -211,6 +211,14 @@ fn kin_prints_pose_and_jacobian() {
     ]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!((v["point_world"][0].as_f64().unwrap() - 1.441).abs() < 1e-12);
+    assert_eq!(v["outside_limits"], serde_json::json!([]));
+    // Beyond a joint's limits the pose is still computed, and flagged.
+    let o = safecell().args(["kin", "--robot", "builtin:fanuc_m710ic50", "--q", "0,0,9,0,0,0"]).output().unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("note: joint_3 = 9 rad is outside its limits ["), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["outside_limits"], serde_json::json!(["joint_3"]));
 }
 
 #[test]

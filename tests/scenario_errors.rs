@@ -26,6 +26,14 @@ fn negative_d0_names_file_key_value_reason_and_line() {
 }
 
 #[test]
+fn an_empty_name_is_rejected() {
+    assert_eq!(
+        load_err("name = \" \"\n"),
+        "x.toml: name = \" \": must not be empty (it titles the HUD, plots and report) (line 1)"
+    );
+}
+
+#[test]
 fn unknown_key_is_rejected_with_the_expected_keys() {
     let msg = load_err("[sim]\ndt = 0.001\n\n[controller]\nd00 = 1.0\n");
     assert!(msg.starts_with("x.toml: controller.d00 = 1.0: unknown field `d00`, expected one of `kp`"), "{msg}");

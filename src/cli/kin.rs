@@ -63,6 +63,20 @@ pub fn cmd_kin(args: KinArgs) -> Result<ExitCode> {
         let names: Vec<_> = (0..model.dof()).map(|i| model.dof_name(i)).collect();
         bail!("--q has {} values; {} has {} actuated joints ({})", q.len(), model.name, model.dof(), names.join(", "));
     }
+    // Kinematics is defined beyond the limits; say so rather than refuse.
+    let mut outside = Vec::new();
+    for (i, &v) in q.iter().enumerate() {
+        let joint = model.joint(model.dofs()[i]);
+        let (lo, hi) = (joint.limits.lower, joint.limits.upper);
+        if v < lo - 1e-12 || v > hi + 1e-12 {
+            let unit = if joint.kind == robot::JointKind::Prismatic { "m" } else { "rad" };
+            eprintln!(
+                "note: {} = {v} {unit} is outside its limits [{lo}, {hi}] {unit}; the pose is computed anyway",
+                model.dof_name(i)
+            );
+            outside.push(model.dof_name(i).to_string());
+        }
+    }
     let link = match &args.link {
         Some(name) => model
             .link_id(name)
@@ -100,6 +114,7 @@ pub fn cmd_kin(args: KinArgs) -> Result<ExitCode> {
         "point_local": point_local.to_array(),
         "point_world": point.to_array(),
         "jacobian": rows,
+        "outside_limits": outside,
     });
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(ExitCode::SUCCESS)

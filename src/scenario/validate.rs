@@ -408,6 +408,13 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         })
         .collect();
 
+    if file.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
+        c.issue(
+            "name",
+            file.name.as_ref().map(|n| format!("{n:?}")),
+            "must not be empty (it titles the HUD, plots and report)",
+        );
+    }
     if !c.issues.is_empty() {
         return Err(c.issues);
     }
