@@ -67,10 +67,43 @@ fn width(n: usize) -> u32 {
     if n > MAX_POINTS { 1 } else { 2 }
 }
 
-/// Tick labels without "-0.0" and with as many decimals as the span needs.
-pub(crate) fn tick_formatter(span: f64) -> impl Fn(&f64) -> String {
+/// The tick step plotters chooses for a numeric axis over `lo..hi` with its
+/// default of at most 10 ticks: the finest of 10^k, 10^k/2, 10^k/5 whose
+/// ticks inside the range fit (`compute_f64_key_points` of plotters 0.3).
+fn tick_step(lo: f64, hi: f64) -> f64 {
+    const MAX: usize = 10;
+    let (lo, hi) = (lo.min(hi), hi.max(lo));
+    let rem = |a: f64, b: f64| {
+        let r = a - (a / b).floor() * b;
+        if (r - b).abs() < f64::EPSILON { 0.0 } else { r }
+    };
+    let mut step = 10f64.powf((hi - lo).log10().floor());
+    if 1 + ((hi - lo) / step).floor() as usize > MAX {
+        step *= 10.0;
+    }
+    loop {
+        let coarse = step;
+        for div in [2.0, 5.0, 10.0] {
+            let c = coarse / div;
+            let mut left = lo - rem(lo, c);
+            if left < lo {
+                left += c;
+            }
+            let right = hi - rem(hi, c);
+            if (1.0 + (right - left) / c).round() as usize > MAX {
+                return step;
+            }
+            step = c;
+        }
+    }
+}
+
+/// Tick labels for an axis over `lo..hi`, without "-0.0" and with as many
+/// decimals as its tick step needs.
+pub(crate) fn tick_formatter(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let span = (hi - lo).abs();
     let decimals =
-        if span > 0.0 && span.is_finite() { (1.0 - (span / 2.0).log10().floor()).clamp(0.0, 6.0) } else { 1.0 };
+        if span > 0.0 && span.is_finite() { (-tick_step(lo, hi).log10().floor()).clamp(0.0, 6.0) } else { 1.0 };
     let decimals = decimals as usize;
     move |v: &f64| {
         let s = format!("{v:.decimals$}");
@@ -130,8 +163,8 @@ fn time_chart<'a, DB: DrawingBackend>(
         .x_label_area_size(48)
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..t1, y.0..top))?;
-    let x_fmt = tick_formatter(t1);
-    let y_fmt = tick_formatter(top - y.0);
+    let x_fmt = tick_formatter(0.0, t1);
+    let y_fmt = tick_formatter(y.0, top);
     e(chart
         .configure_mesh()
         .x_desc("time (s)")
@@ -356,7 +389,7 @@ impl Figure for TopView<'_> {
             y = (y0 - grow, y1 + grow);
         }
         let mut chart = build(x, y)?;
-        let (fx, fy) = (tick_formatter(x.1 - x.0), tick_formatter(y.1 - y.0));
+        let (fx, fy) = (tick_formatter(x.0, x.1), tick_formatter(y.0, y.1));
         e(chart
             .configure_mesh()
             .x_desc("x (m)")
@@ -450,7 +483,7 @@ impl Figure for StateTimeline<'_> {
             .y_label_area_size(110)
             .build_cartesian_2d(0.0..t1, -0.5..rows - 0.5))?;
         let labels = used.clone();
-        let x_fmt = tick_formatter(t1);
+        let x_fmt = tick_formatter(0.0, t1);
         e(chart
             .configure_mesh()
             .x_desc("time (s)")
@@ -548,5 +581,48 @@ impl Figure for JointSpeeds<'_> {
                 .legend(legend_line(color));
         }
         legend(&mut chart)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::coord::ranged1d::Ranged;
+    use plotters::coord::types::RangedCoordf64;
+
+    #[test]
+    fn tick_labels_have_the_decimals_their_step_needs() {
+        for (lo, hi, step) in
+            [(0.0, 0.76, 0.1), (0.97, 1.15, 0.02), (0.0, 2.8, 0.5), (0.0, 16.0, 2.0), (0.0, 55.0, 10.0)]
+        {
+            assert!((tick_step(lo, hi) - step).abs() < 1e-12, "{lo}..{hi}: step {}", tick_step(lo, hi));
+        }
+        assert_eq!(tick_formatter(0.0, 0.76)(&0.3), "0.3");
+        assert_eq!(tick_formatter(0.0, 16.0)(&4.0), "4");
+        assert_eq!(tick_formatter(0.97, 1.15)(&1.02), "1.02");
+        assert_eq!(tick_formatter(-1.0, 1.0)(&-0.0), "0.0");
+        // Against plotters' own ticks over many ranges: every label exact
+        // (enough decimals), not one decimal more than that, none repeated.
+        for lo in [-3.7, -0.05, 0.0, 0.93, 12.0] {
+            for k in 0..60 {
+                let hi = lo + 0.011 * 1.17f64.powi(k);
+                let ticks = RangedCoordf64::from(lo..hi).key_points(10usize);
+                let f = tick_formatter(lo, hi);
+                let labels: Vec<String> = ticks.iter().map(&f).collect();
+                let step = tick_step(lo, hi);
+                for (t, l) in ticks.iter().zip(&labels) {
+                    let back: f64 = l.parse().unwrap();
+                    assert!((back - t).abs() < step * 1e-3, "{lo}..{hi}: {t} labelled {l}");
+                }
+                let d = labels[0].split_once('.').map_or(0, |(_, frac)| frac.len());
+                if d > 0 {
+                    let coarser = |v: &f64| format!("{v:.*}", d - 1).parse::<f64>().unwrap();
+                    assert!(ticks.iter().any(|t| (coarser(t) - t).abs() > step * 1e-3), "{lo}..{hi}: {labels:?}");
+                }
+                let mut unique = labels.clone();
+                unique.dedup();
+                assert_eq!(unique.len(), labels.len(), "{lo}..{hi}: {labels:?}");
+            }
+        }
     }
 }

@@ -133,13 +133,15 @@ impl Figure for Histogram<'_> {
             .x_label_area_size(48)
             .y_label_area_size(70)
             .build_cartesian_2d(lo..hi, 0.0..top))?;
-        let x_fmt = tick_formatter(hi - lo);
+        let x_fmt = tick_formatter(lo, hi);
         e(chart
             .configure_mesh()
             .x_desc("smallest robot–co-worker distance of the run (m)")
             .y_desc("runs")
             .x_label_formatter(&x_fmt)
-            .y_label_formatter(&|v: &f64| format!("{v:.0}"))
+            // Counts: whole numbers only, however few the runs.
+            .y_labels((top.floor() as usize + 1).min(11))
+            .y_label_formatter(&|v: &f64| if (v - v.round()).abs() < 1e-6 { format!("{v:.0}") } else { String::new() })
             .label_style(("sans-serif", 17))
             .axis_desc_style(("sans-serif", 19))
             .light_line_style(RGBColor(235, 235, 235))
@@ -229,7 +231,7 @@ impl Figure for VersusKey<'_> {
         let title = format!("{}: safety and throughput against {key}", short(&self.summary.scenario));
         let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 / 2 + 20);
         let labels: Vec<String> = points.iter().map(|p| p.label.clone()).collect();
-        let x_fmt = tick_formatter(x1 - x0);
+        let x_fmt = tick_formatter(x0, x1);
         let fmt_x = move |v: &f64| -> String {
             if numeric {
                 x_fmt(v)
@@ -256,20 +258,22 @@ impl Figure for VersusKey<'_> {
             .y_desc("runs affected (%)")
             .x_label_formatter(&fmt_x)
             .x_labels(if numeric { 10 } else { points.len().max(2) * 2 + 1 })
-            .y_label_formatter(&tick_formatter(hi))
+            .y_label_formatter(&tick_formatter(0.0, hi))
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
             .light_line_style(RGBColor(235, 235, 235))
             .draw())?;
-        for (name, color, get) in [
-            ("SSM violation (d_min < S_p)", ORANGE_, (|p: &Point| p.ssm) as fn(&Point) -> Rate),
-            ("collision (d_min ≤ 0)", RED_, |p: &Point| p.collision),
+        // SSM wider and beneath: where both rates are equal (often 0) both
+        // stay visible.
+        for (name, color, get, line, dot) in [
+            ("SSM violation (d_min < S_p)", ORANGE_, (|p: &Point| p.ssm) as fn(&Point) -> Rate, 5, 8),
+            ("collision (d_min ≤ 0)", RED_, |p: &Point| p.collision, 2, 4),
         ] {
             let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.x, get(p).rate * 100.0)).collect();
-            e(chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))))?
+            e(chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(line))))?
                 .label(name)
-                .legend(legend_line(color));
-            e(chart.draw_series(pts.iter().map(|p| Circle::new(*p, 5, color.filled()))))?;
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(line)));
+            e(chart.draw_series(pts.iter().map(|p| Circle::new(*p, dot, color.filled()))))?;
             e(chart.draw_series(points.iter().map(|p| {
                 let r = get(p);
                 ErrorBar::new_vertical(
@@ -296,7 +300,7 @@ impl Figure for VersusKey<'_> {
             .y_desc("cycles / min")
             .x_label_formatter(&fmt_x)
             .x_labels(if numeric { 10 } else { points.len().max(2) * 2 + 1 })
-            .y_label_formatter(&tick_formatter(cpm_hi))
+            .y_label_formatter(&tick_formatter(0.0, cpm_hi))
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
             .light_line_style(RGBColor(235, 235, 235))
@@ -321,6 +325,10 @@ impl Figure for Tradeoff<'_> {
         e(root.fill(&WHITE))?;
         let combos = &self.summary.combinations;
         let (x0, x1) = range(combos.iter().map(|c| c.cycles_per_minute));
+        // Room on the right for the labels beside the points, and a span
+        // that needs no more than two decimals.
+        let pad = ((x1 - x0) * 0.25).max(0.05);
+        let (x0, x1) = ((x0 - pad * 0.4).max(0.0), x1 + pad);
         let hi = combos.iter().map(|c| c.ssm_violation.ci95[1].max(c.collision.ci95[1])).fold(0.0f64, f64::max);
         let hi = (hi * 100.0 * (1.0 + LEGEND_HEADROOM)).max(1.0);
         let title = format!("{}: safety against productivity", short(&self.summary.scenario));
@@ -334,20 +342,50 @@ impl Figure for Tradeoff<'_> {
             .configure_mesh()
             .x_desc("throughput (cycles / min, mean over runs)")
             .y_desc("runs affected (%)")
-            .x_label_formatter(&tick_formatter(x1 - x0))
-            .y_label_formatter(&tick_formatter(hi))
+            .x_label_formatter(&tick_formatter(x0, x1))
+            .y_label_formatter(&tick_formatter(0.0, hi))
             .label_style(("sans-serif", 17))
             .axis_desc_style(("sans-serif", 19))
             .light_line_style(RGBColor(235, 235, 235))
             .bold_line_style(RGBColor(205, 205, 205))
             .draw())?;
-        for (name, color, get) in [
+        // Each combination's name right of its higher point, on a pale box
+        // drawn under the markers and error bars, the text over them;
+        // names that would overlap are moved apart.
+        let mut placed: Vec<(String, [f64; 3])> = Vec::new(); // left, right, centre y
+        let (pw, ph) = chart.plotting_area().dim_in_pixel();
+        let per_px = ((x1 - x0) / f64::from(pw.max(1)), hi / f64::from(ph.max(1)));
+        let (text_h, pad) = (20.0 * per_px.1, 4.0 * per_px.0);
+        if combos.len() <= 12 {
+            let y_of = |c: &super::CombinationSummary| c.ssm_violation.rate.max(c.collision.rate) * 100.0;
+            let mut order: Vec<usize> = (0..combos.len()).collect();
+            order.sort_by(|&a, &b| y_of(&combos[b]).total_cmp(&y_of(&combos[a])));
+            for i in order {
+                let text = label(self.summary, i);
+                let left = combos[i].cycles_per_minute + 12.0 * per_px.0;
+                // The width, estimated at 7 px a character of the 16 px font.
+                let right = left + text.chars().count() as f64 * 7.0 * per_px.0;
+                let mut y = y_of(&combos[i]).max(text_h * 0.6);
+                while let Some((_, p)) =
+                    placed.iter().find(|(_, p)| left < p[1] && p[0] < right && (p[2] - y).abs() < text_h)
+                {
+                    y = p[2] + text_h;
+                }
+                placed.push((text, [left, right, y]));
+            }
+        }
+        e(chart.draw_series(placed.iter().map(|(_, [l, r, y])| {
+            Rectangle::new([(l - pad, y - text_h * 0.5), (r + pad, y + text_h * 0.5)], WHITE.mix(0.85).filled())
+        })))?;
+        // SSM larger and beneath, so that equal rates show both markers.
+        for (name, color, get, dot) in [
             (
                 "SSM violation (d_min < S_p)",
                 ORANGE_,
                 (|c: &super::CombinationSummary| c.ssm_violation) as fn(&_) -> Rate,
+                9,
             ),
-            ("collision (d_min ≤ 0)", RED_, |c: &super::CombinationSummary| c.collision),
+            ("collision (d_min ≤ 0)", RED_, |c: &super::CombinationSummary| c.collision, 5),
         ] {
             e(chart.draw_series(combos.iter().map(|c| {
                 let r = get(c);
@@ -361,24 +399,21 @@ impl Figure for Tradeoff<'_> {
                 )
             })))?;
             e(chart.draw_series(
-                combos.iter().map(|c| Circle::new((c.cycles_per_minute, get(c).rate * 100.0), 6, color.filled())),
+                combos.iter().map(|c| Circle::new((c.cycles_per_minute, get(c).rate * 100.0), dot, color.filled())),
             ))?
             .label(name)
-            .legend(move |(x, y)| Circle::new((x + 12, y), 6, color.filled()));
+            .legend(move |(x, y)| Circle::new((x + 12, y), dot, color.filled()));
         }
-        if combos.len() <= 12 {
-            for (i, c) in combos.iter().enumerate() {
-                let y = c.ssm_violation.rate.max(c.collision.rate) * 100.0;
-                e(chart.draw_series(std::iter::once(Text::new(
-                    label(self.summary, i),
-                    (c.cycles_per_minute, y + hi * 0.03),
-                    ("sans-serif", 16).into_font().color(&GREY_).pos(plotters::style::text_anchor::Pos::new(
-                        plotters::style::text_anchor::HPos::Center,
-                        plotters::style::text_anchor::VPos::Bottom,
-                    )),
-                ))))?;
-            }
-        }
+        e(chart.draw_series(placed.iter().map(|(text, [l, _, y])| {
+            Text::new(
+                text.clone(),
+                (*l, *y),
+                ("sans-serif", 16).into_font().color(&GREY_).pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Left,
+                    plotters::style::text_anchor::VPos::Center,
+                )),
+            )
+        })))?;
         legend(&mut chart)
     }
 }
