@@ -366,3 +366,17 @@ fn the_deploy_files_use_options_that_exist() {
         }
     }
 }
+
+#[test]
+fn a_shard_without_runs_of_a_combination_shows_no_figures_for_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 2 combinations x 1 run: shard 1/2 holds episode 1 only, so none of
+    // combination 0 (controller.d0 = 0.8).
+    let plan = SweepPlan::new(config(1, 1, "1/2".parse().unwrap())).expect("plan");
+    let rows = plan.run(&|| {}).expect("runs");
+    let written = plan.write(tmp.path(), &rows).expect("write");
+    let table = sweep::table_markdown(&written.summary_data);
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines[2], "| 0.8 | 0 | — | — | — | — | — | — | — |", "{table}");
+    assert!(lines[3].starts_with("| 1.2 | 1 | 0.00 % ("), "{table}");
+}

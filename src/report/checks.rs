@@ -111,6 +111,10 @@ pub const RIPPLE_WINDOW_S: f64 = 0.1;
 /// The largest ripple, as a fraction of peak speed, that still reads as smooth.
 pub const RIPPLE_LIMIT: f64 = 0.05;
 
+/// Below this peak TCP speed (m/s) the ripple ratio is noise over almost
+/// nothing, and the smoothness check is not made.
+pub const RIPPLE_MIN_PEAK_MPS: f64 = 0.02;
+
 /// The high-frequency part of the TCP velocity: what is left after the
 /// moving mean over ±[`RIPPLE_WINDOW_S`] is subtracted. A smooth avoidance
 /// leaves a few per cent of the peak speed; a robot that chatters between
@@ -180,14 +184,27 @@ fn range_row(test: &'static str, quantity: &str, paper: &str, value: f64, lo: f6
 fn ripple_row(test: &'static str, r: &TestResult) -> Row {
     let quantity = format!("smooth motion: TCP velocity ripple (RMS beyond a ±{RIPPLE_WINDOW_S} s mean / peak speed)");
     match r.ripple {
-        Some(ripple) => Row {
+        Some(ripple) if ripple.peak_speed < RIPPLE_MIN_PEAK_MPS => Row {
             test,
             quantity,
             paper: "smooth".into(),
-            safecell: format!("{:.1} % ({:.4} of {:.3} m/s)", 100.0 * ripple.ratio(), ripple.rms, ripple.peak_speed),
+            safecell: format!("not judged: the TCP barely moves (peak {:.4} m/s)", ripple.peak_speed),
             tolerance: format!("< {:.0} %", 100.0 * RIPPLE_LIMIT),
-            pass: Some(ripple.ratio() < RIPPLE_LIMIT),
+            pass: None,
         },
+        Some(ripple) => {
+            let pct = 100.0 * ripple.ratio();
+            // Near the bound, one more decimal: "5.0 %" must not fail "< 5 %".
+            let digits = if (pct - 100.0 * RIPPLE_LIMIT).abs() < 0.05 { 2 } else { 1 };
+            Row {
+                test,
+                quantity,
+                paper: "smooth".into(),
+                safecell: format!("{pct:.digits$} % ({:.4} of {:.3} m/s)", ripple.rms, ripple.peak_speed),
+                tolerance: format!("< {:.0} %", 100.0 * RIPPLE_LIMIT),
+                pass: Some(ripple.ratio() < RIPPLE_LIMIT),
+            }
+        }
         None => Row {
             test,
             quantity,

@@ -470,6 +470,13 @@ pub fn table_markdown(summary: &SweepSummary) -> String {
                 other => other.to_string(),
             })
             .collect();
+        if c.runs == 0 {
+            // A shard may hold no run of a combination: no figures to show.
+            cells.push("0".into());
+            cells.extend(std::iter::repeat_n("—".to_string(), head.len() - cells.len()));
+            out.push_str(&format!("| {} |\n", cells.join(" | ")));
+            continue;
+        }
         cells.extend([
             c.runs.to_string(),
             pct(&c.collision),

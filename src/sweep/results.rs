@@ -170,7 +170,8 @@ pub fn parse_csv(text: &str, path: &Path, keys: &[String]) -> Result<Vec<RunResu
     Ok(rows)
 }
 
-/// Order statistics of a sample.
+/// Order statistics of a sample (all 0 for an empty one: see the `runs`
+/// beside it).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
     /// Smallest.
