@@ -307,13 +307,11 @@ fn error_text(err: &anyhow::Error) -> String {
     text
 }
 
+/// Malformed options fail in clap's parsers; what is left is a
+/// contradiction between options (a key varied twice comes from the plan).
 fn is_usage(err: &anyhow::Error) -> bool {
     use safecell::sweep::SweepError;
-    err.is::<cli::UsageError>()
-        || matches!(
-            err.downcast_ref::<SweepError>(),
-            Some(SweepError::Vary { .. } | SweepError::Shard { .. } | SweepError::NoRuns)
-        )
+    err.is::<cli::UsageError>() || matches!(err.downcast_ref::<SweepError>(), Some(SweepError::Vary { .. }))
 }
 
 fn is_no_adapter(err: &anyhow::Error) -> bool {

@@ -355,7 +355,7 @@ impl Figure for Tradeoff<'_> {
         let mut placed: Vec<(String, [f64; 3])> = Vec::new(); // left, right, centre y
         let (pw, ph) = chart.plotting_area().dim_in_pixel();
         let per_px = ((x1 - x0) / f64::from(pw.max(1)), hi / f64::from(ph.max(1)));
-        let (text_h, pad) = (20.0 * per_px.1, 4.0 * per_px.0);
+        let (text_h, box_pad) = (20.0 * per_px.1, 4.0 * per_px.0);
         if combos.len() <= 12 {
             let y_of = |c: &super::CombinationSummary| c.ssm_violation.rate.max(c.collision.rate) * 100.0;
             let mut order: Vec<usize> = (0..combos.len()).collect();
@@ -375,7 +375,7 @@ impl Figure for Tradeoff<'_> {
             }
         }
         e(chart.draw_series(placed.iter().map(|(_, [l, r, y])| {
-            Rectangle::new([(l - pad, y - text_h * 0.5), (r + pad, y + text_h * 0.5)], WHITE.mix(0.85).filled())
+            Rectangle::new([(l - box_pad, y - text_h * 0.5), (r + box_pad, y + text_h * 0.5)], WHITE.mix(0.85).filled())
         })))?;
         // SSM larger and beneath, so that equal rates show both markers.
         for (name, color, get, dot) in [

@@ -473,20 +473,19 @@ pub fn table_markdown(summary: &SweepSummary) -> String {
         if c.runs == 0 {
             // A shard may hold no run of a combination: no figures to show.
             cells.push("0".into());
-            cells.extend(std::iter::repeat_n("—".to_string(), head.len() - cells.len()));
-            out.push_str(&format!("| {} |\n", cells.join(" | ")));
-            continue;
+            cells.resize(head.len(), "—".into());
+        } else {
+            cells.extend([
+                c.runs.to_string(),
+                pct(&c.collision),
+                pct(&c.ssm_violation),
+                format!("{:.3} / {:.3}", c.min_distance_m.p5, c.min_distance_m.p50),
+                format!("{:.3}", c.worst_ssm_margin_m.min),
+                format!("{:.2}", c.time_below_sp_s.mean),
+                format!("{:.2}", c.protective_stop_time_s.mean),
+                format!("{:.2}", c.cycles_per_minute),
+            ]);
         }
-        cells.extend([
-            c.runs.to_string(),
-            pct(&c.collision),
-            pct(&c.ssm_violation),
-            format!("{:.3} / {:.3}", c.min_distance_m.p5, c.min_distance_m.p50),
-            format!("{:.3}", c.worst_ssm_margin_m.min),
-            format!("{:.2}", c.time_below_sp_s.mean),
-            format!("{:.2}", c.protective_stop_time_s.mean),
-            format!("{:.2}", c.cycles_per_minute),
-        ]);
         out.push_str(&format!("| {} |\n", cells.join(" | ")));
     }
     out
