@@ -230,6 +230,34 @@ fn an_interrupted_sweep_resumes_to_the_same_results() {
     assert_eq!(read(cut.join("results.csv")), csv);
 }
 
+/// Two sweeps never write into one folder at once: the second is refused
+/// while the first holds the folder's lock, and a finished sweep leaves no
+/// lock file behind.
+#[test]
+fn a_folder_in_use_by_another_sweep_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("busy");
+    std::fs::create_dir_all(&dir).unwrap();
+    let held = std::fs::File::create(dir.join(sweep::journal::LOCK)).unwrap();
+    held.lock().unwrap();
+    let out = dir.display().to_string();
+    let args = ["sweep", "scenarios/test3.toml", "--runs", "1", "--set", "sim.duration=0.5", "-q", "--out", &out];
+    let (ok, _, err) = safecell(&args);
+    assert!(!ok, "a sweep ran into a folder another one holds");
+    assert!(
+        err.contains(&format!(
+            "{out} is in use by another safecell sweep (it holds {out}/sweep.lock locked): wait for that one to \
+             finish, or give this one another --out"
+        )),
+        "{err}"
+    );
+    assert!(!dir.join(sweep::journal::ROWS).exists() && !dir.join("results.csv").exists(), "nothing was written");
+    drop(held);
+    let (ok, _, err) = safecell(&args);
+    assert!(ok, "{err}");
+    assert!(dir.join("results.csv").exists() && !dir.join(sweep::journal::LOCK).exists());
+}
+
 #[test]
 fn compare_runs_every_strategy_on_the_same_co_workers() {
     let tmp = tempfile::tempdir().unwrap();
@@ -379,4 +407,16 @@ fn a_shard_without_runs_of_a_combination_shows_no_figures_for_it() {
     let lines: Vec<&str> = table.lines().collect();
     assert_eq!(lines[2], "| 0.8 | 0 | — | — | — | — | — | — | — |", "{table}");
     assert!(lines[3].starts_with("| 1.2 | 1 | 0.00 % ("), "{table}");
+    // summary.json gives the empty combination its runs and nothing else:
+    // no statistics of zero runs that read as measured zeros.
+    let json: serde_json::Value = serde_json::from_str(&read(tmp.path().join("summary.json"))).unwrap();
+    let combos = json["combinations"].as_array().unwrap();
+    let keys = |c: &serde_json::Value| c.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&combos[0]), ["combination", "values", "runs", "duration_s"], "{}", combos[0]);
+    assert_eq!(combos[0]["runs"], 0);
+    assert_eq!(combos[1]["runs"], 1);
+    assert_eq!(combos[1]["collision"]["count"], 0, "{}", combos[1]);
+    assert!(combos[1]["min_distance_m"]["p50"].as_f64().is_some_and(|d| d > 0.0), "{}", combos[1]);
+    // The figures leave it out too, and still draw.
+    assert!(written.plots.iter().any(|p| p.ends_with("safety_vs_productivity.png")));
 }

@@ -17,6 +17,7 @@
 
 pub mod figures;
 pub mod table;
+pub mod text;
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -116,7 +117,7 @@ pub fn save<F: Figure>(figure: &F, dir: &Path) -> Result<Vec<PathBuf>, PlotError
     let (w, h) = SIZE;
     let mut rgb = vec![255u8; (w * h * 3) as usize];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        let root = text::GlyphText(BitMapBackend::with_buffer(&mut rgb, (w, h))).into_drawing_area();
         figure.draw(&root).map_err(draw_err)?;
         root.present().map_err(|e| draw_err(e.to_string()))?;
     }

@@ -180,7 +180,7 @@ pub fn contact_sheet(shots: &[Shot], columns: usize, thumb_width: u32, out: &Pat
     }
     let mut raw = sheet.into_raw();
     {
-        let root = BitMapBackend::with_buffer(&mut raw, (w, h)).into_drawing_area();
+        let root = crate::plots::text::GlyphText(BitMapBackend::with_buffer(&mut raw, (w, h))).into_drawing_area();
         for (i, (_, caption)) in images.iter().enumerate() {
             let (x, y) = (gap + (i as u32 % cols) * (tw + gap), gap + (i as u32 / cols) * (th + caption_h + gap));
             let _ = root.draw(&Text::new(

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::results::{Rate, RunResult, SweepSummary};
+use super::results::{Outcome, Rate, RunResult, SweepSummary};
 use crate::output::OutputError;
 use crate::plots::PlotError;
 use crate::plots::figures::{
@@ -171,13 +171,15 @@ impl Figure for Histogram<'_> {
 
 /// Pooled rates and mean throughput per value of one varied key.
 struct Point {
-    label: String,
     x: f64,
     collision: Rate,
     ssm: Rate,
     cycles_per_minute: f64,
 }
 
+/// The points of one varied key, one per value that any run of this
+/// summary has (a shard may hold none of some), and whether its values are
+/// numbers.
 fn pooled(summary: &SweepSummary, key: usize) -> (Vec<Point>, bool) {
     let v = &summary.vary[key];
     let numeric = v.values.iter().all(|s| s.parse::<f64>().is_ok_and(f64::is_finite));
@@ -186,27 +188,22 @@ fn pooled(summary: &SweepSummary, key: usize) -> (Vec<Point>, bool) {
         .values
         .iter()
         .enumerate()
-        .map(|(i, value)| {
-            let mine: Vec<_> = summary
+        .filter_map(|(i, value)| {
+            let mine: Vec<(u64, &Outcome)> = summary
                 .combinations
                 .iter()
                 .zip(&combos)
                 .filter(|(_, combo)| combo[key].1 == *value)
-                .map(|(c, _)| c)
+                .filter_map(|(c, _)| c.outcome.as_ref().map(|o| (c.runs, o)))
                 .collect();
-            let runs: u64 = mine.iter().map(|c| c.runs).sum();
-            let cpm = if mine.is_empty() {
-                0.0
-            } else {
-                mine.iter().map(|c| c.cycles_per_minute * c.runs as f64).sum::<f64>() / runs.max(1) as f64
-            };
-            Point {
-                label: value.clone(),
+            let runs: u64 = mine.iter().map(|(n, _)| n).sum();
+            let count = |f: fn(&Outcome) -> Rate| mine.iter().map(|(_, o)| f(o).count).sum::<u64>();
+            Some(Point {
                 x: if numeric { value.parse().unwrap_or(i as f64) } else { i as f64 },
-                collision: Rate::of(mine.iter().map(|c| c.collision.count).sum(), runs),
-                ssm: Rate::of(mine.iter().map(|c| c.ssm_violation.count).sum(), runs),
-                cycles_per_minute: cpm,
-            }
+                collision: Rate::of(count(|o| o.collision), runs)?,
+                ssm: Rate::of(count(|o| o.ssm_violation), runs)?,
+                cycles_per_minute: mine.iter().map(|(n, o)| o.cycles_per_minute * *n as f64).sum::<f64>() / runs as f64,
+            })
         })
         .collect();
     (points, numeric)
@@ -227,10 +224,11 @@ impl Figure for VersusKey<'_> {
         e(root.fill(&WHITE))?;
         let key = &self.summary.vary[self.key].key;
         let (points, numeric) = pooled(self.summary, self.key);
-        let (x0, x1) = if numeric { range(points.iter().map(|p| p.x)) } else { (-0.5, points.len() as f64 - 0.5) };
+        let values = self.summary.vary[self.key].values.len();
+        let (x0, x1) = if numeric { range(points.iter().map(|p| p.x)) } else { (-0.5, values as f64 - 0.5) };
         let title = format!("{}: safety and throughput against {key}", short(&self.summary.scenario));
         let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 / 2 + 20);
-        let labels: Vec<String> = points.iter().map(|p| p.label.clone()).collect();
+        let labels: Vec<String> = self.summary.vary[self.key].values.clone();
         let x_fmt = tick_formatter(x0, x1);
         let fmt_x = move |v: &f64| -> String {
             if numeric {
@@ -257,7 +255,7 @@ impl Figure for VersusKey<'_> {
             .configure_mesh()
             .y_desc("runs affected (%)")
             .x_label_formatter(&fmt_x)
-            .x_labels(if numeric { 10 } else { points.len().max(2) * 2 + 1 })
+            .x_labels(if numeric { 10 } else { values.max(2) * 2 + 1 })
             .y_label_formatter(&tick_formatter(0.0, hi))
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
@@ -299,7 +297,7 @@ impl Figure for VersusKey<'_> {
             .x_desc(key.as_str())
             .y_desc("cycles / min")
             .x_label_formatter(&fmt_x)
-            .x_labels(if numeric { 10 } else { points.len().max(2) * 2 + 1 })
+            .x_labels(if numeric { 10 } else { values.max(2) * 2 + 1 })
             .y_label_formatter(&tick_formatter(0.0, cpm_hi))
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
@@ -323,13 +321,16 @@ impl Figure for Tradeoff<'_> {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         e(root.fill(&WHITE))?;
-        let combos = &self.summary.combinations;
-        let (x0, x1) = range(combos.iter().map(|c| c.cycles_per_minute));
+        // The combinations this summary holds runs of, each with its label.
+        let combos: Vec<(String, &Outcome)> = (self.summary.combinations.iter().enumerate())
+            .filter_map(|(i, c)| c.outcome.as_ref().map(|o| (label(self.summary, i), o)))
+            .collect();
+        let (x0, x1) = range(combos.iter().map(|(_, c)| c.cycles_per_minute));
         // Room on the right for the labels beside the points, and a span
         // that needs no more than two decimals.
         let pad = ((x1 - x0) * 0.25).max(0.05);
         let (x0, x1) = ((x0 - pad * 0.4).max(0.0), x1 + pad);
-        let hi = combos.iter().map(|c| c.ssm_violation.ci95[1].max(c.collision.ci95[1])).fold(0.0f64, f64::max);
+        let hi = combos.iter().map(|(_, c)| c.ssm_violation.ci95[1].max(c.collision.ci95[1])).fold(0.0f64, f64::max);
         let hi = (hi * 100.0 * (1.0 + LEGEND_HEADROOM)).max(1.0);
         let title = format!("{}: safety against productivity", short(&self.summary.scenario));
         let mut chart = e(ChartBuilder::on(root)
@@ -357,15 +358,15 @@ impl Figure for Tradeoff<'_> {
         let per_px = ((x1 - x0) / f64::from(pw.max(1)), hi / f64::from(ph.max(1)));
         let (text_h, box_pad) = (20.0 * per_px.1, 4.0 * per_px.0);
         if combos.len() <= 12 {
-            let y_of = |c: &super::CombinationSummary| c.ssm_violation.rate.max(c.collision.rate) * 100.0;
+            let y_of = |c: &Outcome| c.ssm_violation.rate.max(c.collision.rate) * 100.0;
             let mut order: Vec<usize> = (0..combos.len()).collect();
-            order.sort_by(|&a, &b| y_of(&combos[b]).total_cmp(&y_of(&combos[a])));
+            order.sort_by(|&a, &b| y_of(combos[b].1).total_cmp(&y_of(combos[a].1)));
             for i in order {
-                let text = label(self.summary, i);
-                let left = combos[i].cycles_per_minute + 12.0 * per_px.0;
+                let (text, c) = (combos[i].0.clone(), combos[i].1);
+                let left = c.cycles_per_minute + 12.0 * per_px.0;
                 // The width, estimated at 7 px a character of the 16 px font.
                 let right = left + text.chars().count() as f64 * 7.0 * per_px.0;
-                let mut y = y_of(&combos[i]).max(text_h * 0.6);
+                let mut y = y_of(c).max(text_h * 0.6);
                 while let Some((_, p)) =
                     placed.iter().find(|(_, p)| left < p[1] && p[0] < right && (p[2] - y).abs() < text_h)
                 {
@@ -379,15 +380,10 @@ impl Figure for Tradeoff<'_> {
         })))?;
         // SSM larger and beneath, so that equal rates show both markers.
         for (name, color, get, dot) in [
-            (
-                "SSM violation (d_min < S_p)",
-                ORANGE_,
-                (|c: &super::CombinationSummary| c.ssm_violation) as fn(&_) -> Rate,
-                9,
-            ),
-            ("collision (d_min ≤ 0)", RED_, |c: &super::CombinationSummary| c.collision, 5),
+            ("SSM violation (d_min < S_p)", ORANGE_, (|c: &Outcome| c.ssm_violation) as fn(&_) -> Rate, 9),
+            ("collision (d_min ≤ 0)", RED_, |c: &Outcome| c.collision, 5),
         ] {
-            e(chart.draw_series(combos.iter().map(|c| {
+            e(chart.draw_series(combos.iter().map(|(_, c)| {
                 let r = get(c);
                 ErrorBar::new_vertical(
                     c.cycles_per_minute,
@@ -399,7 +395,9 @@ impl Figure for Tradeoff<'_> {
                 )
             })))?;
             e(chart.draw_series(
-                combos.iter().map(|c| Circle::new((c.cycles_per_minute, get(c).rate * 100.0), dot, color.filled())),
+                combos
+                    .iter()
+                    .map(|(_, c)| Circle::new((c.cycles_per_minute, get(c).rate * 100.0), dot, color.filled())),
             ))?
             .label(name)
             .legend(move |(x, y)| Circle::new((x + 12, y), dot, color.filled()));

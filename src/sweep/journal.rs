@@ -11,7 +11,16 @@
 //! interruption is dropped and its run done again. Resumed or not, the
 //! results are the same bit for bit: every run is a pure function of the
 //! plan and its episode number, and rows read back give the same numbers.
+//!
+//! One sweep at a time writes to a folder: the journal holds an exclusive
+//! lock on `DIR/sweep.lock` (an advisory `flock`, released by the system
+//! when the process ends however it ends), and a second sweep given the
+//! same folder stops with [`SweepError::Busy`] instead of interleaving its
+//! rows with the first's. A finished sweep removes the lock file; a stale
+//! one left by a killed process is simply locked again. On a file system
+//! without locks (some network mounts) the sweep runs unguarded.
 
+use std::fs::{File, TryLockError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -25,13 +34,72 @@ use crate::output::atomic::write_atomic;
 pub const ROWS: &str = "results.partial.csv";
 /// File name of the journal's plan.
 pub const META: &str = "sweep.partial.json";
+/// File name of the lock a sweep holds on its folder.
+pub const LOCK: &str = "sweep.lock";
+
+/// An exclusive hold on a sweep's output folder.
+#[derive(Debug)]
+struct FolderLock {
+    path: PathBuf,
+    _file: File,
+}
+
+impl FolderLock {
+    /// Lock `dir`, or fail with [`SweepError::Busy`] if another process
+    /// holds it.
+    fn acquire(dir: &Path) -> Result<Self, SweepError> {
+        let path = dir.join(LOCK);
+        let io = |source| SweepError::Output(OutputError::Io { path: path.clone(), source });
+        // A holder that finishes removes the file; one that opened it just
+        // before may then lock a file no longer in the folder: try again.
+        for _ in 0..3 {
+            let file = std::fs::OpenOptions::new().create(true).write(true).truncate(false).open(&path).map_err(io)?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(TryLockError::WouldBlock) => return Err(SweepError::Busy { dir: dir.to_path_buf() }),
+                Err(TryLockError::Error(e)) if e.kind() == std::io::ErrorKind::Unsupported => {
+                    return Ok(Self { path, _file: file });
+                }
+                Err(TryLockError::Error(e)) => return Err(io(e)),
+            }
+            if still_at(&file, &path) {
+                return Ok(Self { path, _file: file });
+            }
+        }
+        Err(SweepError::Busy { dir: dir.to_path_buf() })
+    }
+
+    /// Remove the lock file, then let go of the lock.
+    fn release(self) -> Result<(), SweepError> {
+        std::fs::remove_file(&self.path)
+            .map_err(|source| SweepError::Output(OutputError::Io { path: self.path.clone(), source }))
+    }
+}
+
+/// Whether `path` still names the open `file`.
+#[cfg(unix)]
+fn still_at(file: &File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => (a.dev(), a.ino()) == (b.dev(), b.ino()),
+        _ => false,
+    }
+}
+
+/// Whether `path` still names the open `file` (an open file cannot be
+/// removed here).
+#[cfg(not(unix))]
+fn still_at(_file: &File, _path: &Path) -> bool {
+    true
+}
 
 /// An open journal: rows are appended to it from any thread.
 #[derive(Debug)]
 pub struct Journal {
     rows: PathBuf,
     meta: PathBuf,
-    file: Mutex<std::fs::File>,
+    file: Mutex<File>,
+    lock: FolderLock,
 }
 
 /// The rows of a finished sweep of exactly `meta` in `dir`, if it holds
@@ -54,6 +122,7 @@ impl Journal {
             move |source| SweepError::Output(OutputError::Io { path, source })
         };
         crate::output::create_dir(dir)?;
+        let lock = FolderLock::acquire(dir)?;
         let (rows_path, meta_path) = (dir.join(ROWS), dir.join(META));
         let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
         let mut done = Vec::new();
@@ -111,7 +180,7 @@ impl Journal {
         // duplicates), then append.
         write_atomic(&rows_path, kept.as_bytes())?;
         let file = std::fs::OpenOptions::new().append(true).open(&rows_path).map_err(io(&rows_path))?;
-        Ok((Self { rows: rows_path, meta: meta_path, file: Mutex::new(file) }, done))
+        Ok((Self { rows: rows_path, meta: meta_path, file: Mutex::new(file), lock }, done))
     }
 
     /// Record a finished run (written and flushed before returning).
@@ -123,13 +192,13 @@ impl Journal {
             .map_err(|source| SweepError::Output(OutputError::Io { path: self.rows.clone(), source }))
     }
 
-    /// The sweep's outputs are written: remove the journal.
+    /// The sweep's outputs are written: remove the journal, then the lock.
     pub fn finish(self) -> Result<(), SweepError> {
         drop(self.file);
         for path in [&self.rows, &self.meta] {
             std::fs::remove_file(path)
                 .map_err(|source| SweepError::Output(OutputError::Io { path: path.clone(), source }))?;
         }
-        Ok(())
+        self.lock.release()
     }
 }

@@ -35,7 +35,7 @@ use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::{SimError, World};
 pub use meta::SweepMeta;
 pub use plan::{Shard, Vary, run_seed};
-pub use results::{CombinationSummary, Rate, RunResult, Stats, SweepSummary};
+pub use results::{CombinationSummary, Outcome, Rate, RunResult, Stats, SweepSummary};
 
 /// Why a sweep or a merge failed.
 #[derive(Debug, thiserror::Error)]
@@ -125,6 +125,17 @@ pub enum SweepError {
         done: u64,
         /// Runs in the sweep (or shard).
         total: u64,
+    },
+    /// Another sweep is writing to the output folder now.
+    #[error(
+        "{dir} is in use by another safecell sweep (it holds {dir}/{lock} locked): wait for that one to \
+         finish, or give this one another --out",
+        dir = dir.display(),
+        lock = journal::LOCK
+    )]
+    Busy {
+        /// The output folder.
+        dir: PathBuf,
     },
     /// Writing failed.
     #[error(transparent)]
@@ -470,21 +481,19 @@ pub fn table_markdown(summary: &SweepSummary) -> String {
                 other => other.to_string(),
             })
             .collect();
-        if c.runs == 0 {
+        cells.push(c.runs.to_string());
+        match &c.outcome {
+            Some(o) => cells.extend([
+                pct(&o.collision),
+                pct(&o.ssm_violation),
+                format!("{:.3} / {:.3}", o.min_distance_m.p5, o.min_distance_m.p50),
+                format!("{:.3}", o.worst_ssm_margin_m.min),
+                format!("{:.2}", o.time_below_sp_s.mean),
+                format!("{:.2}", o.protective_stop_time_s.mean),
+                format!("{:.2}", o.cycles_per_minute),
+            ]),
             // A shard may hold no run of a combination: no figures to show.
-            cells.push("0".into());
-            cells.resize(head.len(), "—".into());
-        } else {
-            cells.extend([
-                c.runs.to_string(),
-                pct(&c.collision),
-                pct(&c.ssm_violation),
-                format!("{:.3} / {:.3}", c.min_distance_m.p5, c.min_distance_m.p50),
-                format!("{:.3}", c.worst_ssm_margin_m.min),
-                format!("{:.2}", c.time_below_sp_s.mean),
-                format!("{:.2}", c.protective_stop_time_s.mean),
-                format!("{:.2}", c.cycles_per_minute),
-            ]);
+            None => cells.resize(head.len(), "—".into()),
         }
         out.push_str(&format!("| {} |\n", cells.join(" | ")));
     }

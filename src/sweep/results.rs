@@ -170,8 +170,7 @@ pub fn parse_csv(text: &str, path: &Path, keys: &[String]) -> Result<Vec<RunResu
     Ok(rows)
 }
 
-/// Order statistics of a sample (all 0 for an empty one: see the `runs`
-/// beside it).
+/// Order statistics of a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
     /// Smallest.
@@ -193,23 +192,21 @@ pub struct Stats {
 }
 
 impl Stats {
-    /// The statistics of `values` (all zero when empty).
-    pub fn of(values: &[f64]) -> Self {
+    /// The statistics of `values`; `None` for an empty sample.
+    pub fn of(values: &[f64]) -> Option<Self> {
         let mut v: Vec<f64> = values.to_vec();
         v.sort_by(f64::total_cmp);
-        if v.is_empty() {
-            return Stats { min: 0.0, p5: 0.0, p25: 0.0, p50: 0.0, p75: 0.0, p95: 0.0, max: 0.0, mean: 0.0 };
-        }
-        Stats {
-            min: v[0],
+        let (&min, &max) = (v.first()?, v.last()?);
+        Some(Stats {
+            min,
             p5: percentile(&v, 0.05),
             p25: percentile(&v, 0.25),
             p50: percentile(&v, 0.5),
             p75: percentile(&v, 0.75),
             p95: percentile(&v, 0.95),
-            max: v[v.len() - 1],
+            max,
             mean: v.iter().sum::<f64>() / v.len() as f64,
-        }
+        })
     }
 }
 
@@ -233,10 +230,10 @@ pub struct Rate {
 }
 
 impl Rate {
-    /// `count` of `runs`.
-    pub fn of(count: u64, runs: u64) -> Self {
+    /// `count` of `runs`; `None` when there are no runs.
+    pub fn of(count: u64, runs: u64) -> Option<Self> {
         if runs == 0 {
-            return Rate { count, rate: 0.0, ci95: [0.0, 1.0] };
+            return None;
         }
         let n = runs as f64;
         let p = count as f64 / n;
@@ -247,11 +244,11 @@ impl Rate {
         let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
         let lo = if count == 0 { 0.0 } else { (centre - half).max(0.0) };
         let hi = if count == runs { 1.0 } else { (centre + half).min(1.0) };
-        Rate { count, rate: p, ci95: [lo, hi] }
+        Some(Rate { count, rate: p, ci95: [lo, hi] })
     }
 }
 
-/// The figures of one combination.
+/// One combination of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CombinationSummary {
     /// Combination index.
@@ -262,6 +259,16 @@ pub struct CombinationSummary {
     pub runs: u64,
     /// Simulated time of each run (s).
     pub duration_s: f64,
+    /// What its runs came to, beside the fields above in the JSON; `None`
+    /// (none of these keys in the JSON) when the summary holds no run of
+    /// the combination, as a shard may not.
+    #[serde(flatten)]
+    pub outcome: Option<Outcome>,
+}
+
+/// The figures of a combination's runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
     /// Smallest distance of each run (m).
     pub min_distance_m: Stats,
     /// Runs with contact (d_min ≤ 0 at any step).
@@ -321,23 +328,28 @@ pub fn summarise(
             let mine: Vec<&RunResult> = sorted.iter().copied().filter(|r| r.combination == c).collect();
             let col = |f: &dyn Fn(&RunResult) -> f64| -> Vec<f64> { mine.iter().map(|r| f(r)).collect() };
             let n = mine.len() as u64;
-            let cycles = Stats::of(&col(&|r| f64::from(r.cycles_completed)));
             let duration_s = durations_s.get(c).copied().unwrap_or(0.0);
             let minutes = duration_s / 60.0;
+            let outcome = || -> Option<Outcome> {
+                let cycles = Stats::of(&col(&|r| f64::from(r.cycles_completed)))?;
+                Some(Outcome {
+                    min_distance_m: Stats::of(&col(&|r| r.min_distance_m))?,
+                    collision: Rate::of(mine.iter().filter(|r| r.collided()).count() as u64, n)?,
+                    ssm_violation: Rate::of(mine.iter().filter(|r| r.violated_ssm()).count() as u64, n)?,
+                    time_below_sp_s: Stats::of(&col(&|r| r.time_below_sp_s))?,
+                    worst_ssm_margin_m: Stats::of(&col(&|r| r.worst_ssm_margin_m))?,
+                    cycles_per_minute: if minutes > 0.0 { cycles.mean / minutes } else { 0.0 },
+                    cycles_completed: cycles,
+                    avoidance_time_s: Stats::of(&col(&|r| r.avoidance_time_s))?,
+                    protective_stop_time_s: Stats::of(&col(&|r| r.protective_stop_time_s))?,
+                })
+            };
             CombinationSummary {
                 combination: c,
                 values: values.iter().map(|(k, v)| (k.clone(), json_value(v))).collect(),
                 runs: n,
                 duration_s,
-                min_distance_m: Stats::of(&col(&|r| r.min_distance_m)),
-                collision: Rate::of(mine.iter().filter(|r| r.collided()).count() as u64, n),
-                ssm_violation: Rate::of(mine.iter().filter(|r| r.violated_ssm()).count() as u64, n),
-                time_below_sp_s: Stats::of(&col(&|r| r.time_below_sp_s)),
-                worst_ssm_margin_m: Stats::of(&col(&|r| r.worst_ssm_margin_m)),
-                cycles_per_minute: if minutes > 0.0 { cycles.mean / minutes } else { 0.0 },
-                cycles_completed: cycles,
-                avoidance_time_s: Stats::of(&col(&|r| r.avoidance_time_s)),
-                protective_stop_time_s: Stats::of(&col(&|r| r.protective_stop_time_s)),
+                outcome: outcome(),
             }
         })
         .collect();
@@ -369,18 +381,20 @@ mod tests {
         assert_eq!(percentile(&v, 0.5), 3.0);
         assert_eq!(percentile(&v, 0.25), 2.0);
         assert!((percentile(&v, 0.05) - 1.2).abs() < 1e-12);
-        let s = Stats::of(&[5.0, 1.0, 3.0]);
+        let s = Stats::of(&[5.0, 1.0, 3.0]).unwrap();
         assert_eq!((s.min, s.p50, s.max, s.mean), (1.0, 3.0, 5.0, 3.0));
+        assert_eq!(Stats::of(&[]), None);
     }
 
     #[test]
     fn wilson_intervals() {
-        let r = Rate::of(0, 1000);
+        assert_eq!(Rate::of(0, 0), None);
+        let r = Rate::of(0, 1000).unwrap();
         assert_eq!(r.rate, 0.0);
         assert_eq!(r.ci95[0], 0.0);
         // The "rule of three" neighbourhood: about 3.8/1000.
         assert!((r.ci95[1] - 0.003_83).abs() < 1e-4, "{r:?}");
-        let r = Rate::of(50, 100);
+        let r = Rate::of(50, 100).unwrap();
         assert!((r.ci95[0] - 0.4038).abs() < 1e-3 && (r.ci95[1] - 0.5962).abs() < 1e-3, "{r:?}");
     }
 }
