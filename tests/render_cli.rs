@@ -119,6 +119,24 @@ fn video_with_ffmpeg_or_a_clear_message_without() {
     if have_ffmpeg {
         let mp4 = std::fs::read(dir.path().join("iso.mp4")).expect("iso.mp4");
         assert!(mp4.len() > 1000 && &mp4[4..8] == b"ftyp", "an MP4 file");
+        // An odd size: the video is cropped to even and says so; the
+        // frames keep the size asked for.
+        let odd = tempfile::tempdir().unwrap();
+        let out = safecell()
+            .args(["run", "scenarios/test1.toml", "--video", "--out", odd.path().to_str().unwrap()])
+            .args(SMALL)
+            .args(["--set", "render.width=161", "--set", "render.height=121"])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        assert!(
+            stderr.contains("video: 161x121 is cropped to 160x120 (H.264 in yuv420p needs even sizes)"),
+            "{stderr}"
+        );
+        assert!(odd.path().join("iso.mp4").exists());
+        let frame = image::open(odd.path().join("frames/iso/000000.png")).unwrap();
+        assert_eq!((frame.width(), frame.height()), (161, 121));
     }
     // Without ffmpeg on PATH: a message, and the frames are still written.
     let no_ffmpeg = tempfile::tempdir().unwrap();

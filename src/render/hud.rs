@@ -173,8 +173,10 @@ impl Hud {
         Ok(hud)
     }
 
+    /// The HUD's scale: a constant share of the frame's height, but never
+    /// so small that its 13-point figures fall below 8 px.
     fn pixels_per_point(size: [u32; 2]) -> f32 {
-        (size[1] as f32 / 620.0).max(0.4)
+        (size[1] as f32 / 620.0).max(0.62)
     }
 
     fn run(&self, text: &HudText, size: [u32; 2]) -> egui::FullOutput {
@@ -188,7 +190,7 @@ impl Hud {
             ..Default::default()
         };
         input.viewports.entry(egui::ViewportId::ROOT).or_default().native_pixels_per_point = Some(ppp);
-        self.ctx.run_pass(input, |ctx| panel(ctx, text))
+        self.ctx.run_pass(input, |ctx| panel(ctx, text, size[1] < COMPACT_BELOW_PX))
     }
 
     /// Apply the texture updates to both painters and hand back the ids to
@@ -473,7 +475,13 @@ fn regions(mut rects: Vec<[u32; 4]>) -> Vec<[u32; 4]> {
     rects
 }
 
-fn panel(ctx: &egui::Context, t: &HudText) {
+/// Frames shorter than this (px) get the compact HUD: the scenario's short
+/// name, fewer words, and tighter margins, so that at the floor of
+/// [`Hud::pixels_per_point`] its text stays readable without covering
+/// the cell (at 320×240 it takes about the top-left sixth).
+const COMPACT_BELOW_PX: u32 = 400;
+
+fn panel(ctx: &egui::Context, t: &HudText, compact: bool) {
     let white = egui::Color32::from_rgb(240, 240, 240);
     let grey = egui::Color32::from_rgb(185, 190, 196);
     let dist_color = if t.d_min <= 0.0 {
@@ -486,42 +494,57 @@ fn panel(ctx: &egui::Context, t: &HudText) {
     let state_color =
         if t.avoiding { egui::Color32::from_rgb(255, 150, 40) } else { egui::Color32::from_rgb(130, 200, 255) };
     let background = egui::Color32::from_rgba_unmultiplied(18, 22, 28, 205);
-    egui::Area::new(egui::Id::unique("safecell hud")).fixed_pos(egui::pos2(10.0, 10.0)).fade_in(false).show(
+    let (corner, margin) =
+        if compact { (5.0, egui::Margin::symmetric(6, 4)) } else { (10.0, egui::Margin::symmetric(10, 8)) };
+    egui::Area::new(egui::Id::unique("safecell hud")).fixed_pos(egui::pos2(corner, corner)).fade_in(false).show(
         ctx,
         |ui| {
-            egui::Frame::new().fill(background).corner_radius(6.0).inner_margin(egui::Margin::symmetric(10, 8)).show(
-                ui,
-                |ui| {
-                    ui.spacing_mut().item_spacing.y = 2.0;
-                    ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
-                    let mono = |s: String, c: egui::Color32| egui::RichText::new(s).monospace().size(13.0).color(c);
-                    ui.label(egui::RichText::new(&t.title).size(15.0).strong().color(white));
-                    ui.horizontal(|ui| {
-                        ui.label(mono(format!("t = {:7.2} s", t.time), white));
-                        ui.label(mono(t.state.to_uppercase().replace('_', " "), state_color).strong());
-                    });
-                    ui.label(mono(format!("d_min = {:6.3} m   (d0 = {:.2} m)", t.d_min, t.d0), dist_color));
-                    if let Some((s_p, margin)) = t.ssm {
-                        let color = if margin < 0.0 {
-                            egui::Color32::from_rgb(255, 70, 60)
-                        } else {
-                            egui::Color32::from_rgb(190, 160, 255)
-                        };
-                        ui.label(mono(format!("S_p   = {s_p:6.3} m   (margin {margin:+.3} m)"), color));
+            egui::Frame::new().fill(background).corner_radius(6.0).inner_margin(margin).show(ui, |ui| {
+                ui.spacing_mut().item_spacing.y = if compact { 1.0 } else { 2.0 };
+                ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
+                let mono = |s: String, c: egui::Color32| egui::RichText::new(s).monospace().size(13.0).color(c);
+                let title = if compact { t.title.split(" - ").next().unwrap_or(&t.title) } else { &t.title };
+                ui.label(egui::RichText::new(title).size(if compact { 14.0 } else { 15.0 }).strong().color(white));
+                ui.horizontal(|ui| {
+                    ui.label(mono(format!("t = {:7.2} s", t.time), white));
+                    ui.label(mono(t.state.to_uppercase().replace('_', " "), state_color).strong());
+                });
+                let d0 = if compact { format!("(d0 {:.2})", t.d0) } else { format!("  (d0 = {:.2} m)", t.d0) };
+                ui.label(mono(format!("d_min = {:6.3} m {d0}", t.d_min), dist_color));
+                if let Some((s_p, margin)) = t.ssm {
+                    let color = if margin < 0.0 {
+                        egui::Color32::from_rgb(255, 70, 60)
+                    } else {
+                        egui::Color32::from_rgb(190, 160, 255)
+                    };
+                    let line = if compact {
+                        format!("S_p   = {s_p:6.3} m ({margin:+.2})")
+                    } else {
+                        format!("S_p   = {s_p:6.3} m   (margin {margin:+.3} m)")
+                    };
+                    ui.label(mono(line, color));
+                }
+                match (t.cycles, compact) {
+                    (Some(c), true) => {
+                        ui.label(mono(format!("f_rep = {:6.3} m/s  cycles {c}", t.f_rep), grey));
                     }
-                    ui.label(mono(format!("f_rep = {:6.3} m/s", t.f_rep), grey));
-                    if let Some(c) = t.cycles {
-                        ui.label(mono(format!("cycles = {c}"), grey));
+                    (cycles, _) => {
+                        ui.label(mono(format!("f_rep = {:6.3} m/s", t.f_rep), grey));
+                        if let Some(c) = cycles {
+                            ui.label(mono(format!("cycles = {c}"), grey));
+                        }
                     }
-                },
-            );
+                }
+            });
         },
     );
     // The camera label, painted at an explicit anchor (an anchored Area
     // would position itself from the previous frame's size).
     let painter = ctx.layer_painter(egui::LayerId::new(egui::Order::Foreground, egui::Id::unique("camera label")));
     let screen = ctx.content_rect();
-    let galley = painter.layout_no_wrap(format!("safecell · {}", t.camera), egui::FontId::proportional(11.0), grey);
+    let label_size = if compact { 13.0 } else { 11.0 };
+    let galley =
+        painter.layout_no_wrap(format!("safecell · {}", t.camera), egui::FontId::proportional(label_size), grey);
     let rect = egui::Align2::RIGHT_BOTTOM.anchor_size(screen.right_bottom() + egui::vec2(-10.0, -8.0), galley.size());
     painter.rect_filled(
         rect.expand2(egui::vec2(6.0, 2.0)),
