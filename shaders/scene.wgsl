@@ -39,8 +39,8 @@ struct InstanceIn {
     @location(7) n1: vec4<f32>,
     @location(8) n2: vec4<f32>,
     @location(9) color: vec4<f32>,
-    // x: kind (0 lit, 1 belt, 2 floor, 3 unlit, 4 shell), which picks the
-    // fragment entry point on the CPU side; y, z, w: per kind
+    // x: kind (`Material::raw`), which picks the fragment entry point on
+    // the CPU side and is not read here; y, z, w: per kind
     @location(10) material: vec4<f32>,
 };
 

@@ -16,6 +16,7 @@
 //! along that axis; the others always.
 
 pub mod figures;
+pub(crate) mod style;
 pub mod table;
 pub mod text;
 

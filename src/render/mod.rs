@@ -24,6 +24,7 @@ pub mod camera;
 mod frame;
 pub mod gpu;
 pub mod hud;
+mod hud_regions;
 pub mod lod;
 pub mod mesh;
 pub mod orbit;

@@ -39,12 +39,7 @@ impl InstanceRaw {
     /// kind (the envelope, [`Material::Shell`], is never in a draw list's
     /// items; it would read as lit).
     pub fn shading(&self) -> Shading {
-        match self.material[0] as u32 {
-            1 => Shading::Belt,
-            2 => Shading::Floor,
-            3 => Shading::Unlit,
-            _ => Shading::Lit,
-        }
+        Shading::ALL.get(self.material[0] as usize).copied().unwrap_or(Shading::Lit)
     }
 
     /// The instance buffer layout.
@@ -96,13 +91,18 @@ pub enum Material {
 }
 
 impl Material {
+    /// The instance's `material` attribute: x its kind, the index of its
+    /// [`Shading`] in [`Shading::ALL`] (one past the end for the shell),
+    /// read back by [`InstanceRaw::shading`] on the CPU (the shaders never
+    /// read it); y, z its parameters.
     fn raw(self) -> [f32; 4] {
+        let kind = |s: Shading| s.index() as f32;
         match self {
-            Material::Lit => [0.0; 4],
-            Material::Belt { ribs, offset } => [1.0, ribs, offset, 0.0],
-            Material::Floor { minor, major } => [2.0, minor, major, 0.0],
-            Material::Unlit => [3.0, 0.0, 0.0, 0.0],
-            Material::Shell => [4.0, 0.0, 0.0, 0.0],
+            Material::Lit => [kind(Shading::Lit), 0.0, 0.0, 0.0],
+            Material::Belt { ribs, offset } => [kind(Shading::Belt), ribs, offset, 0.0],
+            Material::Floor { minor, major } => [kind(Shading::Floor), minor, major, 0.0],
+            Material::Unlit => [kind(Shading::Unlit), 0.0, 0.0, 0.0],
+            Material::Shell => [Shading::ALL.len() as f32, 0.0, 0.0, 0.0],
         }
     }
 }
@@ -580,5 +580,25 @@ fn dashed(list: &mut DrawList, p: &Primitives, a: Vec3, b: Vec3, color: [f32; 4]
         let s0 = k as f32 * dash / len;
         let s1 = ((k as f32 + 1.0) * dash / len).min(1.0);
         list.line(p, a.lerp(b, s0), a.lerp(b, s1), 0.006, color);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_material_is_drawn_with_its_own_shading() {
+        let shading = |m: Material| InstanceRaw::new(Mat4::IDENTITY, [1.0; 4], m).shading();
+        assert_eq!(shading(Material::Lit), Shading::Lit);
+        assert_eq!(shading(Material::Belt { ribs: 12.0, offset: 0.5 }), Shading::Belt);
+        assert_eq!(shading(Material::Floor { minor: 0.5, major: 1.0 }), Shading::Floor);
+        assert_eq!(shading(Material::Unlit), Shading::Unlit);
+        // The envelope has pipelines of its own; in a draw list it would
+        // read as lit.
+        assert_eq!(shading(Material::Shell), Shading::Lit);
+        // The shaders read a belt's and a floor's parameters from y and z.
+        let raw = InstanceRaw::new(Mat4::IDENTITY, [1.0; 4], Material::Belt { ribs: 12.0, offset: 0.5 });
+        assert_eq!(raw.material[1..3], [12.0, 0.5]);
     }
 }

@@ -14,9 +14,9 @@ use plotters::prelude::*;
 use super::results::{Outcome, Rate, RunResult, SweepSummary};
 use crate::output::OutputError;
 use crate::plots::PlotError;
-use crate::plots::figures::{
-    BLUE_, COLORS, DrawResult, Figure, GREY_, LEGEND_HEADROOM, ORANGE_, RED_, e, legend, legend_line, range,
-    tick_formatter, title_font,
+use crate::plots::figures::{DrawResult, Figure};
+use crate::plots::style::{
+    BLUE_, COLORS, GREY_, LEGEND_HEADROOM, ORANGE_, RED_, e, legend, legend_line, range, tick_formatter, title_font,
 };
 
 /// Most combinations drawn as separate series; beyond, runs are pooled.

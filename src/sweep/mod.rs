@@ -11,6 +11,9 @@
 //! * [`plan`]: `--vary`, `--shard`, combinations, per-run seeds.
 //! * [`results`]: the per-run rows and the per-combination summary.
 //! * [`figures`]: the sweep's plots.
+//! * [`journal`]: the record of a sweep in progress, and its folder's lock.
+//! * `merge`: shard folders back into one sweep ([`merge()`]).
+//! * `signature`: the robot's fingerprint in `sweep.json`.
 //!
 //! Nothing here depends on the number of threads or on sharding: every
 //! run is a pure function of (scenario, combination, seed), and rows are
@@ -18,9 +21,11 @@
 
 pub mod figures;
 pub mod journal;
+mod merge;
 pub mod meta;
 pub mod plan;
 pub mod results;
+mod signature;
 
 use std::path::{Path, PathBuf};
 
@@ -33,6 +38,8 @@ use crate::output::atomic::write_atomic;
 use crate::plots::PlotError;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::{SimError, World};
+use merge::check_rows;
+pub use merge::merge;
 pub use meta::SweepMeta;
 pub use plan::{Shard, Vary, run_seed};
 pub use results::{CombinationSummary, Outcome, Rate, RunResult, Stats, SweepSummary};
@@ -215,7 +222,7 @@ impl SweepPlan {
             let scenario = load(&text, &config, combo, None)?;
             let world = World::from_scenario(&scenario).map_err(|e| combination_error(combo, e))?;
             if robot_fingerprint.is_empty() {
-                robot_fingerprint = robot_signature(&world);
+                robot_fingerprint = signature::robot_signature(&world);
             }
             durations.push(scenario.steps as f64 * scenario.dt);
             random_motion.push(matches!(scenario.human.motion, MotionSpec::Random(_)));
@@ -352,55 +359,6 @@ fn load(
     Ok(scenario)
 }
 
-/// A digest of what of the robot decides the results: joint limits, link
-/// poses at two configurations (so joint origins and axes) and the
-/// collision geometry ([`geometry_signature`]), rounded to 1e-9 so that
-/// last-bit differences of the maths library between machines do not
-/// count.
-fn robot_signature(world: &World) -> String {
-    use std::fmt::Write;
-    let model = world.model();
-    let mut text = String::new();
-    let mut put = |x: f64| {
-        let _ = write!(text, "{:.9},", x);
-    };
-    for limits in [model.lower_limits(), model.upper_limits(), model.velocity_limits(), model.acceleration_limits()] {
-        limits.iter().for_each(|x| put(*x));
-    }
-    let mut kin = crate::robot::KinematicState::new(model);
-    for offset in [0.0, 0.3] {
-        let q: Vec<f64> = world.home_q().iter().map(|q| q + offset).collect();
-        crate::robot::forward_kinematics(model, &q, &mut kin);
-        for pose in kin.link_poses() {
-            pose.to_cols_array().iter().for_each(|x| put(*x));
-        }
-    }
-    geometry_signature(world.geometry().elements(), &mut put);
-    plan::fingerprint(&text)
-}
-
-/// The collision geometry into a signature, number by number: each
-/// element's link, capsule proxy and exact shape (its kind, pose, bounds
-/// and, for a triangle mesh, every vertex and triangle), so that a mesh
-/// edited where its proxy does not change still counts (what
-/// `distance.geometry = "exact"` measures against).
-fn geometry_signature(elements: &[crate::geometry::Element], put: &mut impl FnMut(f64)) {
-    for e in elements {
-        let c = e.proxy;
-        [c.a.to_array(), c.b.to_array()].iter().flatten().for_each(|x| put(*x));
-        put(c.radius);
-        put(e.link.0 as f64);
-        put(e.exact.shape_type() as u8 as f64);
-        e.exact_origin.to_cols_array().iter().for_each(|x| put(*x));
-        let aabb = e.exact.compute_local_aabb();
-        [aabb.mins.to_array(), aabb.maxs.to_array()].iter().flatten().for_each(|x| put(*x));
-        if let Some(mesh) = e.exact.as_trimesh() {
-            mesh.vertices().iter().flat_map(|v| v.to_array()).for_each(&mut *put);
-            mesh.indices().iter().flatten().for_each(|i| put(f64::from(*i)));
-        }
-    }
-}
-
 fn combination_error(combo: &[(String, String)], e: SimError) -> SweepError {
     if combo.is_empty() {
         return match e {
@@ -505,165 +463,4 @@ fn pretty<T: Serialize>(v: &T) -> Vec<u8> {
     let mut out = serde_json::to_vec_pretty(v).unwrap_or_default();
     out.push(b'\n');
     out
-}
-
-/// Check that every row of `rows` (read from `path`) is one the sweep of
-/// `meta` computes: an episode of its shards, with that episode's
-/// combination, run, varied values and seed.
-fn check_rows(meta: &SweepMeta, rows: &[RunResult], path: &Path) -> Result<(), SweepError> {
-    let combos = plan::combinations(&meta.vary);
-    for (i, r) in rows.iter().enumerate() {
-        let (e, count) = (r.episode, u64::from(meta.shard_count.max(1)));
-        let combo = combos.get(r.combination);
-        let random = meta.random_motion.get(r.combination).copied().unwrap_or(false);
-        let ok = e < meta.episodes_total
-            && meta.shards.iter().any(|s| e % count == u64::from(*s))
-            && r.combination as u64 == e / meta.runs.max(1)
-            && r.run == e % meta.runs.max(1)
-            && combo.is_some_and(|c| c.iter().map(|(_, v)| v).eq(r.values.iter()))
-            && r.seed == random.then(|| run_seed(meta.seed, r.run));
-        if !ok {
-            return Err(SweepError::Results {
-                path: path.to_path_buf(),
-                line: i + 2,
-                reason: format!(
-                    "episode {e} (combination {}, run {}) does not match this shard's sweep: its index, values \
-                     or seed were changed",
-                    r.combination, r.run
-                ),
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Combine the shard folders `dirs` into `out`: the same `results.csv`
-/// and `summary.json` as the unsharded sweep. Every shard of the sweep
-/// must be there exactly once, all from the same scenario and arguments.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
-    // The merged result replaces what `out` holds: never one of the shards.
-    if let Ok(target) = out.canonicalize()
-        && let Some(dir) = dirs.iter().find(|d| d.canonicalize().is_ok_and(|d| d == target))
-    {
-        return Err(SweepError::Shards(format!(
-            "--out {} is one of the shard folders ({}): merge into a new folder",
-            out.display(),
-            dir.display()
-        )));
-    }
-    let mut merged: Option<SweepMeta> = None;
-    let mut rows = Vec::new();
-    for dir in dirs {
-        let path = dir.join("sweep.json");
-        if dir.is_dir() && !path.exists() {
-            return Err(SweepError::Meta {
-                path,
-                reason: "missing: this folder was not written by `safecell sweep` or `compare`".into(),
-            });
-        }
-        let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Read { path: path.clone(), source })?;
-        let meta: SweepMeta = serde_json::from_str(&text)
-            .map_err(|e| SweepError::Meta { path: path.clone(), reason: format!("not a safecell sweep.json: {e}") })?;
-        let keys: Vec<String> = meta.vary.iter().map(|v| v.key.clone()).collect();
-        let mine = results::read_csv(&dir.join("results.csv"), &keys)?;
-        check_rows(&meta, &mine, &dir.join("results.csv"))?;
-        if mine.len() as u64 != meta.episodes {
-            return Err(SweepError::Meta {
-                path,
-                reason: format!("says {} episodes, results.csv has {}", meta.episodes, mine.len()),
-            });
-        }
-        rows.extend(mine);
-        merged = Some(match merged {
-            None => meta,
-            Some(mut m) => {
-                if let Some(what) = m.same_sweep(&meta) {
-                    return Err(SweepError::Meta {
-                        path,
-                        reason: format!("is from a different sweep than {}: its {what} differs", dirs[0].display()),
-                    });
-                }
-                if let Some(dup) = meta.shards.iter().find(|s| m.shards.contains(s)) {
-                    return Err(SweepError::Shards(format!(
-                        "shard {dup}/{} is given twice (again in {})",
-                        m.shard_count,
-                        dir.display()
-                    )));
-                }
-                m.shards.extend(&meta.shards);
-                m.episodes += meta.episodes;
-                m
-            }
-        });
-    }
-    let mut meta = merged.ok_or_else(|| SweepError::Shards("give at least one sweep folder to merge".into()))?;
-    meta.shards.sort_unstable();
-    let missing: Vec<String> = (0..meta.shard_count)
-        .filter(|s| !meta.shards.contains(s))
-        .map(|s| format!("{s}/{}", meta.shard_count))
-        .collect();
-    if !missing.is_empty() {
-        return Err(SweepError::Shards(format!("missing shards: {}", missing.join(", "))));
-    }
-    rows.sort_by_key(|r| r.episode);
-    if rows.windows(2).any(|w| w[0].episode == w[1].episode) || rows.len() as u64 != meta.episodes_total {
-        return Err(SweepError::Shards(format!(
-            "the shards hold {} runs for a sweep of {}: a results.csv was edited or mixed up",
-            rows.len(),
-            meta.episodes_total
-        )));
-    }
-    write_outputs(out, &meta, &rows)
-}
-
-#[cfg(test)]
-mod tests {
-    use glam::{DAffine3, DVec3};
-    use parry3d_f64::shape::SharedShape;
-
-    use super::geometry_signature;
-    use crate::geometry::{Capsule, Element};
-    use crate::robot::LinkId;
-
-    /// A tetrahedron with one more vertex `inner` inside it, as a mesh
-    /// element under a fixed proxy.
-    fn element(inner: DVec3) -> Element {
-        let vertices = vec![
-            DVec3::new(0.0, 0.0, 0.0),
-            DVec3::new(1.0, 0.0, 0.0),
-            DVec3::new(0.0, 1.0, 0.0),
-            DVec3::new(0.0, 0.0, 1.0),
-            inner,
-        ];
-        let triangles = vec![[0, 2, 1], [0, 1, 4], [1, 2, 4], [2, 0, 4], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
-        Element {
-            link: LinkId(1),
-            index: 0,
-            proxy: Capsule::new(DVec3::ZERO, DVec3::X, 1.0),
-            exact_origin: DAffine3::IDENTITY,
-            exact: SharedShape::trimesh(vertices, triangles).expect("mesh"),
-        }
-    }
-
-    fn signature(e: &Element) -> String {
-        let mut text = String::new();
-        geometry_signature(std::slice::from_ref(e), &mut |x| text.push_str(&format!("{x:.9},")));
-        text
-    }
-
-    #[test]
-    fn an_edited_mesh_changes_the_signature_though_its_proxy_and_bounds_do_not() {
-        let a = element(DVec3::splat(0.2));
-        let b = element(DVec3::splat(0.21));
-        assert_eq!(a.proxy, b.proxy);
-        assert_eq!(a.exact.compute_local_aabb(), b.exact.compute_local_aabb());
-        assert_eq!(signature(&a), signature(&element(DVec3::splat(0.2))));
-        assert_ne!(signature(&a), signature(&b));
-        // A primitive of another kind with the same bounds differs too.
-        let mut ball = element(DVec3::splat(0.2));
-        ball.exact = SharedShape::ball(0.5);
-        let mut cube = element(DVec3::splat(0.2));
-        cube.exact = SharedShape::cuboid(0.5, 0.5, 0.5);
-        assert_ne!(signature(&ball), signature(&cube));
-    }
 }

@@ -10,6 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::geometry::GeometryLevel;
 
+mod render;
+pub use render::{CameraEntry, OutputSection, RenderSection};
+
 /// A whole scenario file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -525,86 +528,4 @@ pub struct TableEntry {
     /// Rotation about Z (deg). Default 0.
     #[serde(default)]
     pub yaw_deg: f64,
-}
-
-/// A custom camera in `[render.camera.NAME]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CameraEntry {
-    /// Eye position (m).
-    pub eye: [f64; 3],
-    /// Point looked at (m).
-    pub target: [f64; 3],
-    /// Vertical field of view (deg). Default 40.
-    #[serde(default = "default_fov")]
-    pub fov_deg: f64,
-    /// Image up direction. Default [0, 0, 1].
-    #[serde(default = "default_up")]
-    pub up: [f64; 3],
-}
-
-fn default_fov() -> f64 {
-    40.0
-}
-fn default_up() -> [f64; 3] {
-    [0.0, 0.0, 1.0]
-}
-
-/// `[render]`: frames and video.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RenderSection {
-    /// Image width (px). Default 1280.
-    pub width: u32,
-    /// Image height (px). Default 720.
-    pub height: u32,
-    /// Frames per simulated second. Default 30.
-    pub fps: f64,
-    /// MSAA samples, 1 or 4. Default 4.
-    pub msaa: u32,
-    /// Shadow of the key light. Default true.
-    pub shadows: bool,
-    /// Cameras to render, presets (`iso`, `front`, `side`, `top`) or names
-    /// of `[render.camera.NAME]` tables. Default ["iso"].
-    pub cameras: Vec<String>,
-    /// Custom cameras.
-    pub camera: BTreeMap<String, CameraEntry>,
-    /// Graphics backend: `auto`, `vulkan` or `gl`. Default `auto`.
-    pub backend: crate::render::BackendChoice,
-    /// Overlays.
-    pub overlays: crate::render::Overlays,
-}
-
-impl Default for RenderSection {
-    fn default() -> Self {
-        Self {
-            width: 1280,
-            height: 720,
-            fps: 30.0,
-            msaa: 4,
-            shadows: true,
-            cameras: vec!["iso".to_string()],
-            camera: BTreeMap::new(),
-            backend: crate::render::BackendChoice::Auto,
-            overlays: crate::render::Overlays::default(),
-        }
-    }
-}
-
-/// `[output]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct OutputSection {
-    /// Write every k-th control step to trace.csv. Default 1.
-    pub trace_every: u32,
-    /// Encode DIR/CAMERA.mp4 with ffmpeg (when rendering). Default false.
-    pub video: bool,
-    /// Write DIR/frames/CAMERA/NNNNNN.png (when rendering). Default true.
-    pub frames: bool,
-}
-
-impl Default for OutputSection {
-    fn default() -> Self {
-        Self { trace_every: 1, video: false, frames: true }
-    }
 }
