@@ -178,6 +178,10 @@ fn cli_usage_errors_explain_themselves() {
     assert!(!ok && err.contains("invalid value '0' for '--jobs <J>': 0 is not in 1..=1024"), "{err}");
     let (ok, _, err) = safecell(&["merge", "--out", "/tmp/x"]);
     assert!(!ok && err.contains("required"), "{err}");
+    let (ok, _, err) = safecell(&["merge", "no/such/sweep", "--out", "/tmp/x"]);
+    assert!(!ok && err.contains("error: no/such/sweep: no such folder"), "{err}");
+    let (ok, _, err) = safecell(&["merge", "scenarios/test3.toml", "--out", "/tmp/x"]);
+    assert!(!ok && err.contains("error: scenarios/test3.toml: is a file, not a sweep's output folder"), "{err}");
 }
 
 /// An interrupted sweep leaves its journal; `--resume` runs only what is

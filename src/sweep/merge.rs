@@ -54,8 +54,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
     let mut merged: Option<SweepMeta> = None;
     let mut rows = Vec::new();
     for dir in dirs {
+        if !dir.is_dir() {
+            let reason = if dir.exists() { "is a file, not a sweep's output folder" } else { "no such folder" };
+            return Err(SweepError::Meta { path: dir.clone(), reason: reason.into() });
+        }
         let path = dir.join("sweep.json");
-        if dir.is_dir() && !path.exists() {
+        if !path.exists() {
             return Err(SweepError::Meta {
                 path,
                 reason: "missing: this folder was not written by `safecell sweep` or `compare`".into(),
