@@ -364,8 +364,10 @@ impl Figure for Tradeoff<'_> {
             for i in order {
                 let (text, c) = (combos[i].0.clone(), combos[i].1);
                 let left = c.cycles_per_minute + 12.0 * per_px.0;
-                // The width, estimated at 7 px a character of the 16 px font.
-                let right = left + text.chars().count() as f64 * 7.0 * per_px.0;
+                // The width as drawn (the 16 px label font).
+                let width_px =
+                    root.estimate_text_size(&text, &("sans-serif", 16).into_text_style(root)).map_or(0, |(w, _)| w);
+                let right = left + f64::from(width_px) * per_px.0;
                 let mut y = y_of(c).max(text_h * 0.6);
                 while let Some((_, p)) =
                     placed.iter().find(|(_, p)| left < p[1] && p[0] < right && (p[2] - y).abs() < text_h)
