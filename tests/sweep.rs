@@ -97,7 +97,7 @@ fn results_do_not_depend_on_threads_and_shards_merge_back_exactly() {
         .to_string();
     assert!(err.ends_with("results.csv:2: episode 0 (combination 0, run 1) does not match this shard's sweep: its index, values or seed were changed"), "{err}");
     let err = sweep::merge(&[tmp.path().join("nowhere")], &tmp.path().join("m5")).unwrap_err().to_string();
-    assert!(err.contains("nowhere/sweep.json: No such file"), "{err}");
+    assert!(err.ends_with("nowhere: no such folder"), "{err}");
     // A folder that is not a sweep's, and an --out that is one of the shards.
     let plain = tmp.path().join("plain");
     std::fs::create_dir_all(&plain).unwrap();
