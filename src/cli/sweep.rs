@@ -54,7 +54,8 @@ pub struct SweepArgs {
     vary: Vec<Vary>,
     #[command(flatten)]
     runs: RunsArgs,
-    /// Output directory [default: out/sweep/<scenario file stem>].
+    /// Output directory [default: out/sweep/<scenario file stem>]. One sweep writes to a folder at
+    /// a time: another one started on it stops at once (it holds DIR/sweep.lock).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }

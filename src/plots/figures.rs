@@ -8,8 +8,8 @@ use plotters::prelude::*;
 
 use super::PlotContext;
 use super::style::{
-    BLUE_, COLORS, GREEN_, GREY_, LEGEND_HEADROOM, ORANGE_, PURPLE_, RED_, e, legend, legend_line, range,
-    tick_formatter, title_font,
+    BLUE_, COLORS, GREEN_, GREY_, LEGEND_HEADROOM, ORANGE_, PURPLE_, RED_, e, legend, legend_dashed, legend_line,
+    range, tick_formatter, title_font,
 };
 use super::table::TraceTable;
 
@@ -129,15 +129,18 @@ impl Figure for AxisSeparation<'_> {
         let y = range(tcp.iter().chain(hum).chain(&diff).copied());
         let title = format!("{}: {} of the TCP and of the co-worker", self.ctx.title, a.to_uppercase());
         let mut chart = time_chart(root, &title, t, y, &format!("{a} (m)"))?;
-        for (data, label, color) in [
-            (tcp, format!("TCP {a}"), BLUE_),
-            (hum, format!("co-worker {a} (reference point)"), ORANGE_),
-            (diff.as_slice(), format!("co-worker {a} − TCP {a}"), GREEN_),
-        ] {
+        for (data, label, color) in
+            [(tcp, format!("TCP {a}"), BLUE_), (hum, format!("co-worker {a} (reference point)"), ORANGE_)]
+        {
             e(chart.draw_series(LineSeries::new(series(t, data), color.stroke_width(width(t.len())))))?
                 .label(label)
                 .legend(legend_line(color));
         }
+        // Dashed: where the TCP is at 0 the separation equals the
+        // co-worker's coordinate, and both stay visible.
+        e(chart.draw_series(DashedLineSeries::new(series(t, &diff), 10, 6, GREEN_.stroke_width(2))))?
+            .label(format!("separation: co-worker {a} − TCP {a}"))
+            .legend(legend_dashed(GREEN_, 2));
         legend(&mut chart)
     }
 }
@@ -170,7 +173,7 @@ impl Figure for MinDistance<'_> {
         let lo = lo.min(min.map_or(lo, |(m, _)| m));
         let raw_min = min.map_or(f64::INFINITY, |(m, _)| m);
         let title = format!("{}: minimum robot–co-worker distance", self.ctx.title);
-        let mut chart = time_chart(root, &title, t, (lo.min(0.0), hi), "d_min (m)")?;
+        let mut chart = time_chart(root, &title, t, (lo.min(0.0), hi), "distance (m)")?;
         // Shade the contact band only when there was contact.
         if raw_min <= 0.0 {
             e(chart.draw_series(std::iter::once(Rectangle::new(
@@ -184,7 +187,7 @@ impl Figure for MinDistance<'_> {
         if let Some(d0) = d0 {
             e(chart.draw_series(DashedLineSeries::new(series(t, d0), 10, 6, RED_.stroke_width(2))))?
                 .label("d0 (repulsion starts)")
-                .legend(legend_line(RED_));
+                .legend(legend_dashed(RED_, 2));
         }
         if let Some(sp) = self.table.column("s_p") {
             e(chart.draw_series(LineSeries::new(series(t, sp), PURPLE_.stroke_width(width(t.len())))))?
@@ -469,7 +472,7 @@ impl Figure for JointSpeeds<'_> {
                 RED_.stroke_width(2),
             )))?
             .label("limit")
-            .legend(legend_line(RED_));
+            .legend(legend_dashed(RED_, 2));
         }
         for (i, y) in curves.iter().enumerate() {
             let color = COLORS[i % COLORS.len()];

@@ -2,7 +2,9 @@
 //! colours, fonts, legends, and tick labels with the decimals their step
 //! needs.
 
+use plotters::element::{Drawable, PointCollection};
 use plotters::prelude::*;
+use plotters_backend::DrawingErrorKind;
 
 use super::figures::DrawResult;
 
@@ -91,6 +93,43 @@ pub(crate) const PURPLE_: RGBColor = RGBColor(148, 103, 189);
 /// A legend entry drawn as a short thick line of colour `c`.
 pub(crate) fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+}
+
+/// A legend swatch for a dashed curve: two dashes of 9 px with a 6 px gap,
+/// as [`DashedLineSeries`] draws it (10 on, 6 off).
+pub(crate) struct DashSwatch {
+    at: (i32, i32),
+    color: RGBColor,
+    width: u32,
+}
+
+impl<'a> PointCollection<'a, (i32, i32)> for &'a DashSwatch {
+    type Point = &'a (i32, i32);
+    type IntoIter = std::iter::Once<&'a (i32, i32)>;
+    fn point_iter(self) -> Self::IntoIter {
+        std::iter::once(&self.at)
+    }
+}
+
+impl<DB: DrawingBackend> Drawable<DB> for DashSwatch {
+    fn draw<I: Iterator<Item = (i32, i32)>>(
+        &self,
+        mut pos: I,
+        backend: &mut DB,
+        _: (u32, u32),
+    ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
+        if let Some((x, y)) = pos.next() {
+            for (a, b) in [(0, 9), (15, 24)] {
+                backend.draw_line((x + a, y), (x + b, y), &self.color.stroke_width(self.width))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A legend entry for a dashed curve of colour `c`, `width` px thick.
+pub(crate) fn legend_dashed(c: RGBColor, width: u32) -> impl Fn((i32, i32)) -> DashSwatch {
+    move |at| DashSwatch { at, color: c, width }
 }
 
 /// The font of a figure's title.

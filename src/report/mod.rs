@@ -186,11 +186,11 @@ fn key_moments(table: &TraceTable) -> Vec<(f64, String)> {
     let Some(imin) = (0..d.len()).min_by(|&a, &b| d[a].total_cmp(&d[b])) else { return out };
     if d[imin] < d0[imin] {
         let i = (0..imin).rev().find(|&i| d[i] >= d0[i]).map_or(0, |i| i + 1);
-        out.push((t[i], format!("approach: d_min reaches d0, t = {:.1} s", t[i])));
+        out.push((t[i], format!("approach: d_min reaches d0, t = {:.2} s", t[i])));
     }
-    out.push((t[imin], format!("closest: d_min = {:.3} m, t = {:.1} s", d[imin], t[imin])));
+    out.push((t[imin], format!("closest: d_min = {:.3} m, t = {:.2} s", d[imin], t[imin])));
     if let Some(i) = (imin..d.len()).find(|&i| d[i] > d0[i]) {
-        out.push((t[i], format!("retreat: back outside d0, t = {:.1} s", t[i])));
+        out.push((t[i], format!("retreat: back outside d0, t = {:.2} s", t[i])));
     }
     out
 }
@@ -199,14 +199,14 @@ fn key_moments(table: &TraceTable) -> Vec<(f64, String)> {
 fn state_moments(table: &TraceTable) -> Vec<(f64, String)> {
     let (Some(t), Some(state)) = (table.column("t"), table.text("state")) else { return Vec::new() };
     // Home lasts about one step; the first frame shows the robot there.
-    let home = t.first().map(|&t0| (t0, format!("home pose: t = {t0:.1} s (Home lasts one step)")));
+    let home = t.first().map(|&t0| (t0, format!("home pose: t = {t0:.2} s (Home lasts one step)")));
     home.into_iter()
         .chain(["to_object", "pick", "to_goal", "place", "to_home", "avoid"].iter().filter_map(|s| {
             // The middle of the state's first occurrence shows it best.
             let start = state.iter().position(|x| x == s)?;
             let end = (start..state.len()).find(|&i| state[i] != *s).unwrap_or(state.len());
             let i = (start + end) / 2;
-            Some((t[i], format!("{}: t = {:.1} s", s.replace('_', " "), t[i])))
+            Some((t[i], format!("{}: t = {:.2} s", s.replace('_', " "), t[i])))
         }))
         .collect()
 }

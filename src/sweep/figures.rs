@@ -16,7 +16,7 @@ use crate::output::OutputError;
 use crate::plots::PlotError;
 use crate::plots::figures::{DrawResult, Figure};
 use crate::plots::style::{
-    BLUE_, COLORS, GREY_, LEGEND_HEADROOM, ORANGE_, RED_, e, legend, legend_line, range, tick_formatter, title_font,
+    BLUE_, COLORS, LEGEND_HEADROOM, ORANGE_, RED_, e, legend, legend_line, range, tick_formatter, title_font,
 };
 
 /// Most combinations drawn as separate series; beyond, runs are pooled.
@@ -66,24 +66,34 @@ fn short(name: &str) -> &str {
     name.split(" - ").next().unwrap_or(name)
 }
 
-/// A combination's label: `key=value, ...` with the key's last component.
+/// A combination's label: its value when one key is varied (the figure
+/// names the key), else `key=value, ...` with each key's last component.
 fn label(summary: &SweepSummary, c: usize) -> String {
     let combo = &summary.combinations[c];
     if combo.values.is_empty() {
         return summary.scenario.clone();
     }
+    let text = |v: &serde_json::Value| match v {
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    if combo.values.len() == 1 {
+        return combo.values.values().map(text).collect();
+    }
     combo
         .values
         .iter()
-        .map(|(k, v)| {
-            let short = k.rsplit('.').next().unwrap_or(k);
-            match v {
-                serde_json::Value::String(s) => format!("{short}={s}"),
-                other => format!("{short}={other}"),
-            }
-        })
+        .map(|(k, v)| format!("{}={}", k.rsplit('.').next().unwrap_or(k), text(v)))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// What the series of a figure stand for: the varied key when there is one.
+fn series_title(summary: &SweepSummary) -> String {
+    match summary.vary.as_slice() {
+        [one] => format!(" by {}", one.key),
+        _ => String::new(),
+    }
 }
 
 struct Histogram<'a> {
@@ -99,7 +109,9 @@ impl Figure for Histogram<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         e(root.fill(&WHITE))?;
         let (lo, hi) = range(self.rows.iter().map(|r| r.min_distance_m));
-        let lo = lo.min(0.0);
+        // From contact (0) when the runs come anywhere near it; otherwise
+        // the axis starts at the data, which would fill only its right end.
+        let lo = if lo < 0.25 * hi { lo.min(0.0) } else { lo };
         let w = (hi - lo) / BINS as f64;
         let combos = self.summary.combinations.len();
         let groups: Vec<(String, Vec<f64>)> = if combos <= MAX_SERIES {
@@ -126,7 +138,17 @@ impl Figure for Histogram<'_> {
         let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
         let top = top * (1.0 + LEGEND_HEADROOM);
         let runs: usize = self.rows.len();
-        let title = format!("{}: smallest distance per run ({runs} runs)", short(&self.summary.scenario));
+        let per = self.summary.runs;
+        let runs_text = if combos > 1 && runs as u64 == per * combos as u64 {
+            format!("{combos} × {per} runs")
+        } else {
+            format!("{runs} runs")
+        };
+        let title = format!(
+            "{}: smallest distance per run{} ({runs_text})",
+            short(&self.summary.scenario),
+            series_title(self.summary)
+        );
         let mut chart = e(ChartBuilder::on(root)
             .caption(title, title_font())
             .margin(18)
@@ -136,7 +158,7 @@ impl Figure for Histogram<'_> {
         let x_fmt = tick_formatter(lo, hi);
         e(chart
             .configure_mesh()
-            .x_desc("smallest robot–co-worker distance of the run (m)")
+            .x_desc(format!("smallest robot–co-worker distance of the run (m; bins of {:.3} m)", w))
             .y_desc("runs")
             .x_label_formatter(&x_fmt)
             // Counts: whole numbers only, however few the runs.
@@ -242,7 +264,8 @@ impl Figure for VersusKey<'_> {
                 }
             }
         };
-        // Safety: rates in %, with their 95 % intervals.
+        // Safety: rates in %, with their 95 % intervals (from a little
+        // below 0, so that markers at 0 % show whole).
         let hi = points.iter().map(|p| p.collision.ci95[1].max(p.ssm.ci95[1])).fold(0.0f64, f64::max) * 100.0;
         let hi = (hi * (1.0 + LEGEND_HEADROOM)).max(1.0);
         let mut chart = e(ChartBuilder::on(&top)
@@ -250,7 +273,7 @@ impl Figure for VersusKey<'_> {
             .margin(14)
             .x_label_area_size(30)
             .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, 0.0..hi))?;
+            .build_cartesian_2d(x0..x1, -hi * 0.03..hi))?;
         e(chart
             .configure_mesh()
             .y_desc("runs affected (%)")
@@ -332,13 +355,15 @@ impl Figure for Tradeoff<'_> {
         let (x0, x1) = ((x0 - pad * 0.4).max(0.0), x1 + pad);
         let hi = combos.iter().map(|(_, c)| c.ssm_violation.ci95[1].max(c.collision.ci95[1])).fold(0.0f64, f64::max);
         let hi = (hi * 100.0 * (1.0 + LEGEND_HEADROOM)).max(1.0);
-        let title = format!("{}: safety against productivity", short(&self.summary.scenario));
+        let title =
+            format!("{}: safety against productivity{}", short(&self.summary.scenario), series_title(self.summary));
+        // A little below 0, so that markers at 0 % show whole.
         let mut chart = e(ChartBuilder::on(root)
             .caption(title, title_font())
             .margin(18)
             .x_label_area_size(48)
             .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, 0.0..hi))?;
+            .build_cartesian_2d(x0..x1, -hi * 0.03..hi))?;
         e(chart
             .configure_mesh()
             .x_desc("throughput (cycles / min, mean over runs)")
@@ -408,10 +433,12 @@ impl Figure for Tradeoff<'_> {
             Text::new(
                 text.clone(),
                 (*l, *y),
-                ("sans-serif", 16).into_font().color(&GREY_).pos(plotters::style::text_anchor::Pos::new(
-                    plotters::style::text_anchor::HPos::Left,
-                    plotters::style::text_anchor::VPos::Center,
-                )),
+                ("sans-serif", 16).into_font().color(&RGBColor(55, 55, 55)).pos(
+                    plotters::style::text_anchor::Pos::new(
+                        plotters::style::text_anchor::HPos::Left,
+                        plotters::style::text_anchor::VPos::Center,
+                    ),
+                ),
             )
         })))?;
         legend(&mut chart)

@@ -164,7 +164,7 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
     ui.add_space(4.0);
     ui.label(RichText::new(&scenario.name).strong().size(15.0));
     if !scenario.description.is_empty() {
-        ui.label(RichText::new(&scenario.description).small().weak());
+        ui.label(RichText::new(&scenario.description).small());
     }
 
     heading(ui, "Simulation");
@@ -339,7 +339,7 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
         }
     }
     ui.add_space(8.0);
-    ui.label(RichText::new(format!("{:.1} frames/s · {}", state.fps, state.adapter)).small().weak());
+    ui.label(RichText::new(format!("{:.1} frames/s · {}", state.fps, state.adapter)).small());
 }
 
 fn bottom_panel(ui: &mut egui::Ui, session: &Session, a: &mut Actions) {
@@ -381,8 +381,10 @@ fn bottom_panel(ui: &mut egui::Ui, session: &Session, a: &mut Actions) {
             .allow_zoom(false)
             .allow_scroll(false)
             .allow_boxed_zoom(false)
-            .include_x(now - crate::session::LIVE_SECONDS)
-            .include_x(now)
+            // The last LIVE_SECONDS, or 0..LIVE_SECONDS until that much has
+            // run (no stretch of negative time).
+            .include_x((now - crate::session::LIVE_SECONDS).max(0.0))
+            .include_x(now.max(crate::session::LIVE_SECONDS))
             .include_y(0.0)
             .include_y(top)
             // Marks at powers of 5 (…, 0.2, 1, 5, …): with powers of 10, a
