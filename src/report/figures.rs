@@ -85,27 +85,29 @@ impl Figure for StateMachine {
             ((w / 2) as i32, 26),
             ("sans-serif", 26).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Center)),
         )))?;
-        // Nominal cycle: 1 → 2 → … → 6 → 2.
-        let edge = |a: (i32, i32), b: (i32, i32)| {
+        // Nominal cycle: 1 → 2 → … → 6 → 2. An edge runs between the
+        // borders of its two boxes (half sizes `ha`, `hb`), 6 px clear.
+        let (aw, ah) = (190, 70);
+        let edge = |a: (i32, i32), ha: (i32, i32), b: (i32, i32), hb: (i32, i32)| {
             let (dx, dy) = ((b.0 - a.0) as f64, (b.1 - a.1) as f64);
             let len = (dx * dx + dy * dy).sqrt().max(1.0);
-            let cut = |p: (i32, i32), sign: f64| {
-                // Leave the box: scale the offset to the box border.
-                let (ux, uy) = (dx / len, dy / len);
-                let t =
-                    ((bw as f64 / 2.0 + 6.0) / ux.abs().max(1e-6)).min((bh as f64 / 2.0 + 6.0) / uy.abs().max(1e-6));
+            let (ux, uy) = (dx / len, dy / len);
+            let cut = |p: (i32, i32), half: (i32, i32), sign: f64| {
+                let t = ((f64::from(half.0) + 6.0) / ux.abs().max(1e-6))
+                    .min((f64::from(half.1) + 6.0) / uy.abs().max(1e-6));
                 ((p.0 as f64 + sign * ux * t) as i32, (p.1 as f64 + sign * uy * t) as i32)
             };
-            (cut(a, 1.0), cut(b, -1.0))
+            (cut(a, ha, 1.0), cut(b, hb, -1.0))
         };
+        let state_half = (bw / 2, bh / 2);
         for i in 0..6 {
             let j = if i == 5 { 1 } else { i + 1 };
-            let (a, b) = edge(pos[i], pos[j]);
+            let (a, b) = edge(pos[i], state_half, pos[j], state_half);
             arrow(root, a, b, BLACK.stroke_width(2), false)?;
         }
         let centre = (cx as i32, cy as i32);
         for p in &pos {
-            let (a, b) = edge(*p, centre);
+            let (a, b) = edge(*p, state_half, centre, (aw / 2, ah / 2));
             arrow(root, a, b, red.mix(0.7).stroke_width(2), true)?;
         }
         for (i, p) in pos.iter().enumerate() {
@@ -119,7 +121,6 @@ impl Figure for StateMachine {
             )))?;
             e(root.draw(&text(states[i], *p, 20, &BLACK)))?;
         }
-        let (aw, ah) = (190, 70);
         e(root.draw(&Rectangle::new(
             [(centre.0 - aw / 2, centre.1 - ah / 2), (centre.0 + aw / 2, centre.1 + ah / 2)],
             red.mix(0.18).filled(),
@@ -139,7 +140,7 @@ impl Figure for StateMachine {
         e(root.draw(&Text::new(
             note,
             ((w / 2) as i32, h as i32 - 22),
-            ("sans-serif", 17).into_font().color(&RGBColor(90, 90, 90)).pos(Pos::new(HPos::Center, VPos::Center)),
+            ("sans-serif", 17).into_font().color(&RGBColor(60, 60, 60)).pos(Pos::new(HPos::Center, VPos::Center)),
         )))
     }
 }
