@@ -226,4 +226,35 @@ mod tests {
         let (a0, a1, b0, b1) = (a0.unwrap_or(0), a1.unwrap_or(0), b0.unwrap_or(0), b1.unwrap_or(0));
         assert!(a0.abs_diff(b0) <= 3 && a1.abs_diff(b1) <= 3, "ours {a0}..{a1}, plotters' {b0}..{b1}");
     }
+
+    #[test]
+    fn rotated_text_turns_with_its_box() {
+        // A y-axis title: turned a quarter, ink taller than wide, and in
+        // the same place as plotters' own.
+        super::super::register_fonts();
+        let (w, h) = (120u32, 300u32);
+        let ink = |wrap: bool| {
+            let mut rgb = vec![255u8; (w * h * 3) as usize];
+            {
+                fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>) {
+                    let style = ("sans-serif", 24).into_font().transform(FontTransform::Rotate270).color(&BLACK);
+                    root.draw(&Text::new("runs affected (%)".to_string(), (40, 250), style)).ok();
+                    root.present().ok();
+                }
+                let bitmap = BitMapBackend::with_buffer(&mut rgb, (w, h));
+                if wrap { draw(GlyphText(bitmap).into_drawing_area()) } else { draw(bitmap.into_drawing_area()) }
+            }
+            let dark: Vec<(usize, usize)> =
+                (0..(w * h) as usize).filter(|i| rgb[i * 3] < 128).map(|i| (i % w as usize, i / w as usize)).collect();
+            let span = |f: fn(&(usize, usize)) -> usize| {
+                (dark.iter().map(f).min().unwrap_or(0), dark.iter().map(f).max().unwrap_or(0))
+            };
+            (span(|p| p.0), span(|p| p.1))
+        };
+        let (((x0, x1), (y0, y1)), ((px0, px1), (py0, py1))) = (ink(true), ink(false));
+        assert!(y1 - y0 > 4 * (x1 - x0), "ink {x0}..{x1} x {y0}..{y1}: not turned");
+        for (a, b) in [(x0, px0), (x1, px1), (y0, py0), (y1, py1)] {
+            assert!(a.abs_diff(b) <= 3, "ours {x0}..{x1} x {y0}..{y1}, plotters' {px0}..{px1} x {py0}..{py1}");
+        }
+    }
 }
