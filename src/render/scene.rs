@@ -193,7 +193,8 @@ pub fn srgb(r: f32, g: f32, b: f32, a: f32) -> [f32; 4] {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Overlays {
-    /// The P_r–P_o segment, green (d ≥ d0) to red (d → 0).
+    /// The P_r–P_o segment: green while d ≥ d0; inside d0 (repulsion on)
+    /// yellow at d0 to red at contact, as the HUD colours d_min.
     pub distance: bool,
     /// The d0 envelope around the co-worker.
     pub envelope: bool,
@@ -522,18 +523,18 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
     let d0 = scene.d0;
     let d = frame.proximity.distance as f32;
     if overlays.distance {
-        let closeness = (d / d0).clamp(0.0, 1.0);
         let red = Vec3::new(0.95, 0.08, 0.05);
+        let yellow = Vec3::new(1.0, 0.80, 0.05);
         let green = Vec3::new(0.10, 0.85, 0.25);
-        let c = red.lerp(green, closeness);
+        let c = if d >= d0 { green } else { red.lerp(yellow, (d / d0).clamp(0.0, 1.0)) };
         let color = [c.x, c.y, c.z, 1.0];
         let (a, b) = (v3(frame.proximity.human_point), v3(frame.proximity.robot_point));
-        list.line(p, a, b, 0.007, color);
+        list.line(p, a, b, 0.011, color);
         for e in [a, b] {
             list.add(
                 Pass::Overlay,
                 p.sphere,
-                Mat4::from_scale_rotation_translation(Vec3::splat(0.022), Quat::IDENTITY, e),
+                Mat4::from_scale_rotation_translation(Vec3::splat(0.03), Quat::IDENTITY, e),
                 color,
                 Material::Unlit,
             );
@@ -558,7 +559,7 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
         for (i, w) in state.trail.iter().collect::<Vec<_>>().windows(2).enumerate() {
             let age = 1.0 - (i as f32 + 1.0) / n as f32;
             let c = Vec3::new(0.10, 0.70, 0.95).lerp(Vec3::new(0.05, 0.20, 0.35), age * 0.8);
-            list.line(p, w[0].1, w[1].1, 0.006, [c.x, c.y, c.z, 1.0]);
+            list.line(p, w[0].1, w[1].1, 0.009, [c.x, c.y, c.z, 1.0]);
         }
     }
     if overlays.envelope {
