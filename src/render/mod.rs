@@ -28,6 +28,7 @@ mod hud_regions;
 pub mod lod;
 pub mod mesh;
 pub mod orbit;
+pub mod overlays;
 pub mod pipelines;
 pub mod primitives;
 pub mod props;
@@ -42,7 +43,8 @@ pub use camera::Camera;
 pub use gpu::{BackendChoice, Gpu};
 pub use hud::HudText;
 pub use orbit::{OrbitCamera, floor_point};
-pub use scene::{DrawList, OverlayState, Overlays, Pass, SceneStatic};
+pub use overlays::{OverlayState, Overlays};
+pub use scene::{DrawList, Pass, SceneStatic};
 
 use crate::sim::Frame;
 use background::BackgroundCache;
