@@ -424,6 +424,30 @@ fn the_comparison_fails_on_visible_changes() {
     }
 }
 
+/// The collision capsules are drawn when asked for (`render.overlays.proxies`)
+/// and only then: their dark blue cages appear, and the frame differs.
+#[test]
+fn the_proxies_overlay_draws_the_collision_capsules() {
+    let base = render(&TEST3_ISO, Change::None);
+    let with = render(&Shot { extra: &["render.overlays.proxies=true"], ..TEST3_ISO }, Change::None);
+    let c = compare(&base, &with, &TOLERANCE).unwrap();
+    assert!(!c.passes(&TOLERANCE), "only {} pixels ({:.3} %) differ", c.differing, c.fraction() * 100.0);
+    // What changed turned towards the cages' dark blue (sRGB 0.10, 0.22,
+    // 0.50): bluer than it was, and darker.
+    let (mut bluer, mut changed) = (0, 0);
+    for (a, b) in base.chunks_exact(4).zip(with.chunks_exact(4)) {
+        if a[..3].iter().zip(&b[..3]).any(|(x, y)| x.abs_diff(*y) > 32) {
+            changed += 1;
+            let tint = |p: &[u8]| i32::from(p[2]) - i32::from(p[0]);
+            let luma = |p: &[u8]| u32::from(p[0]) + u32::from(p[1]) + u32::from(p[2]);
+            if tint(b) > tint(a) && luma(b) < luma(a) {
+                bluer += 1;
+            }
+        }
+    }
+    assert!(changed > 100 && bluer * 10 > changed * 8, "{bluer} of {changed} changed pixels turned dark blue");
+}
+
 #[test]
 fn a_missing_golden_is_a_failure() {
     if std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| v == "1") {

@@ -149,8 +149,13 @@ pub fn renderer_for(
 
 /// Build the renderer for a world on an already opened GPU.
 pub fn renderer_with(scenario: &Scenario, world: &World, gpu: Gpu) -> Result<Renderer, RenderError> {
-    let (scene, meshes) =
-        SceneStatic::new(world.model(), world.task().pick_place_config(), &scenario.tables, world.params.d0);
+    let (scene, meshes) = SceneStatic::new(
+        world.model(),
+        world.geometry(),
+        world.task().pick_place_config(),
+        &scenario.tables,
+        world.params.d0,
+    );
     Renderer::new(gpu, scene, &meshes, scenario.render.settings.clone())
 }
 

@@ -1,6 +1,7 @@
 //! The overlays drawn over the cell, each switchable in `[render.overlays]`:
 //! the minimum-distance segment, the nominal trajectory and current goal,
-//! the TCP trail and the d0 envelope. Frames: world (m), Z up.
+//! the TCP trail, the d0 envelope and the robot's capsule proxies. Frames:
+//! world (m), Z up.
 
 use glam::{Mat4, Quat, Vec3};
 
@@ -25,13 +26,25 @@ pub struct Overlays {
     pub trajectory: bool,
     /// The text HUD.
     pub hud: bool,
+    /// The robot's capsule proxies, as wire cages: what d_min is measured
+    /// to at `distance.geometry = "capsules"` (the default), so P_r lies on
+    /// one of them. Off by default.
+    pub proxies: bool,
     /// Length of the TCP trail (s).
     pub trail_seconds: f64,
 }
 
 impl Default for Overlays {
     fn default() -> Self {
-        Self { distance: true, envelope: true, trail: true, trajectory: true, hud: true, trail_seconds: 6.0 }
+        Self {
+            distance: true,
+            envelope: true,
+            trail: true,
+            trajectory: true,
+            hud: true,
+            proxies: false,
+            trail_seconds: 6.0,
+        }
     }
 }
 
@@ -103,6 +116,14 @@ pub(super) fn draw(
             list.line(p, w[0].1, w[1].1, 0.009, [c.x, c.y, c.z, 1.0]);
         }
     }
+    if overlays.proxies {
+        let color = srgb(0.10, 0.22, 0.50, 1.0);
+        for (link, c) in &scene.proxies {
+            let pose = &frame.link_poses[link.0];
+            let (a, b) = (v3(pose.transform_point3(c.a)), v3(pose.transform_point3(c.b)));
+            cage(list, p, a, b, c.radius as f32, color);
+        }
+    }
     if overlays.envelope {
         let color = if d < d0 { [1.0, 0.45, 0.08, 0.22] } else { [0.30, 0.60, 1.0, 0.16] };
         // The convex hull of the enclosing capsules grown by d0: it contains
@@ -122,5 +143,41 @@ fn dashed(list: &mut DrawList, p: &Primitives, a: Vec3, b: Vec3, color: [f32; 4]
         let s0 = k as f32 * dash / len;
         let s1 = ((k as f32 + 1.0) * dash / len).min(1.0);
         list.line(p, a.lerp(b, s0), a.lerp(b, s1), 0.006, color);
+    }
+}
+
+/// Segments of a capsule's wire cage: a ring at each end of its axis, four
+/// lines along it, and two half rings over each cap.
+const CAGE_SEGMENTS: usize = 16;
+
+/// The capsule with axis `a`–`b` and radius `r` as a wire cage of thin
+/// lines, so that the link it encloses stays visible.
+fn cage(list: &mut DrawList, p: &Primitives, a: Vec3, b: Vec3, r: f32, color: [f32; 4]) {
+    let axis = (b - a).try_normalize().unwrap_or(Vec3::Z);
+    let (u, v) = axis.any_orthonormal_pair();
+    let step = std::f32::consts::TAU / CAGE_SEGMENTS as f32;
+    let at = |centre: Vec3, k: usize| {
+        let (s, c) = (k as f32 * step).sin_cos();
+        centre + r * (u * c + v * s)
+    };
+    let width = 0.004;
+    for centre in [a, b] {
+        for k in 0..CAGE_SEGMENTS {
+            list.line(p, at(centre, k), at(centre, k + 1), width, color);
+        }
+    }
+    for k in (0..CAGE_SEGMENTS).step_by(CAGE_SEGMENTS / 4) {
+        list.line(p, at(a, k), at(b, k), width, color);
+    }
+    for (centre, out) in [(a, -axis), (b, axis)] {
+        for side in [u, v] {
+            let arc = |k: usize| {
+                let (s, c) = (k as f32 * step).sin_cos();
+                centre + r * (side * c + out * s)
+            };
+            for k in 0..CAGE_SEGMENTS / 2 {
+                list.line(p, arc(k), arc(k + 1), width, color);
+            }
+        }
     }
 }

@@ -16,6 +16,7 @@ use super::primitives::{Primitives, capsule_parts, cylinder_between};
 use super::props;
 use super::shell::ShellMesh;
 use crate::control::{Conveyor, ObjectState, PickPlaceConfig};
+use crate::geometry::{Capsule, RobotGeometry};
 use crate::math::{DAffine3, DVec3};
 use crate::robot::{Geometry, LinkId, RobotModel};
 use crate::sim::Frame;
@@ -225,6 +226,8 @@ pub struct SceneStatic {
     tables: Vec<Table>,
     pub(super) d0: f32,
     pub(super) shell: ShellMesh,
+    /// Each collision element's capsule proxy, in its link's frame.
+    pub(super) proxies: Vec<(LinkId, Capsule)>,
 }
 
 fn to_mat4(p: &DAffine3) -> Mat4 {
@@ -237,9 +240,11 @@ pub(super) fn v3(p: DVec3) -> Vec3 {
 
 impl SceneStatic {
     /// Prepare the static scene; returns it with the list of meshes to
-    /// upload (`MeshId(i)` is entry `i`).
+    /// upload (`MeshId(i)` is entry `i`). `geometry` is the robot's
+    /// collision geometry, whose capsule proxies the `proxies` overlay draws.
     pub fn new(
         model: &RobotModel,
+        geometry: &RobotGeometry,
         pick_place: Option<&PickPlaceConfig>,
         tables: &[Table],
         d0: f64,
@@ -348,6 +353,7 @@ impl SceneStatic {
                 tables: tables.to_vec(),
                 d0: d0 as f32,
                 shell: ShellMesh::new(3),
+                proxies: geometry.elements().iter().map(|e| (e.link, e.proxy)).collect(),
             },
             meshes,
         )

@@ -161,8 +161,13 @@ impl App {
         let mut overlays = settings.overlays;
         settings.overlays.hud = true;
         overlays.hud = false;
-        let (scene, meshes) =
-            SceneStatic::new(world.model(), world.task().pick_place_config(), &scenario.tables, world.params.d0);
+        let (scene, meshes) = SceneStatic::new(
+            world.model(),
+            world.geometry(),
+            world.task().pick_place_config(),
+            &scenario.tables,
+            world.params.d0,
+        );
         let renderer = Renderer::new(gpu, scene, &meshes, settings)?;
 
         // Keys 1–9: the scenario's cameras, then the other presets.
