@@ -250,12 +250,22 @@ fn a_folder_in_use_by_another_sweep_is_refused() {
     assert!(!ok, "a sweep ran into a folder another one holds");
     assert!(
         err.contains(&format!(
-            "{out} is in use by another safecell sweep (it holds {out}/sweep.lock locked): wait for that one to \
-             finish, or give this one another --out"
+            "{out} is in use by another safecell sweep or merge (it holds {out}/sweep.lock locked): wait for \
+             that one to finish, or give this one another --out"
         )),
         "{err}"
     );
     assert!(!dir.join(sweep::journal::ROWS).exists() && !dir.join("results.csv").exists(), "nothing was written");
+    // A merge into it waits its turn the same way.
+    let shard = tmp.path().join("shard");
+    let shard_out = shard.display().to_string();
+    let mut one = args.to_vec();
+    let last = one.len() - 1;
+    one[last] = &shard_out;
+    let (ok, _, err) = safecell(&one);
+    assert!(ok, "{err}");
+    let (ok, _, err) = safecell(&["merge", &shard_out, "--out", &out]);
+    assert!(!ok && err.contains("is in use by another safecell sweep or merge"), "{err}");
     drop(held);
     let (ok, _, err) = safecell(&args);
     assert!(ok, "{err}");

@@ -16,7 +16,8 @@
 //! lock on `DIR/sweep.lock` (an advisory `flock`, released by the system
 //! when the process ends however it ends), and a second sweep given the
 //! same folder stops with [`SweepError::Busy`] instead of interleaving its
-//! rows with the first's. A finished sweep removes the lock file; a stale
+//! rows with the first's (`merge` holds the same lock on its `--out` while
+//! it writes). A finished sweep removes the lock file; a stale
 //! one left by a killed process is simply locked again. On a file system
 //! without locks (some network mounts) the sweep runs unguarded.
 
@@ -39,7 +40,7 @@ pub const LOCK: &str = "sweep.lock";
 
 /// An exclusive hold on a sweep's output folder.
 #[derive(Debug)]
-struct FolderLock {
+pub(super) struct FolderLock {
     path: PathBuf,
     _file: File,
 }
@@ -47,7 +48,7 @@ struct FolderLock {
 impl FolderLock {
     /// Lock `dir`, or fail with [`SweepError::Busy`] if another process
     /// holds it.
-    fn acquire(dir: &Path) -> Result<Self, SweepError> {
+    pub(super) fn acquire(dir: &Path) -> Result<Self, SweepError> {
         let path = dir.join(LOCK);
         let io = |source| SweepError::Output(OutputError::Io { path: path.clone(), source });
         // A holder that finishes removes the file; one that opened it just
@@ -70,7 +71,7 @@ impl FolderLock {
     }
 
     /// Remove the lock file, then let go of the lock.
-    fn release(self) -> Result<(), SweepError> {
+    pub(super) fn release(self) -> Result<(), SweepError> {
         std::fs::remove_file(&self.path)
             .map_err(|source| SweepError::Output(OutputError::Io { path: self.path.clone(), source }))
     }

@@ -117,5 +117,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
             meta.episodes_total
         )));
     }
-    write_outputs(out, &meta, &rows)
+    // Like a sweep, one writer at a time in the folder.
+    crate::output::create_dir(out)?;
+    let lock = super::journal::FolderLock::acquire(out)?;
+    let written = write_outputs(out, &meta, &rows)?;
+    lock.release()?;
+    Ok(written)
 }

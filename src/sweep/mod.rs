@@ -133,10 +133,10 @@ pub enum SweepError {
         /// Runs in the sweep (or shard).
         total: u64,
     },
-    /// Another sweep is writing to the output folder now.
+    /// Another sweep or merge is writing to the output folder now.
     #[error(
-        "{dir} is in use by another safecell sweep (it holds {dir}/{lock} locked): wait for that one to \
-         finish, or give this one another --out",
+        "{dir} is in use by another safecell sweep or merge (it holds {dir}/{lock} locked): wait for that \
+         one to finish, or give this one another --out",
         dir = dir.display(),
         lock = journal::LOCK
     )]
