@@ -14,6 +14,8 @@
 //! untouched. SVG output needs none of this: its text is laid out by the
 //! viewer.
 
+use std::sync::OnceLock;
+
 use ab_glyph::{Font, FontRef, ScaleFont, point};
 use plotters_backend::text_anchor::{HPos, VPos};
 use plotters_backend::{
@@ -24,14 +26,17 @@ use plotters_backend::{
 #[derive(Debug)]
 pub struct GlyphText<B>(pub B);
 
-/// The embedded font for a plotters family (see [`super::register_fonts`]).
-fn font_for(family: FontFamily<'_>) -> FontRef<'static> {
-    let bytes = match family {
-        FontFamily::Monospace | FontFamily::Name("monospace") => epaint_default_fonts::HACK_REGULAR,
-        _ => epaint_default_fonts::UBUNTU_LIGHT,
+/// The embedded font for a plotters family (see [`super::register_fonts`]),
+/// parsed once.
+fn font_for(family: FontFamily<'_>) -> &'static FontRef<'static> {
+    static SANS: OnceLock<FontRef<'static>> = OnceLock::new();
+    static MONO: OnceLock<FontRef<'static>> = OnceLock::new();
+    let (cell, bytes) = match family {
+        FontFamily::Monospace | FontFamily::Name("monospace") => (&MONO, epaint_default_fonts::HACK_REGULAR),
+        _ => (&SANS, epaint_default_fonts::UBUNTU_LIGHT),
     };
     // Compiled-in bytes that parse (the tests draw with them).
-    FontRef::try_from_slice(bytes).expect("the embedded fonts parse")
+    cell.get_or_init(|| FontRef::try_from_slice(bytes).expect("the embedded fonts parse"))
 }
 
 impl<B: DrawingBackend> DrawingBackend for GlyphText<B> {

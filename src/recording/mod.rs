@@ -149,13 +149,7 @@ pub fn renderer_for(
 
 /// Build the renderer for a world on an already opened GPU.
 pub fn renderer_with(scenario: &Scenario, world: &World, gpu: Gpu) -> Result<Renderer, RenderError> {
-    let (scene, meshes) = SceneStatic::new(
-        world.model(),
-        world.geometry(),
-        world.task().pick_place_config(),
-        &scenario.tables,
-        world.params.d0,
-    );
+    let (scene, meshes) = SceneStatic::for_world(world, &scenario.tables);
     Renderer::new(gpu, scene, &meshes, scenario.render.settings.clone())
 }
 

@@ -19,7 +19,7 @@ use crate::control::{Conveyor, ObjectState, PickPlaceConfig};
 use crate::geometry::{Capsule, RobotGeometry};
 use crate::math::{DAffine3, DVec3};
 use crate::robot::{Geometry, LinkId, RobotModel};
-use crate::sim::Frame;
+use crate::sim::{Frame, World};
 
 /// Per-instance data (locations 2–10).
 #[repr(C)]
@@ -357,6 +357,12 @@ impl SceneStatic {
             },
             meshes,
         )
+    }
+
+    /// The static scene of `world`: its robot (visuals and collision
+    /// capsules), its task's conveyors and path, its d0, and `tables`.
+    pub fn for_world(world: &World, tables: &[Table]) -> (Self, Vec<MeshData>) {
+        Self::new(world.model(), world.geometry(), world.task().pick_place_config(), tables, world.params.d0)
     }
 
     /// The primitive meshes, with the levels of detail of the round ones.

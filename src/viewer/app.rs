@@ -161,13 +161,7 @@ impl App {
         let mut overlays = settings.overlays;
         settings.overlays.hud = true;
         overlays.hud = false;
-        let (scene, meshes) = SceneStatic::new(
-            world.model(),
-            world.geometry(),
-            world.task().pick_place_config(),
-            &scenario.tables,
-            world.params.d0,
-        );
+        let (scene, meshes) = SceneStatic::for_world(world, &scenario.tables);
         let renderer = Renderer::new(gpu, scene, &meshes, settings)?;
 
         // Keys 1–9: the scenario's cameras, then the other presets.
