@@ -39,7 +39,7 @@ fn bench_frames(c: &mut Criterion) {
         let mut renderer = renderer_for(&scenario, &world, BackendChoice::Auto).expect("a graphics adapter");
         // Every frame drawn whole, as before the background cache.
         renderer.set_background_cache(!label.ends_with("from_scratch"));
-        let camera = scenario.render.cameras[0].1;
+        let camera = safecell::recording::spec::camera(&scenario.render.cameras[0].1);
         let frame = world.frame();
         let mut overlays = OverlayState::default();
         overlays.push(frame.time, frame.tcp, 6.0);
@@ -67,7 +67,7 @@ fn bench_frames(c: &mut Criterion) {
             })
         });
         if *label == "test3_1280x720_msaa4_shadows" {
-            let (w, h) = (scenario.render.settings.width, scenario.render.settings.height);
+            let (w, h) = (scenario.render.width, scenario.render.height);
             let rgba = pixels.clone();
             group.bench_function("png_encode_1280x720", |b| {
                 b.iter(|| {

@@ -55,6 +55,7 @@
 #![warn(missing_docs)]
 
 pub mod control;
+pub mod error;
 pub mod geometry;
 pub mod human;
 pub mod math;

@@ -7,7 +7,7 @@ use std::time::Instant;
 use crate::output::{AtomicFile, OutputError, TraceWriter};
 use crate::recording::{Recording, RecordingError, RecordingOptions, RecordingOutcome};
 use crate::scenario::Scenario;
-use crate::sim::{self, FrameSink, SimError, Summary, SummaryBuilder, World};
+use crate::sim::{self, CellModel, FrameSink, SimError, Summary, SummaryBuilder, World};
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
@@ -25,6 +25,24 @@ pub enum RunError {
     /// Plotting failed.
     #[error(transparent)]
     Plot(#[from] crate::plots::PlotError),
+}
+
+impl crate::error::Kind for RunError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            RunError::Sim(e) => e.kind(),
+            RunError::Output(e) => e.kind(),
+            RunError::Recording(e) => e.kind(),
+            RunError::Plot(e) => e.kind(),
+        }
+    }
+
+    fn remedy(&self) -> Option<crate::error::Remedy> {
+        match self {
+            RunError::Recording(e) => e.remedy(),
+            _ => None,
+        }
+    }
 }
 
 impl From<crate::render::RenderError> for RunError {
@@ -130,10 +148,10 @@ pub fn run_to_dir(
         None => None,
     };
     let total_frames = recording.as_ref().map_or(0, |r| r.frames_for(scenario.steps));
-    let link_names = world.model().links().iter().map(|l| l.name.clone()).collect();
-    let mut trace =
-        TraceWriter::create(&out_dir.join("trace.csv"), world.model().dof(), link_names, scenario.trace_every)?;
-    let mut summary = SummaryBuilder::new(sim::summary_context(scenario, &world));
+    let robot = world.model().robot();
+    let link_names = robot.links().iter().map(|l| l.name.clone()).collect();
+    let mut trace = TraceWriter::create(&out_dir.join("trace.csv"), robot.dof(), link_names, scenario.trace_every)?;
+    let mut summary = SummaryBuilder::new(sim::summary_context(world.model()));
     let start = Instant::now();
     let total = scenario.steps;
     let mut done = 0;
@@ -192,9 +210,16 @@ pub fn run_to_dir(
 
 /// Run a scenario headless without writing anything; returns the summary.
 pub fn simulate(scenario: &Scenario) -> Result<Summary, SimError> {
-    let mut world = World::from_scenario(scenario)?;
-    let mut summary = SummaryBuilder::new(sim::summary_context(scenario, &world));
+    Ok(simulate_model(std::sync::Arc::new(CellModel::from_scenario(scenario)?)))
+}
+
+/// Run a cell model headless from its initial state for its steps, writing
+/// nothing; returns the summary (what a sweep's episode is).
+pub fn simulate_model(model: std::sync::Arc<CellModel>) -> Summary {
+    let mut summary = SummaryBuilder::new(sim::summary_context(&model));
+    let steps = model.steps();
+    let mut world = World::new(model);
     let start = Instant::now();
-    let Ok(()) = sim::run(&mut world, scenario.steps, |frame| summary.record(frame));
-    Ok(summary.finish(start.elapsed().as_secs_f64()))
+    let Ok(()) = sim::run(&mut world, steps, |frame| summary.record(frame));
+    summary.finish(start.elapsed().as_secs_f64())
 }

@@ -7,15 +7,17 @@
 //! and the tests drive exactly the same path. The world still advances by
 //! its fixed step; pacing is an accumulator of wall time × speed that is
 //! spent one step at a time (zero or more steps per displayed frame).
+//!
+//! The history for scrubbing holds [`CellState`]s, not worlds: the cell
+//! model (robot, meshes, the co-worker's hour-long plan) is shared.
 
 use std::collections::VecDeque;
 
-use crate::control::{SsmScaling, Strategy};
+use crate::control::StrategyKind;
 use crate::geometry::GeometryLevel;
 use crate::math::DVec2;
 use crate::scenario::Scenario;
-use crate::scenario::schema::StrategyKind;
-use crate::sim::{Frame, SimError, World};
+use crate::sim::{CellState, Frame, SimError, World};
 
 /// What the co-worker does after being dragged somewhere.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -107,7 +109,7 @@ pub struct Session {
     paused: bool,
     speed: f64,
     debt: f64,
-    history: VecDeque<World>,
+    history: VecDeque<CellState>,
     cursor: Option<usize>,
     live: VecDeque<LiveSample>,
     walk_speed: f64,
@@ -136,15 +138,22 @@ impl Session {
         })
     }
 
-    /// The world (the scrubbed snapshot while scrubbing).
+    /// The live world (its model; its state is not the one shown while
+    /// scrubbing: see [`Session::frame`]).
     pub fn world(&self) -> &World {
-        self.cursor.and_then(|i| self.history.get(i)).unwrap_or(&self.world)
+        &self.world
+    }
+
+    /// The state shown: the scrubbed snapshot while scrubbing, else the
+    /// live one.
+    pub fn shown_state(&self) -> &CellState {
+        self.cursor.and_then(|i| self.history.get(i)).unwrap_or(self.world.state())
     }
 
     /// The live world's gains (what the next step uses, also while the
     /// view shows a history snapshot).
     pub fn live_params(&self) -> crate::control::FieldParams {
-        self.world.params
+        *self.world.params()
     }
 
     /// The live world's avoidance strategy.
@@ -159,7 +168,7 @@ impl Session {
 
     /// The frame to show.
     pub fn frame(&self) -> Frame<'_> {
-        self.world().frame()
+        self.shown_state().frame(self.world.model())
     }
 
     /// The scenario.
@@ -184,7 +193,7 @@ impl Session {
 
     /// Time of a history snapshot (s).
     pub fn history_time(&self, i: usize) -> Option<f64> {
-        self.history.get(i).map(|w| w.frame().time)
+        self.history.get(i).map(|w| w.frame(self.world.model()).time)
     }
 
     /// The live plot samples (oldest first).
@@ -210,16 +219,11 @@ impl Session {
                 self.step_once();
             }
             Command::Restart => {
-                if let Ok(world) = World::from_scenario(&self.scenario) {
-                    let params = self.world.params;
-                    let level = self.world.geometry_level();
-                    let strategy = self.world.strategy();
-                    self.world = world;
-                    // Keep the user's tuning.
-                    self.world.params = params;
-                    self.world.set_geometry_level(level);
-                    self.world.set_strategy(strategy);
-                }
+                // The scenario's initial state, with the user's tuning.
+                let settings = *self.world.state().settings();
+                let mut state = CellState::initial(self.world.model());
+                state.set_settings(settings);
+                self.world.set_state(state);
                 self.history.clear();
                 self.live.clear();
                 self.cursor = None;
@@ -230,24 +234,16 @@ impl Session {
                 self.cursor = Some(i);
                 self.paused = true;
             }
-            Command::SetD0(v) if v.is_finite() && v > 0.0 => self.world.params.d0 = v,
-            Command::SetKRep(v) if v.is_finite() && v >= 0.0 => self.world.params.k_rep = v,
-            Command::SetKp(v) if v.is_finite() && v > 0.0 => self.world.params.kp = crate::math::DVec3::splat(v),
-            Command::SetKi(v) if v.is_finite() && v >= 0.0 => self.world.params.ki = crate::math::DVec3::splat(v),
-            Command::SetLambda(v) if v.is_finite() && v > 0.0 => self.world.params.lambda = v,
-            Command::SetKpRot(v) if v.is_finite() && v >= 0.0 => self.world.params.kp_rot = v,
+            Command::SetD0(v) if v.is_finite() && v > 0.0 => self.tune(|g| g.d0 = v),
+            Command::SetKRep(v) if v.is_finite() && v >= 0.0 => self.tune(|g| g.k_rep = v),
+            Command::SetKp(v) if v.is_finite() && v > 0.0 => self.tune(|g| g.kp = crate::math::DVec3::splat(v)),
+            Command::SetKi(v) if v.is_finite() && v >= 0.0 => self.tune(|g| g.ki = crate::math::DVec3::splat(v)),
+            Command::SetLambda(v) if v.is_finite() && v > 0.0 => self.tune(|g| g.lambda = v),
+            Command::SetKpRot(v) if v.is_finite() && v >= 0.0 => self.tune(|g| g.kp_rot = v),
             Command::SetGeometry(level) => self.world.set_geometry_level(level),
             Command::SetStrategy(kind) if kind != self.world.strategy().kind() => {
-                let c = &self.scenario.file.controller;
-                self.world.set_strategy(match kind {
-                    StrategyKind::Paper => Strategy::Paper,
-                    StrategyKind::MultiPoint => Strategy::MultiPoint,
-                    StrategyKind::SsmScaling => Strategy::SsmScaling(SsmScaling {
-                        slow_band: c.ssm_slow_band,
-                        resume_margin: c.ssm_resume_margin,
-                    }),
-                    StrategyKind::Predictive => Strategy::Predictive { predict_time: c.predict_time },
-                });
+                let strategy = self.world.model().strategies().strategy(kind);
+                self.world.set_strategy(strategy);
             }
             Command::DragHuman { target, after } if target.is_finite() => {
                 self.resume_from_cursor();
@@ -256,6 +252,12 @@ impl Session {
             // Out-of-range values are ignored (the UI clamps them first).
             _ => {}
         }
+    }
+
+    fn tune(&mut self, change: impl FnOnce(&mut crate::control::FieldParams)) {
+        let mut gains = *self.world.params();
+        change(&mut gains);
+        self.world.set_params(gains);
     }
 
     fn resume(&mut self) {
@@ -267,17 +269,13 @@ impl Session {
     /// Continue from the scrubbed snapshot: the later history is dropped.
     fn resume_from_cursor(&mut self) {
         if let Some(i) = self.cursor.take()
-            && let Some(w) = self.history.get(i)
+            && let Some(snapshot) = self.history.get(i)
         {
-            let params = self.world.params;
-            let level = self.world.geometry_level();
-            let strategy = self.world.strategy();
-            self.world = w.clone();
-            self.world.params = params;
-            self.world.set_geometry_level(level);
-            if self.world.strategy() != strategy {
-                self.world.set_strategy(strategy);
-            }
+            // The snapshot's motion, with the tuning of now.
+            let settings = *self.world.state().settings();
+            let mut state = snapshot.clone();
+            state.set_settings(settings);
+            self.world.set_state(state);
             self.history.truncate(i + 1);
             let t = self.world.frame().time;
             while self.live.back().is_some_and(|s| s.t > t) {
@@ -291,7 +289,7 @@ impl Session {
         let f = self.world.frame();
         let every = ((1.0 / HISTORY_RATE) / self.world.dt()).round().max(1.0) as u64;
         if f.step.is_multiple_of(every) {
-            self.history.push_back(self.world.clone());
+            self.history.push_back(self.world.state().clone());
             let max = (HISTORY_SECONDS * HISTORY_RATE) as usize;
             while self.history.len() > max {
                 self.history.pop_front();
@@ -395,7 +393,7 @@ mod tests {
         assert!(b.terms.f_rep > a.terms.f_rep, "{} vs {}", b.terms.f_rep, a.terms.f_rep);
         // The bad value is ignored.
         twin.apply(Command::SetD0(-1.0));
-        assert_eq!(twin.world().params.d0, 2.0);
+        assert_eq!(twin.world().params().d0, 2.0);
     }
 
     #[test]
@@ -424,11 +422,11 @@ mod tests {
         s.advance(0.2);
         s.apply(Command::Restart);
         assert_eq!(s.world().steps_taken(), 0);
-        assert_eq!(s.world().params.k_rep, 2.0);
+        assert_eq!(s.world().params().k_rep, 2.0);
         // With the scenario's parameters for the strategy.
         assert_eq!(
             s.world().strategy(),
-            Strategy::SsmScaling(SsmScaling { slow_band: 0.5, resume_margin: 0.1 }),
+            crate::control::Strategy::SsmScaling(crate::control::SsmScaling { slow_band: 0.5, resume_margin: 0.1 }),
             "the scenario's defaults"
         );
         assert_eq!(s.live_strategy(), StrategyKind::SsmScaling);
@@ -484,9 +482,9 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/test3.toml");
         let batch = World::from_scenario(&Scenario::load(&path, &[]).unwrap()).unwrap();
         for t in [0.0, 17.3, 64.0, 119.9] {
-            assert_eq!(s.world().human().sample(t), batch.human().sample(t), "t = {t}");
+            assert_eq!(s.world().human_sample(t), batch.human_sample(t), "t = {t}");
         }
-        let (a, b) = (s.world().human().sample(500.0), s.world().human().sample(530.0));
+        let (a, b) = (s.world().human_sample(500.0), s.world().human_sample(530.0));
         assert!(a.distance < b.distance, "still walking at 500 s");
     }
 
@@ -499,8 +497,9 @@ mod tests {
         s.apply(Command::Scrub(2));
         s.apply(Command::SetD0(1.4));
         assert_eq!(s.live_params().d0, 1.4);
-        assert_eq!(s.world().params.d0, 1.0, "the snapshot is shown as it was");
+        assert_eq!(s.frame().d0, 1.0, "the snapshot is shown as it was");
         s.apply(Command::Resume);
-        assert_eq!(s.world().params.d0, 1.4, "resuming keeps the new tuning");
+        s.apply(Command::Step);
+        assert_eq!(s.frame().d0, 1.4, "resuming keeps the new tuning");
     }
 }

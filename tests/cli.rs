@@ -242,15 +242,20 @@ fn kin_resolves_packages_from_ros_package_path() {
 #[test]
 fn kin_rejects_bad_input_clearly() {
     for (args, expect) in [
-        (vec!["--q", "0,0,0"], "--q has 3 values; fanuc_m710ic50 has 6 actuated joints (joint_1, joint_2"),
-        (vec!["--q", "0,0,a,0,0,0"], "--q: \"a\" is not a number"),
-        (vec!["--q", "0,0,0,0,0,0", "--link", "wrist"], "--link: unknown link \"wrist\" (links: base_link"),
-        (vec!["--q", "0,0,0,0,0,0", "--point", "1,2"], "--point needs X,Y,Z (3 values), got 2"),
+        (
+            vec!["--q", "0,0,0"],
+            "error: --q: 3 joint positions given; fanuc_m710ic50 has 6 actuated joints (joint_1, joint_2",
+        ),
+        (vec!["--q", "0,0,a,0,0,0"], "invalid value 'a' for '--q <Q1,Q2,...>': \"a\" is not a number"),
+        (vec!["--q", "0,0,0,0,0,0", "--link", "wrist"], "error: --link: unknown link \"wrist\" (links: base_link"),
+        (vec!["--q", "0,0,0,0,0,0", "--point", "1,2"], "'--point <X,Y,Z>': needs X,Y,Z (3 values), got 2"),
+        (vec!["--q", "0,0,0,0,0,0", "--deg", "--point", "1,2,nan"], "'--point <X,Y,Z>': \"nan\" is not a number"),
     ] {
+        // All of them mistakes in the call: usage errors, status 2.
         let mut full = vec!["kin", "--robot", "builtin:fanuc_m710ic50"];
         full.extend(args);
         let out = safecell().args(&full).output().unwrap();
-        assert_eq!(out.status.code(), Some(1), "{full:?}");
+        assert_eq!(out.status.code(), Some(2), "{full:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(expect), "{full:?}: {err}");
     }

@@ -82,7 +82,7 @@ fn test3_picks_and_places_only_at_the_grasp_and_place_points() {
     use safecell::control::{ObjectState, TaskState};
     let scenario = scenario("test3.toml", &[]);
     let mut world = safecell::sim::World::from_scenario(&scenario).unwrap();
-    let cfg = world.task().pick_place_config().unwrap().clone();
+    let cfg = world.model().task().pick_place_config().unwrap().clone();
     let (grasp, place) = (cfg.grasp_point(), cfg.place_point());
     let mut prev = TaskState::Home;
     let mut picks = 0;
@@ -93,12 +93,12 @@ fn test3_picks_and_places_only_at_the_grasp_and_place_points() {
         // The object attaches at the end of Pick and lets go at the end of
         // Place: the TCP must be at the point then, within the tolerance.
         if prev == TaskState::Pick && f.state == TaskState::ToGoal {
-            assert!((f.tcp - grasp).length() < cfg.tolerance + 1e-3, "picked at {:?}", f.tcp);
+            assert!((f.tcp - grasp).length() < cfg.layout.tolerance + 1e-3, "picked at {:?}", f.tcp);
             assert!(f.objects.iter().flatten().any(|o| o.state == ObjectState::Carried));
             picks += 1;
         }
         if prev == TaskState::Place && f.state == TaskState::ToHome {
-            assert!((f.tcp - place).length() < cfg.tolerance + 1e-3, "placed at {:?}", f.tcp);
+            assert!((f.tcp - place).length() < cfg.layout.tolerance + 1e-3, "placed at {:?}", f.tcp);
             places += 1;
         }
         prev = f.state;

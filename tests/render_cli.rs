@@ -171,16 +171,23 @@ fn render_frame_writes_one_png() {
 #[test]
 fn render_frame_rejects_bad_input() {
     for (args, expect) in [
-        (vec!["--time", "5", "--camera", "drone"], "--camera: unknown camera \"drone\" (known: iso, front, side, top)"),
-        (vec!["--time", "500", "--camera", "iso"], "--time 500: must be within the run, 0 <= t <= 59.999 s"),
+        (
+            vec!["--time", "5", "--camera", "drone"],
+            "error: --camera: unknown camera \"drone\" (known: iso, front, side, top)",
+        ),
+        (
+            vec!["--time", "500", "--camera", "iso"],
+            "error: --time: time 500 s: must be within the run, 0 <= t <= 59.999 s",
+        ),
         (vec!["--time", "-1", "--camera", "iso"], "must be within the run"),
     ] {
+        // Arguments that do not fit the scenario: usage errors (status 2).
         let out = safecell()
             .args(["render-frame", "scenarios/test1.toml", "--out", "/tmp/never-written.png"])
             .args(&args)
             .output()
             .unwrap();
-        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(expect), "{args:?}: {err}");
     }
@@ -217,8 +224,9 @@ fn a_frame_rate_above_the_step_rate_stops_rendering_only() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     let expect = "scenarios/test1.toml: render.fps = 30: must not exceed one frame per control step (1/sim.dt = 20); \
-                  lower render.fps, or run with --no-render";
+                  lower render.fps, or run without rendering";
     assert!(err.contains(expect), "{err}");
+    assert!(err.contains("hint: `safecell run --no-render` writes the trace, summary and plots"), "{err}");
     assert!(!out_dir.join("trace.csv").exists(), "nothing written under the final names");
     let out = safecell()
         .args(["render-frame", "scenarios/test1.toml", "--time", "0.5", "--out"])
@@ -283,6 +291,7 @@ fn no_adapter_exits_2_with_the_install_hint() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    // The environment names no backend: an environment error, status 2.
+    assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("WGPU_BACKEND=\"bogus\" names no graphics backend: use vulkan, gl"), "{err}");
 }

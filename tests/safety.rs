@@ -41,7 +41,7 @@ fn s_p_at_rest_and_in_motion_matches_hand_values() {
         // v_r = Σ_i max(0, c_i), c_i the speed joint i gives P_r along P_r → P_o,
         // here from finite differences of the forward kinematics.
         if f.step.is_multiple_of(50) {
-            let model = world.model();
+            let model = world.model().robot();
             let link = f.proximity.link;
             let local = f.link_poses[link.0].inverse().transform_point3(f.proximity.robot_point);
             let mut kin = KinematicState::new(model);
@@ -120,7 +120,7 @@ fn ssm_scaling_stops_below_s_p_and_resumes_only_past_the_resume_margin() {
 #[test]
 fn other_strategies_never_scale_and_the_paper_strategy_is_the_default() {
     let s = scenario("test3.toml", &["sim.duration=5"]);
-    assert_eq!(s.strategy, safecell::control::Strategy::Paper);
+    assert_eq!(s.strategy(), safecell::control::Strategy::Paper);
     for strategy in ["paper", "multi_point", "predictive"] {
         let s = scenario("test3.toml", &["sim.duration=5", &format!("controller.strategy={strategy}")]);
         let mut world = World::from_scenario(&s).unwrap();

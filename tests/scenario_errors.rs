@@ -152,7 +152,7 @@ fn unknown_package_says_how_to_resolve_it() {
     ));
     let s = Scenario::load(&path, &[]).unwrap();
     let w = World::from_scenario(&s).expect("mesh arm world");
-    assert_eq!(w.model().dof(), 3);
+    assert_eq!(w.model().robot().dof(), 3);
 }
 
 #[test]

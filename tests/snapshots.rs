@@ -18,10 +18,10 @@ use std::path::PathBuf;
 use common::root;
 use safecell::output::compare::{Tolerance, compare, diff_image};
 use safecell::output::frames::write_png;
-use safecell::recording::{render_frame, renderer_with};
+use safecell::recording::{render_frame, renderer_with, spec};
 use safecell::render::gpu::Preference;
-use safecell::render::{BackendChoice, Camera, Gpu, HudText, OverlayState, RenderError};
-use safecell::scenario::Scenario;
+use safecell::render::{BackendChoice, Gpu, HudText, OverlayState, RenderError};
+use safecell::scenario::{CameraPreset, CameraSpec, Scenario};
 use safecell::sim::World;
 
 /// Goldens rendered on lavapipe (Vulkan), where the d0 envelope is drawn
@@ -78,11 +78,11 @@ fn render(shot: &Shot, change: Change) -> Vec<u8> {
     let mut world = World::from_scenario(&scenario).expect("world");
     let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-    let camera = scenario.render.camera(shot.camera).expect("camera");
+    let camera = spec::camera(&scenario.render.camera(shot.camera).expect("camera"));
     let steps = (shot.time / scenario.dt).round() as u64;
     let mut overlays = OverlayState::default();
     let mut schedule = safecell::recording::FrameSchedule::new(scenario.render.fps, scenario.dt);
-    let trail = scenario.render.settings.overlays.trail_seconds;
+    let trail = scenario.render.overlays.trail_seconds;
     for _ in 0..=steps {
         world.step();
         let f = world.frame();
@@ -110,10 +110,10 @@ fn render(shot: &Shot, change: Change) -> Vec<u8> {
         state: frame.state.name(),
         avoiding: frame.state == safecell::control::TaskState::Avoid,
         d_min: frame.proximity.distance,
-        d0: world.params.d0,
+        d0: world.params().d0,
         f_rep: frame.terms.f_rep,
         ssm: Some((frame.ssm.s_p, frame.ssm.margin)),
-        cycles: world.task().pick_place_config().map(|_| frame.cycles),
+        cycles: world.model().task().pick_place_config().map(|_| frame.cycles),
         camera: shot.camera.to_string(),
     };
     let mut pixels = Vec::new();
@@ -237,8 +237,8 @@ fn a_reused_renderer_draws_a_frame_the_same_after_another() {
     let mut world = World::from_scenario(&scenario).unwrap();
     let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-    let camera = scenario.render.camera("iso").unwrap();
-    let top = scenario.render.camera("top").unwrap();
+    let camera = spec::camera(&scenario.render.camera("iso").unwrap());
+    let top = spec::camera(&scenario.render.camera("top").unwrap());
     let text = |t: f64, camera: &str, d: f64| hud_text(&scenario, t, "to_goal", d, camera);
     for _ in 0..5000 {
         world.step();
@@ -271,7 +271,7 @@ fn the_hud_painted_on_the_cpu_matches_the_gpu_s() {
         }
         let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
         let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-        let camera = scenario.render.camera(shot.camera).unwrap();
+        let camera = spec::camera(&scenario.render.camera(shot.camera).unwrap());
         let frame = world.frame();
         let text = HudText { cycles, ..hud_text(&scenario, frame.time, "avoid", d, shot.camera) };
         let overlays = OverlayState::default();
@@ -311,7 +311,7 @@ fn a_large_image_still_gets_its_hud() {
     let world = World::from_scenario(&scenario).unwrap();
     let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-    let camera = scenario.render.camera("iso").unwrap();
+    let camera = spec::camera(&scenario.render.camera("iso").unwrap());
     let frame = world.frame();
     let text = hud_text(&scenario, 0.0, "home", 1.5, "iso");
     let (mut with, mut without) = (Vec::new(), Vec::new());
@@ -367,7 +367,7 @@ fn frames_over_a_cached_background_equal_frames_drawn_from_scratch() {
         let mut cached = renderer_with(&scenario, &world, gpu()).unwrap_or_else(|e| panic!("{e}"));
         let mut scratch = renderer_with(&scenario, &world, gpu()).unwrap_or_else(|e| panic!("{e}"));
         scratch.set_background_cache(false);
-        let cameras = cameras.map(|c| Camera::preset(c).expect("preset"));
+        let cameras = cameras.map(|c| spec::camera(&CameraSpec::Preset(CameraPreset::from_name(c).expect("preset"))));
         let overlays = OverlayState::default();
         let every = (0.4 / scenario.dt).round() as u64;
         let (mut a, mut b) = (Vec::new(), Vec::new());

@@ -81,7 +81,7 @@ fn results_do_not_depend_on_threads_and_shards_merge_back_exactly() {
     let err = sweep::merge(&[shards[0].clone(), shards[1].clone(), other.clone()], &tmp.path().join("m4"))
         .unwrap_err()
         .to_string();
-    let expected = format!("is from a different sweep than {}: its --seed differs", shards[0].display());
+    let expected = format!("is from a different sweep than {}: its seed differs", shards[0].display());
     assert!(err.ends_with(&expected), "{err}");
     // A row moved to the wrong shard is caught, with its line.
     let bad = tmp.path().join("bad");
@@ -119,10 +119,10 @@ fn a_bad_combination_is_named_before_anything_runs() {
     assert!(err.starts_with("combination controller.d0=-1:\n"), "{err}");
     assert!(err.ends_with("controller.d0 = -1: must be > 0 (set by --vary)"), "{err}");
     let err = SweepPlan::new(SweepConfig { runs: 0, ..config(2, 1, Shard::ALL) }).unwrap_err().to_string();
-    assert_eq!(err, "--runs must be at least 1");
+    assert_eq!(err, "a sweep needs at least 1 run per combination");
     let twice = vec!["controller.d0=0.5,1".parse().unwrap(), "controller.d0=0.7".parse().unwrap()];
     let err = SweepPlan::new(SweepConfig { vary: twice, ..config(2, 1, Shard::ALL) }).unwrap_err().to_string();
-    assert_eq!(err, "--vary controller.d0=0.7: controller.d0 is already varied by another --vary");
+    assert_eq!(err, "controller.d0=0.7: controller.d0 is varied twice");
     let err = SweepPlan::new(SweepConfig { runs: u64::MAX / 2, ..config(2, 1, Shard::ALL) }).unwrap_err().to_string();
     assert!(err.starts_with("the sweep is too large: 2 combinations x 9223372036854775807 runs"), "{err}");
 }
@@ -215,9 +215,10 @@ fn an_interrupted_sweep_resumes_to_the_same_results() {
 
     let (ok, _, err) = run(args(&cut, "42", &[]));
     assert!(!ok, "without --resume the journal is not overwritten");
-    assert!(err.contains("holds an interrupted sweep (3 of 8 runs finished): add --resume to continue it"), "{err}");
+    assert!(err.contains("holds an interrupted sweep (3 of 8 runs finished): resume it, or remove"), "{err}");
+    assert!(err.contains("hint: add --resume to continue it"), "{err}");
     let (ok, _, err) = run(args(&cut, "7", &["--resume"]));
-    assert!(!ok && err.contains("cannot resume: the interrupted sweep there differs in --seed"), "{err}");
+    assert!(!ok && err.contains("cannot resume: the interrupted sweep there differs in seed"), "{err}");
     let (ok, _, err) = run(args(&cut, "42", &["--resume"]));
     assert!(ok, "{err}");
     assert_eq!(read(cut.join("results.csv")), csv);
@@ -251,7 +252,7 @@ fn a_folder_in_use_by_another_sweep_is_refused() {
     assert!(
         err.contains(&format!(
             "{out} is in use by another safecell sweep or merge (it holds {out}/sweep.lock locked): wait for \
-             that one to finish, or give this one another --out"
+             that one to finish, or give this one another output folder"
         )),
         "{err}"
     );

@@ -1,24 +1,20 @@
 //! `safecell sweep`, `merge` and `compare`: argument parsing, the progress
 //! bar and printing; the work is in `safecell::sweep`.
 
-use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
-use anyhow::Result;
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use safecell::scenario::schema::StrategyKind;
-use safecell::sweep::{self, Shard, SweepConfig, SweepPlan, Vary, Written};
+use safecell::control::StrategyKind;
+use safecell::sweep::{self, ExecuteOptions, Shard, SweepConfig, SweepPlan, Vary, Written};
 
-use crate::cli::{UsageError, count};
+use super::{Failure, Outcome, Progress, count, default_out};
 
 /// Arguments shared by `sweep` and `compare`.
 #[derive(Args, Debug)]
 pub struct RunsArgs {
     /// Runs per combination (each with its own co-worker behaviour).
-    #[arg(long, value_name = "N", default_value_t = 100, value_parser = crate::cli::parse_count)]
+    #[arg(long, value_name = "N", default_value_t = 100, value_parser = super::parse_count)]
     runs: u64,
     /// Seed of the co-worker behaviours: run r uses a seed derived from (SEED, r).
     #[arg(long, value_name = "SEED", default_value_t = 1)]
@@ -30,10 +26,10 @@ pub struct RunsArgs {
     #[arg(long, value_name = "I/N", value_parser = parse_shard)]
     shard: Option<Shard>,
     /// Override a scenario key for every run, e.g. --set sim.duration=60 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::cli::parse_set)]
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = super::parse_set)]
     set: Vec<String>,
     /// Resolve package://NAME/ in the robot's URDF to DIR (repeatable).
-    #[arg(long = "package-path", value_name = "NAME=DIR", value_parser = crate::cli::parse_package_path)]
+    #[arg(long = "package-path", value_name = "NAME=DIR", value_parser = super::parse_package_path)]
     package_path: Vec<(String, PathBuf)>,
     /// Print nothing but errors and the final table.
     #[arg(long, short)]
@@ -109,19 +105,14 @@ fn parse_shard(s: &str) -> std::result::Result<Shard, String> {
 }
 
 fn parse_strategy(s: &str) -> std::result::Result<StrategyKind, String> {
-    StrategyKind::ALL.into_iter().find(|k| k.name() == s.trim()).ok_or_else(|| {
+    StrategyKind::from_name(s.trim()).ok_or_else(|| {
         let names: Vec<&str> = StrategyKind::ALL.iter().map(|k| k.name()).collect();
         format!("unknown strategy \"{s}\": expected one of {}", names.join(", "))
     })
 }
 
-fn default_out(kind: &str, scenario: &Path) -> PathBuf {
-    let stem = scenario.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "run".into());
-    PathBuf::from("out").join(kind).join(stem)
-}
-
-fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> Result<SweepConfig> {
-    Ok(SweepConfig {
+fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> SweepConfig {
+    SweepConfig {
         scenario,
         overrides: a.set.clone(),
         packages: a.package_path.clone(),
@@ -130,11 +121,12 @@ fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> Result<SweepConfi
         vary,
         jobs: a.jobs.map_or(0, usize::from),
         shard: a.shard.unwrap_or(Shard::ALL),
-    })
+    }
 }
 
-/// Run a plan with a progress bar over runs; print where the files went.
-fn execute(plan: &SweepPlan, out: &Path, args: &RunsArgs) -> Result<Written> {
+/// Run a plan into `out` with a progress bar over runs; print where the
+/// files went.
+fn execute(plan: &SweepPlan, out: &std::path::Path, args: &RunsArgs, comparison: bool) -> Result<Written, Failure> {
     let quiet = args.quiet;
     let meta = plan.meta();
     let episodes = meta.episodes;
@@ -163,123 +155,87 @@ fn execute(plan: &SweepPlan, out: &Path, args: &RunsArgs) -> Result<Written> {
             eprintln!("note: the co-worker's motion is not random{which}: the {} runs{each} are identical", meta.runs);
         }
     }
-    let bar = ProgressBar::with_draw_target(Some(episodes), ProgressDrawTarget::hidden());
-    if !quiet && std::io::stderr().is_terminal() {
-        bar.set_draw_target(ProgressDrawTarget::stderr());
-    }
-    bar.set_style(
-        ProgressStyle::with_template("[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+    let mut progress = Progress::new(episodes, !quiet, "[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}");
+    progress.show_now();
+    let bar = progress.bar().clone();
+    let options = ExecuteOptions { resume: args.resume, comparison };
+    let done = plan.execute(
+        out,
+        options,
+        &mut |resumed| {
+            if resumed > 0 && !quiet {
+                progress.note(&format!("resuming: {resumed} of {episodes} runs were finished before"));
+            }
+            bar.set_position(resumed);
+            bar.reset_eta();
+        },
+        &|| bar.inc(1),
     );
-    // Every finished run goes to the journal first: an interrupted sweep
-    // resumes from there (--resume).
-    let (journal, done) = sweep::journal::Journal::open(out, meta, args.resume)?;
-    let resumed = done.len() as u64;
-    if resumed > 0 && !quiet {
-        eprintln!("resuming: {resumed} of {episodes} runs were finished before");
-    }
-    bar.set_position(resumed);
-    bar.reset_eta();
-    let start = Instant::now();
-    let rows = plan.run_remaining(done, &|r| {
-        journal.append(r)?;
-        bar.inc(1);
-        Ok(())
-    })?;
-    bar.finish_and_clear();
-    let secs = start.elapsed().as_secs_f64();
-    let written = plan.write(out, &rows)?;
-    journal.finish()?;
-    // An earlier comparison's table no longer goes with these results
-    // (`compare` writes its own afresh).
-    remove_compare(out)?;
-    let ran = episodes - resumed;
+    progress.finish();
+    let done = done?;
     if !quiet {
-        let timing = if ran == 0 {
+        let timing = if done.ran == 0 {
             "nothing left to run".to_string()
         } else {
-            format!("{ran} runs in {secs:.1} s ({:.2} runs/s)", ran as f64 / secs.max(1e-9))
+            format!(
+                "{} runs in {:.1} s ({:.2} runs/s)",
+                done.ran,
+                done.seconds,
+                done.ran as f64 / done.seconds.max(1e-9)
+            )
         };
-        eprintln!(
-            "{timing}; wrote {}, {} and {} plots",
-            written.results.display(),
-            written.summary.display(),
-            written.plots.len() / 2
-        );
+        let w = &done.written;
+        eprintln!("{timing}; wrote {}, {} and {} plots", w.results.display(), w.summary.display(), w.plots.len() / 2);
     }
-    Ok(written)
+    Ok(done.written)
 }
 
 /// `safecell sweep`.
-pub fn cmd_sweep(args: SweepArgs) -> Result<ExitCode> {
-    let out = args.out.clone().unwrap_or_else(|| default_out("sweep", &args.scenario));
-    let plan = SweepPlan::new(config(args.scenario, args.vary, &args.runs)?)?;
-    let written = execute(&plan, &out, &args.runs)?;
+pub fn cmd_sweep(args: SweepArgs) -> Outcome {
+    for (i, v) in args.vary.iter().enumerate() {
+        if args.vary[..i].iter().any(|w| w.key == v.key) {
+            return Err(Failure::usage(format!("--vary {v}: {} is already varied by another --vary", v.key)));
+        }
+    }
+    let out = args.out.clone().unwrap_or_else(|| default_out(Some("sweep"), &args.scenario));
+    let plan = SweepPlan::new(config(args.scenario, args.vary, &args.runs))?;
+    let written = execute(&plan, &out, &args.runs, false)?;
     println!("{}", sweep::table_markdown(&written.summary_data));
     Ok(ExitCode::SUCCESS)
 }
 
 /// `safecell compare`.
-pub fn cmd_compare(args: CompareArgs) -> Result<ExitCode> {
-    let out = args.out.clone().unwrap_or_else(|| default_out("compare", &args.scenario));
+pub fn cmd_compare(args: CompareArgs) -> Outcome {
+    let out = args.out.clone().unwrap_or_else(|| default_out(Some("compare"), &args.scenario));
     let mut names: Vec<&str> = Vec::new();
     for s in &args.strategies {
         if names.contains(&s.name()) {
-            return Err(UsageError(format!("--strategies: \"{}\" is listed twice", s.name())).into());
+            return Err(Failure::usage(format!("--strategies: \"{}\" is listed twice", s.name())));
         }
         names.push(s.name());
     }
     let vary = Vary { key: "controller.strategy".into(), values: names.iter().map(|s| s.to_string()).collect() };
     if args.runs.set.iter().any(|s| s.trim_start().starts_with("controller.strategy")) {
-        return Err(
-            UsageError("--set controller.strategy: compare sets the strategy itself; use --strategies".into()).into()
-        );
+        return Err(Failure::usage("--set controller.strategy: compare sets the strategy itself; use --strategies"));
     }
-    let plan = SweepPlan::new(config(args.scenario, vec![vary], &args.runs)?)?;
-    let written = execute(&plan, &out, &args.runs)?;
+    let plan = SweepPlan::new(config(args.scenario, vec![vary], &args.runs))?;
+    let written = execute(&plan, &out, &args.runs, true)?;
     println!("{}", sweep::table_markdown(&written.summary_data));
-    // A shard's rows are not the comparison: `merge` writes it once all
-    // shards are in.
-    match args.runs.shard.filter(|s| *s != Shard::ALL) {
-        None => {
-            let md = write_compare(&out, &written.summary_data)?;
-            if !args.runs.quiet {
-                eprintln!("wrote {}", md.display());
-            }
-        }
-        Some(s) if !args.runs.quiet => eprintln!(
+    match (&written.compare, args.runs.shard.filter(|s| *s != Shard::ALL)) {
+        (Some(md), _) if !args.runs.quiet => eprintln!("wrote {}", md.display()),
+        // A shard's rows are not the comparison: `merge` writes it once
+        // all shards are in.
+        (None, Some(s)) if !args.runs.quiet => eprintln!(
             "shard {}/{}: no compare.md here; `safecell merge` writes it once all {} shards are in",
             s.index, s.count, s.count
         ),
-        Some(_) => {}
+        _ => {}
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// Whether a sweep is a comparison of strategies: it varies
-/// `controller.strategy` alone (what `compare` runs).
-fn is_comparison(summary: &sweep::SweepSummary) -> bool {
-    matches!(summary.vary.as_slice(), [v] if v.key == "controller.strategy")
-}
-
-/// Write `DIR/compare.md`: the table of a comparison of strategies and its
-/// two figures.
-fn write_compare(out: &std::path::Path, summary: &sweep::SweepSummary) -> Result<std::path::PathBuf> {
-    let doc = format!(
-        "# {}: strategies compared\n\nThe same {} co-worker behaviours (seed {}) for every strategy.\n\n{}\n\
-         ![safety against productivity](plots/safety_vs_productivity.png)\n\n\
-         ![minimum distances](plots/min_distance_hist.png)\n",
-        summary.scenario,
-        summary.runs,
-        summary.seed,
-        sweep::table_markdown(summary)
-    );
-    Ok(safecell::output::atomic::write_atomic(&out.join("compare.md"), doc.as_bytes())?)
-}
-
 /// `safecell merge`.
-pub fn cmd_merge(args: MergeArgs) -> Result<ExitCode> {
+pub fn cmd_merge(args: MergeArgs) -> Outcome {
     let written = sweep::merge(&args.dirs, &args.out)?;
     eprintln!(
         "merged {} ({}) into {}",
@@ -288,21 +244,8 @@ pub fn cmd_merge(args: MergeArgs) -> Result<ExitCode> {
         args.out.display()
     );
     println!("{}", sweep::table_markdown(&written.summary_data));
-    // The shards of a `compare` make a comparison again.
-    if is_comparison(&written.summary_data) {
-        let md = write_compare(&args.out, &written.summary_data)?;
+    if let Some(md) = &written.compare {
         eprintln!("wrote {}", md.display());
-    } else {
-        remove_compare(&args.out)?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// Remove a `compare.md` an earlier comparison left in `out`.
-fn remove_compare(out: &Path) -> Result<()> {
-    let md = out.join("compare.md");
-    match std::fs::remove_file(&md) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(anyhow::anyhow!("{}: {e}", md.display())),
-        _ => Ok(()),
-    }
 }

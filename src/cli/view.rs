@@ -1,17 +1,12 @@
 //! `safecell view`: the interactive window (cargo feature `viewer`).
 
 use std::path::PathBuf;
+#[cfg(feature = "viewer")]
 use std::process::ExitCode;
 
-use anyhow::Result;
 use clap::Args;
-use safecell::render::BackendChoice;
-#[cfg(feature = "viewer")]
-use safecell::render::RenderError;
 
-use crate::Overrides;
-#[cfg(feature = "viewer")]
-use crate::load_or_report;
+use super::{Outcome, Overrides};
 
 #[derive(Args, Debug)]
 pub struct ViewArgs {
@@ -31,7 +26,7 @@ pub struct ViewArgs {
     size: (u32, u32),
     /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
     #[arg(long, value_enum)]
-    backend: Option<BackendChoice>,
+    backend: Option<super::BackendArg>,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -46,45 +41,36 @@ fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// `safecell view`.
 #[cfg(feature = "viewer")]
-pub fn cmd_view(args: ViewArgs) -> Result<ExitCode> {
-    use safecell::viewer::{self, ViewOptions, ViewerError};
-    let Some(scenario) = load_or_report(&args.scenario, &args.overrides, "error: ") else {
-        return Ok(ExitCode::from(1));
-    };
+pub fn cmd_view(args: ViewArgs) -> Outcome {
+    use safecell::viewer::{self, ViewOptions};
+    let scenario = super::load(&args.scenario, &args.overrides, "error: ")?;
     let options = ViewOptions {
-        backend: args.backend.unwrap_or(scenario.render.backend),
+        backend: safecell::recording::spec::backend(args.backend.map(Into::into), scenario.render.backend),
         exit_after_frames: args.exit_after_frames,
         screenshot: args.screenshot,
         out_dir: args.out,
         size: args.size,
     };
-    match viewer::run(scenario, options) {
-        Ok(outcome) => {
-            eprintln!("renderer: {}", outcome.adapter);
-            for p in &outcome.screenshots {
-                println!("wrote {}", p.display());
-            }
-            eprintln!("{} frames, t = {:.2} s", outcome.frames, outcome.time);
-            Ok(ExitCode::SUCCESS)
-        }
-        Err(e @ ViewerError::NoDisplay { .. }) => {
-            eprintln!("error: {e}");
-            Ok(ExitCode::from(2))
-        }
-        Err(ViewerError::Render(e @ RenderError::NoAdapter { .. })) => {
-            eprintln!("error: {e}");
-            Ok(ExitCode::from(2))
-        }
-        Err(e) => Err(e.into()),
+    let outcome = viewer::run(scenario, options)?;
+    eprintln!("renderer: {}", outcome.adapter);
+    for p in &outcome.screenshots {
+        println!("wrote {}", p.display());
     }
+    eprintln!("{} frames, t = {:.2} s", outcome.frames, outcome.time);
+    Ok(ExitCode::SUCCESS)
 }
 
+/// `safecell view` in a build without the viewer.
 #[cfg(not(feature = "viewer"))]
-pub fn cmd_view(_args: ViewArgs) -> Result<ExitCode> {
-    eprintln!(
-        "error: this safecell was built without the viewer (cargo feature `viewer`); rebuild with \
-         `cargo build --release` (the feature is on by default), or use `safecell run` for frames and video"
-    );
-    Ok(ExitCode::from(2))
+pub fn cmd_view(_args: ViewArgs) -> Outcome {
+    Err(super::Failure::Error {
+        kind: safecell::error::ErrorKind::Environment,
+        remedy: None,
+        error: anyhow::anyhow!(
+            "this safecell was built without the viewer (cargo feature `viewer`); rebuild with \
+             `cargo build --release` (the feature is on by default), or use `safecell run` for frames and video"
+        ),
+    })
 }

@@ -29,7 +29,7 @@
 use crate::control::dls;
 use crate::geometry::Proximity;
 use crate::math::{DQuat, DVec3, rotation_error};
-use crate::robot::{KinematicState, LinkId, RobotModel, frame_jacobian, point_jacobian};
+use crate::robot::{KinematicState, LinkId, RobotModel, point_jacobian};
 
 /// Gains of the potential field.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,6 +100,12 @@ pub struct FieldInput<'a> {
     pub kinematics: &'a KinematicState,
     /// The tool.
     pub tool: Tool,
+    /// Linear columns of the tool's Jacobian at the TCP (world, m/rad or
+    /// m/m), one per actuated joint.
+    pub tool_linear: &'a [DVec3],
+    /// Angular columns of the tool's Jacobian (world, rad/rad; zero for a
+    /// prismatic joint).
+    pub tool_angular: &'a [DVec3],
     /// The goal.
     pub goal: Goal,
     /// The robot–co-worker pairs the repulsion acts on, each at the
@@ -128,56 +134,45 @@ pub struct FieldTerms {
     pub saturated: bool,
 }
 
-/// Controller state (the integral) and scratch buffers.
+/// The potential field's scratch buffers (no state: the integral ∫e dt,
+/// which is state, is passed to [`PotentialField::command`]).
 #[derive(Debug, Clone)]
 pub struct PotentialField {
-    integral: DVec3,
-    tool_linear: Vec<DVec3>,
-    tool_angular: Vec<DVec3>,
     point_linear: Vec<DVec3>,
     qd_rep: Vec<f64>,
 }
 
 impl PotentialField {
-    /// A controller for a robot with `dof` actuated joints.
+    /// Scratch for a robot with `dof` actuated joints.
     pub fn new(dof: usize) -> Self {
-        Self {
-            integral: DVec3::ZERO,
-            tool_linear: vec![DVec3::ZERO; dof],
-            tool_angular: vec![DVec3::ZERO; dof],
-            point_linear: vec![DVec3::ZERO; dof],
-            qd_rep: vec![0.0; dof],
-        }
+        Self { point_linear: vec![DVec3::ZERO; dof], qd_rep: vec![0.0; dof] }
     }
 
-    /// ∫e dt (m·s).
-    pub fn integral(&self) -> DVec3 {
-        self.integral
-    }
-
-    /// The linear columns of the tool Jacobian from the last evaluation.
-    pub fn tool_jacobian_linear(&self) -> &[DVec3] {
-        &self.tool_linear
-    }
-
-    /// Evaluate eq. 1–8 and write q̇ = q̇_att + q̇_rep into `qd`.
-    pub fn command(&mut self, params: &FieldParams, input: &FieldInput<'_>, qd: &mut [f64]) -> FieldTerms {
-        let FieldInput { model, kinematics, tool, goal, repulsors, attraction_scale, dt } = *input;
+    /// Evaluate eq. 1–8 and write q̇ = q̇_att + q̇_rep into `qd`; `integral`
+    /// is ∫e dt (m·s), updated unless the anti-windup holds it.
+    pub fn command(
+        &mut self,
+        params: &FieldParams,
+        integral: &mut DVec3,
+        input: &FieldInput<'_>,
+        qd: &mut [f64],
+    ) -> FieldTerms {
+        let FieldInput { model, kinematics, tool, tool_linear, tool_angular, goal, repulsors, attraction_scale, dt } =
+            *input;
         // Attraction (eq. 1–3).
         let error = tool.position - goal.position;
-        let mut v_att = goal.velocity - params.kp * error - params.ki * self.integral;
+        let mut v_att = goal.velocity - params.kp * error - params.ki * *integral;
         let speed = v_att.length();
         let saturated = speed > params.max_tcp_speed;
         if saturated {
             v_att *= params.max_tcp_speed / speed;
         }
-        frame_jacobian(model, kinematics, tool.link, tool.position, &mut self.tool_linear, &mut self.tool_angular);
         let w_att = if params.kp_rot > 0.0 {
             let w = rotation_error(goal.orientation, tool.rotation) * params.kp_rot;
-            dls::solve6(&self.tool_linear, &self.tool_angular, params.lambda, v_att, w, qd);
+            dls::solve6(tool_linear, tool_angular, params.lambda, v_att, w, qd);
             w
         } else {
-            dls::solve3(&self.tool_linear, params.lambda, v_att, qd);
+            dls::solve3(tool_linear, params.lambda, v_att, qd);
             DVec3::ZERO
         };
         let scaled = attraction_scale < 1.0;
@@ -204,7 +199,7 @@ impl PotentialField {
         }
         if f_rep == 0.0 && !saturated && !scaled {
             let limit = DVec3::splat(params.integral_limit);
-            self.integral = (self.integral + error * dt).clamp(-limit, limit);
+            *integral = (*integral + error * dt).clamp(-limit, limit);
         }
         FieldTerms { error, v_att, w_att, f_rep, v_rep, saturated }
     }
@@ -245,7 +240,7 @@ mod tests {
     fn repulsors_add_and_the_attraction_scales() {
         use crate::geometry::Proximity;
         use crate::human::BodyPart;
-        use crate::robot::{KinematicState, RobotSource, forward_kinematics};
+        use crate::robot::{KinematicState, RobotSource, forward_kinematics, frame_jacobian};
         let model = crate::robot::load(
             &RobotSource { model: "builtin:fanuc_m710ic50".into(), ..Default::default() },
             std::path::Path::new(""),
@@ -275,18 +270,23 @@ mod tests {
             element: 0,
         };
         let (a, b) = (near(3, 0.4, DVec3::new(1.0, 0.2, 0.0)), near(5, 0.6, DVec3::new(0.3, -1.0, 0.2)));
+        let (mut lin, mut ang) = (vec![DVec3::ZERO; 6], vec![DVec3::ZERO; 6]);
+        frame_jacobian(&model, &kin, tip, tool.position, &mut lin, &mut ang);
         let command = |repulsors: &[Proximity], scale: f64| {
             let input = FieldInput {
                 model: &model,
                 kinematics: &kin,
                 tool,
+                tool_linear: &lin,
+                tool_angular: &ang,
                 goal,
                 repulsors,
                 attraction_scale: scale,
                 dt: 0.001,
             };
             let mut qd = [0.0; 6];
-            let terms = PotentialField::new(6).command(&params(), &input, &mut qd);
+            let mut integral = DVec3::ZERO;
+            let terms = PotentialField::new(6).command(&params(), &mut integral, &input, &mut qd);
             (qd, terms)
         };
         let (none, _) = command(&[], 1.0);

@@ -18,9 +18,70 @@
 //!
 //! Units: m, s.
 
+use serde::{Deserialize, Serialize};
+
 use crate::geometry::Proximity;
 use crate::math::DVec3;
-use crate::scenario::schema::StrategyKind;
+
+/// `controller.strategy`: how the controller avoids the co-worker.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StrategyKind {
+    /// The paper's single closest-point repulsion (eq. 1–8).
+    #[default]
+    Paper,
+    /// Repulsion at the closest point of every link, summed.
+    MultiPoint,
+    /// The paper's law with the task's speed scaled by the SSM margin and
+    /// a protective stop below it.
+    SsmScaling,
+    /// The paper's law on a distance shortened by the co-worker's approach.
+    Predictive,
+}
+
+impl StrategyKind {
+    /// Every strategy, in documentation order.
+    pub const ALL: [StrategyKind; 4] =
+        [StrategyKind::Paper, StrategyKind::MultiPoint, StrategyKind::SsmScaling, StrategyKind::Predictive];
+
+    /// The name used in scenarios and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            StrategyKind::Paper => "paper",
+            StrategyKind::MultiPoint => "multi_point",
+            StrategyKind::SsmScaling => "ssm_scaling",
+            StrategyKind::Predictive => "predictive",
+        }
+    }
+
+    /// The kind of that [`StrategyKind::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// The parameters of every strategy (each scenario has them all, so the
+/// strategy can change between steps): what turns a [`StrategyKind`] into
+/// a [`Strategy`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrategyParams {
+    /// `ssm_scaling`'s band and resume margin.
+    pub ssm_scaling: SsmScaling,
+    /// `predictive`'s τ (s).
+    pub predict_time: f64,
+}
+
+impl StrategyParams {
+    /// The strategy of `kind` with these parameters.
+    pub fn strategy(&self, kind: StrategyKind) -> Strategy {
+        match kind {
+            StrategyKind::Paper => Strategy::Paper,
+            StrategyKind::MultiPoint => Strategy::MultiPoint,
+            StrategyKind::SsmScaling => Strategy::SsmScaling(self.ssm_scaling),
+            StrategyKind::Predictive => Strategy::Predictive { predict_time: self.predict_time },
+        }
+    }
+}
 
 /// A strategy with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -35,3 +35,9 @@ pub enum GeometryError {
         message: String,
     },
 }
+
+impl crate::error::Kind for GeometryError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Input
+    }
+}

@@ -8,8 +8,9 @@ pub mod motion;
 pub use body::{BODY_PARTS, Body, BodyPart, Mannequin};
 pub use motion::{Gait, MotionSample, MotionSpec, RandomWalk, Trajectory, Waypoint};
 
-/// A co-worker: its body dimensions and its compiled motion, possibly
-/// redirected at run time (a detour, e.g. dragged in the viewer).
+/// A co-worker: its body dimensions and its compiled motion. What changes
+/// at run time — a detour, e.g. dragged in the viewer — is a [`Detour`],
+/// kept by the caller and passed in.
 #[derive(Debug, Clone)]
 pub struct Human {
     /// Body dimensions.
@@ -17,12 +18,12 @@ pub struct Human {
     /// Where it walks.
     pub trajectory: Trajectory,
     gait: Gait,
-    detour: Option<Detour>,
 }
 
-/// A walk that replaces the scenario motion from `start` on.
-#[derive(Debug, Clone)]
-struct Detour {
+/// A walk that replaces the scenario motion from its start on (the
+/// co-worker's only run-time state).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detour {
     /// Simulated time the detour begins (s).
     start: f64,
     /// The detour, in time since `start`.
@@ -48,13 +49,18 @@ impl Detour {
 impl Human {
     /// A co-worker of `height` metres following `trajectory` with `gait`.
     pub fn new(height: f64, trajectory: Trajectory, gait: Gait) -> Self {
-        Self { mannequin: Mannequin::new(height), trajectory, gait, detour: None }
+        Self { mannequin: Mannequin::new(height), trajectory, gait }
+    }
+
+    /// The walking limits.
+    pub fn gait(&self) -> Gait {
+        self.gait
     }
 
     /// The motion at time `t` (s): a pure function of `t` and of the
-    /// detours given so far.
-    pub fn sample(&self, t: f64) -> MotionSample {
-        let Some(d) = self.detour.as_ref().filter(|d| t >= d.start) else { return self.trajectory.sample(t) };
+    /// detour in force.
+    pub fn sample(&self, detour: Option<&Detour>, t: f64) -> MotionSample {
+        let Some(d) = detour.filter(|d| t >= d.start) else { return self.trajectory.sample(t) };
         let local = t - d.start;
         let end = d.path.end_time();
         match d.resume_at {
@@ -76,8 +82,8 @@ impl Human {
     /// Where on the scenario's own timeline the co-worker is (or left it)
     /// at time `t`: the timeline stands still while a detour lasts, and runs
     /// on once the co-worker is back on its path.
-    fn timeline_at(&self, t: f64) -> f64 {
-        match &self.detour {
+    fn timeline_at(detour: Option<&Detour>, t: f64) -> f64 {
+        match detour {
             Some(d) if t >= d.start => {
                 let end = d.start + d.path.end_time();
                 match d.resume_at {
@@ -93,24 +99,33 @@ impl Human {
         }
     }
 
-    /// Pose the body at time `t` (s). Returns the motion sample used.
-    pub fn pose_at(&self, t: f64, body: &mut Body) -> MotionSample {
-        let sample = self.sample(t);
+    /// Pose the body at time `t` (s) under `detour`. Returns the motion
+    /// sample used.
+    pub fn pose_at(&self, detour: Option<&Detour>, t: f64, body: &mut Body) -> MotionSample {
+        let sample = self.sample(detour, t);
         gait::pose_body(&self.mannequin, &sample, body);
         sample
     }
 
-    /// From time `t`, walk to `target` at `speed`; then stand there, or
-    /// (`resume`) walk back to where the scenario motion was left and
-    /// continue it.
-    pub fn redirect(&mut self, t: f64, target: crate::math::DVec2, speed: f64, resume: bool) {
-        let now = self.sample(t);
-        let resume_time = self.timeline_at(t);
+    /// The detour that, from time `t` on (with `current` in force until
+    /// then), walks to `target` at `speed`; then stands there, or
+    /// (`resume`) walks back to where the scenario motion was left and
+    /// continues it.
+    pub fn redirect(
+        &self,
+        current: Option<&Detour>,
+        t: f64,
+        target: crate::math::DVec2,
+        speed: f64,
+        resume: bool,
+    ) -> Detour {
+        let now = self.sample(current, t);
+        let resume_time = Self::timeline_at(current, t);
         let rejoin = self.trajectory.sample(resume_time);
         let back = resume.then_some((rejoin.position, rejoin.heading));
         let path = Trajectory::detour(&now, target, speed, back, self.gait);
         let ramp = if resume && self.gait.accel > 0.0 { rejoin.speed / self.gait.accel } else { 0.0 };
-        self.detour = Some(Detour { start: t, path, resume_at: resume.then_some(resume_time), ramp });
+        Detour { start: t, path, resume_at: resume.then_some(resume_time), ramp }
     }
 }
 
@@ -127,16 +142,31 @@ mod tests {
         Human::new(1.75, Trajectory::compile(&spec, GAIT, 400.0), GAIT)
     }
 
+    /// A co-worker with its detour, as the simulation keeps them.
+    struct Walker {
+        human: Human,
+        detour: Option<Detour>,
+    }
+
+    impl Walker {
+        fn sample(&self, t: f64) -> MotionSample {
+            self.human.sample(self.detour.as_ref(), t)
+        }
+        fn redirect(&mut self, t: f64, target: DVec2, speed: f64, resume: bool) {
+            self.detour = Some(self.human.redirect(self.detour.as_ref(), t, target, speed, resume));
+        }
+    }
+
     #[test]
     fn continuing_after_a_drag_resumes_the_path_where_it_was_left() {
-        let mut h = walker();
-        let left_at = h.trajectory.sample(4.0).position;
+        let mut h = Walker { human: walker(), detour: None };
+        let left_at = h.human.trajectory.sample(4.0).position;
         h.redirect(4.0, DVec2::new(2.0, 2.0), 0.5, true);
         let end1 = 4.0 + h.detour.as_ref().unwrap().path.end_time();
         // Back where it left the path, facing along it, and the path's
         // timeline went on from 4 s.
         assert!((h.sample(end1).position - left_at).length() < 1e-9);
-        let heading = h.trajectory.sample(4.0).heading;
+        let heading = h.human.trajectory.sample(4.0).heading;
         assert!(crate::math::wrap_angle(h.sample(end1).heading - heading).abs() < 1e-9);
         // No heading jump where the path is rejoined (turns take time).
         let steps: Vec<f64> = (0..2000).map(|k| h.sample(end1 - 1.0 + k as f64 * 1e-3).heading).collect();
@@ -149,7 +179,7 @@ mod tests {
         let ramp1 = h.detour.as_ref().unwrap().ramp;
         assert!(ramp1 > 0.1, "it left the path walking: {ramp1}");
         let later = end1 + 3.0;
-        assert!((h.sample(later).position - h.trajectory.sample(7.0 - ramp1 / 2.0).position).length() < 1e-9);
+        assert!((h.sample(later).position - h.human.trajectory.sample(7.0 - ramp1 / 2.0).position).length() < 1e-9);
         assert!(h.sample(later).speed > 0.1, "walking its path again");
 
         // A second drag from the path: it comes back to where *that* drag
@@ -160,13 +190,13 @@ mod tests {
         assert!((h.sample(end2).position - on_path).length() < 1e-9, "rewound to the first drag");
         let d2 = h.detour.as_ref().unwrap();
         let at = 7.0 - ramp1 / 2.0 + d2.warp(1.0).0;
-        assert!((h.sample(end2 + 1.0).position - h.trajectory.sample(at).position).length() < 1e-9);
+        assert!((h.sample(end2 + 1.0).position - h.human.trajectory.sample(at).position).length() < 1e-9);
     }
 
     #[test]
     fn after_a_stay_drag_continuing_returns_to_where_the_path_was_left() {
-        let mut h = walker();
-        let left_at = h.trajectory.sample(5.0).position;
+        let mut h = Walker { human: walker(), detour: None };
+        let left_at = h.human.trajectory.sample(5.0).position;
         h.redirect(5.0, DVec2::new(2.0, 2.0), 0.5, false);
         // Standing at the target long after.
         assert!((h.sample(60.0).position - DVec2::new(2.0, 2.0)).length() < 1e-9);

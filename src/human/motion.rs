@@ -112,6 +112,34 @@ pub enum MotionSpec {
     Random(RandomWalk),
 }
 
+impl MotionSpec {
+    /// The motion's name in scenarios (`human.motion`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            MotionSpec::Stand { .. } => "stand",
+            MotionSpec::Oscillate { .. } => "oscillate",
+            MotionSpec::Approach { .. } => "approach",
+            MotionSpec::Waypoints { .. } => "waypoints",
+            MotionSpec::Random(_) => "random",
+        }
+    }
+
+    /// The one cruise speed the motion walks at (m/s), when it has one: the
+    /// speed of an oscillation or approach, the common speed of waypoints
+    /// that all share it; `None` for standing, a random walk, or waypoints
+    /// at several speeds.
+    pub fn cruise_speed(&self) -> Option<f64> {
+        match self {
+            MotionSpec::Oscillate { speed, .. } | MotionSpec::Approach { speed, .. } => Some(*speed),
+            MotionSpec::Waypoints { points, .. } => {
+                let first = points.first()?.speed;
+                points.iter().all(|p| p.speed == first).then_some(first)
+            }
+            MotionSpec::Stand { .. } | MotionSpec::Random(_) => None,
+        }
+    }
+}
+
 /// Limits of the walker shared by all motions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gait {

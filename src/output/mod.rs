@@ -55,6 +55,12 @@ pub enum OutputError {
     },
 }
 
+impl crate::error::Kind for OutputError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Output
+    }
+}
+
 /// Create `dir` and the folders above it; a file in the way is named as
 /// such rather than reported as `File exists`.
 pub fn create_dir(dir: &Path) -> Result<(), OutputError> {

@@ -65,6 +65,17 @@ pub enum PlotError {
     Output(#[from] OutputError),
 }
 
+impl crate::error::Kind for PlotError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        use crate::error::ErrorKind;
+        match self {
+            PlotError::Read { .. } | PlotError::Trace { .. } => ErrorKind::Input,
+            PlotError::Draw { .. } => ErrorKind::Output,
+            PlotError::Output(e) => e.kind(),
+        }
+    }
+}
+
 /// What the figures need besides the trace.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PlotContext {

@@ -7,6 +7,7 @@
 //! the same trace.
 
 mod lanes;
+pub mod spec;
 
 use std::path::{Path, PathBuf};
 
@@ -37,6 +38,24 @@ pub enum RecordingError {
         /// Key, value and reason.
         reason: String,
     },
+}
+
+impl crate::error::Kind for RecordingError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            RecordingError::Render(e) => e.kind(),
+            RecordingError::Output(e) => e.kind(),
+            RecordingError::Rate { .. } => crate::error::ErrorKind::Input,
+        }
+    }
+
+    fn remedy(&self) -> Option<crate::error::Remedy> {
+        match self {
+            RecordingError::Render(e) => e.remedy(),
+            RecordingError::Rate { .. } => Some(crate::error::Remedy::RunWithoutRendering),
+            RecordingError::Output(_) => None,
+        }
+    }
 }
 
 /// Which simulation steps become frames: frame `n` is step
@@ -149,8 +168,8 @@ pub fn renderer_for(
 
 /// Build the renderer for a world on an already opened GPU.
 pub fn renderer_with(scenario: &Scenario, world: &World, gpu: Gpu) -> Result<Renderer, RenderError> {
-    let (scene, meshes) = SceneStatic::for_world(world, &scenario.tables);
-    Renderer::new(gpu, scene, &meshes, scenario.render.settings.clone())
+    let (scene, meshes) = SceneStatic::for_cell(world.model(), world.params().d0, &spec::tables(&scenario.tables));
+    Renderer::new(gpu, scene, &meshes, spec::settings(&scenario.render))
 }
 
 fn hud_text(title: &str, camera: &str, frame: &Frame<'_>, d0: f64, pick_and_place: bool) -> HudText {
@@ -207,7 +226,7 @@ impl Recording {
             }
             ok
         };
-        let (w, h) = (spec.settings.width, spec.settings.height);
+        let (w, h) = (spec.width, spec.height);
         if video && (w % 2 == 1 || h % 2 == 1) {
             notes.push(format!(
                 "video: {w}x{h} is cropped to {}x{} (H.264 in yuv420p needs even sizes); the PNG frames are not",
@@ -228,11 +247,11 @@ impl Recording {
             };
             let video = if video {
                 let path = out_dir.join(format!("{name}.mp4"));
-                Some(VideoWriter::start(&path, spec.settings.width, spec.settings.height, spec.fps)?)
+                Some(VideoWriter::start(&path, spec.width, spec.height, spec.fps)?)
             } else {
                 None
             };
-            outputs.push(CameraOutput { name: name.clone(), camera: *camera, frames_dir, video });
+            outputs.push(CameraOutput { name: name.clone(), camera: self::spec::camera(camera), frames_dir, video });
         }
         let pngs = frames.then(|| PngPool::new(2, 4));
         Ok((
@@ -247,9 +266,9 @@ impl Recording {
                 frames: 0,
                 written: 0,
                 title: scenario.name.clone(),
-                d0: world.params.d0,
-                trail_seconds: spec.settings.overlays.trail_seconds,
-                pick_and_place: world.task().pick_place_config().is_some(),
+                d0: world.params().d0,
+                trail_seconds: spec.overlays.trail_seconds,
+                pick_and_place: world.model().task().pick_place_config().is_some(),
             },
             notes,
         ))
@@ -346,9 +365,8 @@ pub fn render_frame(
     out: &Path,
     gpu: impl FnOnce() -> Result<Gpu, RenderError>,
 ) -> Result<String, RenderFrameError> {
-    let camera = scenario.render.camera(camera_name).ok_or_else(|| RenderFrameError::UnknownCamera {
-        name: camera_name.to_string(),
-        known: scenario.render.camera_names(),
+    let camera = scenario.render.camera(camera_name).map(|c| spec::camera(&c)).ok_or_else(|| {
+        RenderFrameError::UnknownCamera { name: camera_name.to_string(), known: scenario.render.camera_names() }
     })?;
     let last = (scenario.steps - 1) as f64 * scenario.dt;
     let rounded = (t / scenario.dt).round();
@@ -363,7 +381,7 @@ pub fn render_frame(
     let mut renderer = renderer_with(scenario, &world, gpu()?)?;
     let mut schedule = FrameSchedule::new(scenario.render.fps, scenario.dt);
     let mut overlays = OverlayState::default();
-    let trail = scenario.render.settings.overlays.trail_seconds;
+    let trail = scenario.render.overlays.trail_seconds;
     for _ in 0..=target_step {
         world.step();
         let f = world.frame();
@@ -373,8 +391,8 @@ pub fn render_frame(
     }
     let frame = world.frame();
     overlays.push(frame.time, frame.tcp, trail);
-    let text =
-        hud_text(&scenario.name, camera_name, &frame, world.params.d0, world.task().pick_place_config().is_some());
+    let pick_and_place = world.model().task().pick_place_config().is_some();
+    let text = hud_text(&scenario.name, camera_name, &frame, world.params().d0, pick_and_place);
     let mut pixels = Vec::new();
     renderer.render(&frame, &overlays, &camera, Some(&text), &mut pixels)?;
     let (w, h) = (renderer.settings().width, renderer.settings().height);
@@ -390,7 +408,7 @@ pub fn render_frame(
 #[non_exhaustive]
 pub enum RenderFrameError {
     /// The camera name is not a preset or a scenario camera.
-    #[error("--camera: unknown camera \"{name}\" (known: {known})")]
+    #[error("unknown camera \"{name}\" (known: {known})")]
     UnknownCamera {
         /// Requested.
         name: String,
@@ -398,7 +416,7 @@ pub enum RenderFrameError {
         known: String,
     },
     /// The time lies outside the run.
-    #[error("--time {time}: must be within the run, 0 <= t <= {last} s (the last control step)")]
+    #[error("time {time} s: must be within the run, 0 <= t <= {last} s (the last control step)")]
     TimeOutOfRange {
         /// Requested time (s).
         time: f64,
@@ -425,14 +443,26 @@ pub enum RenderFrameError {
     },
 }
 
+impl crate::error::Kind for RenderFrameError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        use crate::error::ErrorKind;
+        match self {
+            RenderFrameError::UnknownCamera { .. } | RenderFrameError::TimeOutOfRange { .. } => ErrorKind::Usage,
+            RenderFrameError::Sim(e) => e.kind(),
+            RenderFrameError::Render(e) => e.kind(),
+            RenderFrameError::Output(e) => e.kind(),
+            RenderFrameError::Rate { .. } => ErrorKind::Input,
+        }
+    }
+}
+
 /// Remove what earlier recordings left in `out_dir`, so that its frames
 /// and videos all come from this run: the numbered frames of every camera
 /// folder under `frames/` (emptied folders go too), and the `CAMERA.mp4` of
 /// every camera named there, in the scenario or as a preset. Anything else
 /// (files of other names, folders with other files) is left alone.
 fn clear_earlier_renders(out_dir: &Path, spec: &crate::scenario::RenderSpec) -> Result<(), OutputError> {
-    let mut names: Vec<String> = render::camera::PRESETS.iter().map(|s| s.to_string()).collect();
-    names.extend(spec.cameras.iter().chain(&spec.custom).map(|(n, _)| n.clone()));
+    let mut names = spec.every_camera_name();
     let frames = out_dir.join("frames");
     if frames.is_dir() {
         let io = |source| OutputError::Io { path: frames.clone(), source };

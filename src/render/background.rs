@@ -104,6 +104,7 @@ pub struct BackgroundCache {
     entries: Vec<Background>,
     seen: Vec<Key>,
     disabled: bool,
+    reuses: u64,
 }
 
 impl BackgroundCache {
@@ -127,6 +128,7 @@ impl BackgroundCache {
             return Lookup::Draw;
         }
         if let Some(i) = self.entries.iter().position(|b| b.key == *key) {
+            self.reuses += 1;
             return Lookup::Use(i);
         }
         if self.seen.contains(key) {
@@ -137,6 +139,11 @@ impl BackgroundCache {
             self.seen.remove(0);
         }
         Lookup::Draw
+    }
+
+    /// Lookups answered with a kept background so far.
+    pub fn reuses(&self) -> u64 {
+        self.reuses
     }
 
     /// Keep a freshly built background; returns its index.
@@ -354,10 +361,11 @@ fn merge(mut rects: Vec<[f32; 4]>, size: [u32; 2]) -> Vec<Rect> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::camera::Preset;
     use crate::render::scene::Material;
 
     fn camera() -> Camera {
-        Camera::preset("iso").unwrap()
+        Camera::preset(Preset::Iso)
     }
 
     fn cube_at(pass: Pass, centre: Vec3, size: f32) -> (Pass, MeshId, InstanceRaw) {

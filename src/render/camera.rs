@@ -19,27 +19,34 @@ pub struct Camera {
     pub fov_y: f32,
 }
 
-/// The named presets.
-pub const PRESETS: [&str; 4] = ["iso", "front", "side", "top"];
+/// The preset poses (their names are the scenario's: `scenario::CameraPreset`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preset {
+    /// Three-quarter view of the whole cell.
+    Iso,
+    /// Looking along −X at the robot.
+    Front,
+    /// Looking along +Y.
+    Side,
+    /// Straight down, X to the right.
+    Top,
+}
 
 impl Camera {
-    /// A preset by name: `iso` (three-quarter view of the whole cell),
-    /// `front` (looking along −X at the robot), `side` (looking along +Y),
-    /// `top` (straight down, X to the right).
-    pub fn preset(name: &str) -> Option<Self> {
+    /// A preset's pose.
+    pub fn preset(preset: Preset) -> Self {
         let c = |eye: [f32; 3], target: [f32; 3], up: [f32; 3], fov_deg: f32| Camera {
             eye: Vec3::from(eye),
             target: Vec3::from(target),
             up: Vec3::from(up),
             fov_y: fov_deg.to_radians(),
         };
-        Some(match name {
-            "iso" => c([5.4, -4.3, 3.5], [1.25, 0.0, 0.75], [0.0, 0.0, 1.0], 40.0),
-            "front" => c([6.6, 0.0, 3.1], [1.0, 0.0, 0.85], [0.0, 0.0, 1.0], 38.0),
-            "side" => c([1.3, -6.5, 1.6], [1.3, 0.0, 0.95], [0.0, 0.0, 1.0], 38.0),
-            "top" => c([1.5, 0.0, 8.5], [1.5, 0.0, 0.0], [0.0, 1.0, 0.0], 36.0),
-            _ => return None,
-        })
+        match preset {
+            Preset::Iso => c([5.4, -4.3, 3.5], [1.25, 0.0, 0.75], [0.0, 0.0, 1.0], 40.0),
+            Preset::Front => c([6.6, 0.0, 3.1], [1.0, 0.0, 0.85], [0.0, 0.0, 1.0], 38.0),
+            Preset::Side => c([1.3, -6.5, 1.6], [1.3, 0.0, 0.95], [0.0, 0.0, 1.0], 38.0),
+            Preset::Top => c([1.5, 0.0, 8.5], [1.5, 0.0, 0.0], [0.0, 1.0, 0.0], 36.0),
+        }
     }
 
     /// View matrix (world → camera, right-handed).

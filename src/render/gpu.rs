@@ -11,8 +11,7 @@
 use super::RenderError;
 
 /// Which graphics API to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BackendChoice {
     /// `WGPU_BACKEND` if set, else Vulkan and GL, best adapter first.
     #[default]

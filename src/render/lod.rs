@@ -185,6 +185,7 @@ impl Scale {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::camera::Preset;
 
     #[test]
     fn the_chosen_level_keeps_the_silhouette_within_the_error_and_no_coarser_one_would() {
@@ -203,7 +204,7 @@ mod tests {
 
     #[test]
     fn an_instance_projects_larger_when_nearer_and_reaching_the_eye_gets_the_finest() {
-        let camera = Camera::preset("iso").unwrap();
+        let camera = Camera::preset(Preset::Iso);
         let scale = Scale::of_camera(&camera, 720);
         let forward = (camera.target - camera.eye).normalize();
         let at = |d: f32| Extent { centre: camera.eye + forward * d, bound: 0.1, radius: 0.1 };

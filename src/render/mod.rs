@@ -14,7 +14,6 @@
 //!   envelope drawn after it, single-sample.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
 //! * [`camera`]: presets and custom cameras.
-//! * [`orbit`]: the interactive orbit camera and floor picking.
 //! * [`hud`]: the egui text overlay.
 //!
 //! The renderer only reads [`Frame`]s; it never touches the simulation.
@@ -27,7 +26,6 @@ pub mod hud;
 mod hud_regions;
 pub mod lod;
 pub mod mesh;
-pub mod orbit;
 pub mod overlays;
 pub mod pipelines;
 pub mod primitives;
@@ -42,7 +40,6 @@ use glam::{Mat4, Vec3};
 pub use camera::Camera;
 pub use gpu::{BackendChoice, Gpu};
 pub use hud::HudText;
-pub use orbit::{OrbitCamera, floor_point};
 pub use overlays::{OverlayState, Overlays};
 pub use scene::{DrawList, Pass, SceneStatic};
 
@@ -100,6 +97,26 @@ pub enum RenderError {
         /// The adapter's largest 2-D texture side.
         max: u32,
     },
+}
+
+impl crate::error::Kind for RenderError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        use crate::error::ErrorKind;
+        match self {
+            RenderError::NoAdapter { .. }
+            | RenderError::BackendEnv { .. }
+            | RenderError::Surface(_)
+            | RenderError::Device { .. }
+            | RenderError::Gpu(_) => ErrorKind::Environment,
+            // The scenario asks for more than this adapter can draw.
+            RenderError::TooLarge { .. } => ErrorKind::Input,
+        }
+    }
+
+    fn remedy(&self) -> Option<crate::error::Remedy> {
+        matches!(self, RenderError::NoAdapter { .. } | RenderError::BackendEnv { .. })
+            .then_some(crate::error::Remedy::RunWithoutRendering)
+    }
 }
 
 /// How to render.
@@ -260,10 +277,17 @@ impl Renderer {
         self.meshes.triangles
     }
 
-    /// The static scene (e.g. to change d0 live).
-    pub fn scene_mut(&mut self) -> &mut SceneStatic {
-        self.backgrounds.clear();
-        &mut self.scene
+    /// The activation distance d0 the envelope shows (m), from the next
+    /// frame on. The overlays are drawn over the cameras' backgrounds, so
+    /// the cached backgrounds stay.
+    pub fn set_d0(&mut self, d0: f64) {
+        self.scene.set_d0(d0);
+    }
+
+    /// Whether this adapter keeps camera backgrounds between frames (not
+    /// on GL, which cannot copy them).
+    pub fn caches_backgrounds(&self) -> bool {
+        self.cacheable
     }
 
     /// Reuse each fixed camera's background between frames (the default;
@@ -282,6 +306,12 @@ impl Renderer {
     /// Number of camera backgrounds currently cached.
     pub fn cached_backgrounds(&self) -> usize {
         self.backgrounds.len()
+    }
+
+    /// Views drawn over a cached background so far (each copied it in
+    /// instead of drawing the fixed passes).
+    pub fn background_reuses(&self) -> u64 {
+        self.backgrounds.reuses()
     }
 
     /// The overlays drawn from the next frame on.

@@ -12,8 +12,7 @@ use crate::math::DVec3;
 use crate::sim::Frame;
 
 /// Which overlays to draw.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Overlays {
     /// The P_r–P_o segment: green while d ≥ d0; inside d0 (repulsion on)
     /// yellow at d0 to red at contact, as the HUD colours d_min.

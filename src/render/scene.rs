@@ -19,7 +19,7 @@ use crate::control::{Conveyor, ObjectState, PickPlaceConfig};
 use crate::geometry::{Capsule, RobotGeometry};
 use crate::math::{DAffine3, DVec3};
 use crate::robot::{Geometry, LinkId, RobotModel};
-use crate::sim::{Frame, World};
+use crate::sim::{CellModel, Frame};
 
 /// Per-instance data (locations 2–10).
 #[repr(C)]
@@ -327,17 +327,13 @@ impl SceneStatic {
         }
         let (conveyors, object_size, object_yaw, trajectory) = match pick_place {
             Some(c) => {
-                let up = DVec3::Z * c.approach_height;
-                let (grasp, place) = (c.grasp_point(), c.place_point());
-                let mut path = vec![c.home, grasp + up, grasp, grasp + up];
-                path.extend(c.via.iter().copied());
-                path.extend([place + up, place, place + up, c.home]);
-                let dir = c.conveyor_a.direction();
+                let l = &c.layout;
+                let dir = l.conveyor_a.direction();
                 (
-                    vec![c.conveyor_a, c.conveyor_b],
-                    v3(c.object_size),
+                    vec![l.conveyor_a, l.conveyor_b],
+                    v3(l.object_size),
                     dir.y.atan2(dir.x) as f32,
-                    path.into_iter().map(v3).collect(),
+                    c.route().into_iter().map(v3).collect(),
                 )
             }
             None => (Vec::new(), Vec3::ZERO, 0.0, Vec::new()),
@@ -359,10 +355,11 @@ impl SceneStatic {
         )
     }
 
-    /// The static scene of `world`: its robot (visuals and collision
-    /// capsules), its task's conveyors and path, its d0, and `tables`.
-    pub fn for_world(world: &World, tables: &[Table]) -> (Self, Vec<MeshData>) {
-        Self::new(world.model(), world.geometry(), world.task().pick_place_config(), tables, world.params.d0)
+    /// The static scene of a cell: its robot (visuals and collision
+    /// capsules), its task's conveyors and path, the activation distance
+    /// `d0` (m) the envelope shows, and `tables`.
+    pub fn for_cell(cell: &CellModel, d0: f64, tables: &[Table]) -> (Self, Vec<MeshData>) {
+        Self::new(cell.robot(), cell.geometry(), cell.task().pick_place_config(), tables, d0)
     }
 
     /// The primitive meshes, with the levels of detail of the round ones.

@@ -22,7 +22,6 @@ use crate::output::OutputError;
 use crate::output::atomic::write_atomic;
 use crate::plots::{TraceTable, save};
 use crate::recording::RecordingOptions;
-use crate::render::BackendChoice;
 use crate::runner::{self, RunError, RunOptions, RunOutcome};
 use crate::scenario::{Scenario, ScenarioError, TaskSpec};
 
@@ -42,6 +41,24 @@ pub enum ReportError {
     /// Writing failed.
     #[error(transparent)]
     Output(#[from] OutputError),
+}
+
+impl crate::error::Kind for ReportError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            ReportError::Scenario(e) => e.kind(),
+            ReportError::Run(e) => e.kind(),
+            ReportError::Plot(e) => e.kind(),
+            ReportError::Output(e) => e.kind(),
+        }
+    }
+
+    fn remedy(&self) -> Option<crate::error::Remedy> {
+        match self {
+            ReportError::Run(e) => e.remedy(),
+            _ => None,
+        }
+    }
 }
 
 /// The paper's tests.
@@ -90,8 +107,8 @@ pub struct PaperOptions {
     /// from `scenarios/`, with the shipped copy of any file missing there
     /// (so that `paper` works from any folder).
     pub scenarios: Option<PathBuf>,
-    /// Graphics backend.
-    pub backend: BackendChoice,
+    /// Graphics backend, over the scenarios' `render.backend`.
+    pub backend: Option<crate::scenario::BackendSpec>,
     /// Encode videos (when ffmpeg exists).
     pub video: bool,
     /// Keep every PNG frame. Otherwise, for a test whose video was written,
@@ -236,7 +253,7 @@ fn keep_only(test_dir: &Path, frames_dir: &Path, shots: &[figures::Shot]) -> Res
 
 fn parameters(s: &Scenario) -> Vec<Vec<String>> {
     let c = &s.controller;
-    let h = &s.file.human;
+    let h = &s.human;
     let mut rows = vec![
         vec!["control step `sim.dt`".into(), format!("{} ms", s.dt * 1e3)],
         vec!["duration".into(), format!("{} s", s.duration)],
@@ -247,9 +264,9 @@ fn parameters(s: &Scenario) -> Vec<Vec<String>> {
         vec!["k_rep, d0".into(), format!("{} m/s, {} m", c.k_rep, c.d0)],
         vec!["f_rep saturation".into(), format!("{} m/s", c.f_rep_max)],
         vec!["distance geometry".into(), format!("{:?}", s.geometry).to_lowercase()],
-        vec!["co-worker".into(), format!("{:?}, {} m tall", h.motion, h.height).to_lowercase()],
+        vec!["co-worker".into(), format!("{}, {} m tall", h.motion.name(), h.height)],
     ];
-    if let Some(v) = h.speed {
+    if let Some(v) = h.motion.cruise_speed() {
         rows.push(vec!["co-worker speed".into(), format!("{v} m/s")]);
     }
     if let TaskSpec::PickAndPlace { layout, switch, .. } = &s.task {
@@ -291,7 +308,11 @@ pub fn run_paper(
     for (def, scenario) in TESTS.iter().zip(&scenarios) {
         let run_start = Instant::now();
         let options = RunOptions {
-            render: Some(RecordingOptions { frames: true, video: opts.video, backend: opts.backend }),
+            render: Some(RecordingOptions {
+                frames: true,
+                video: opts.video,
+                backend: crate::recording::spec::backend(opts.backend, scenario.render.backend),
+            }),
             plots: true,
         };
         let phase = format!("{} ({})", def.key, scenario.name);

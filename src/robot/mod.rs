@@ -6,17 +6,22 @@
 //! * [`kinematics`]: forward kinematics of every link, the 6×n frame Jacobian
 //!   and the 3×n Jacobian of any point on any link.
 //! * [`builtin`]: robots bundled with safecell (the FANUC M-710iC/50).
+//! * [`report`]: a link's pose and Jacobian at given joint positions, with
+//!   the joints outside their limits (`safecell kin`).
 
 pub mod builtin;
 pub mod kinematics;
 pub mod mesh;
 pub mod model;
+pub mod report;
 pub mod urdf;
 
 use std::path::{Path, PathBuf};
 
 pub use kinematics::{KinematicState, forward_kinematics, frame_jacobian, point_jacobian};
-pub use model::{Geometry, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, Shape};
+pub use model::{
+    Geometry, Joint, JointId, JointKind, JointLimits, LIMIT_TOLERANCE, LimitViolation, Link, LinkId, RobotModel, Shape,
+};
 pub use urdf::PackageMap;
 
 /// Everything that can go wrong while loading a robot. Each variant names the
@@ -82,6 +87,12 @@ pub enum RobotError {
         /// Names that exist.
         available: String,
     },
+}
+
+impl crate::error::Kind for RobotError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Input
+    }
 }
 
 /// Where a robot comes from and which chain of it to control.

@@ -343,4 +343,45 @@ impl RobotModel {
     pub fn link_names(&self) -> Vec<&str> {
         self.links.iter().map(|l| l.name.as_str()).collect()
     }
+
+    /// Whether `value` (rad or m) lies outside the position limits of
+    /// actuated joint `i`, beyond [`LIMIT_TOLERANCE`].
+    pub fn limit_violation(&self, i: usize, value: f64) -> Option<LimitViolation> {
+        let joint = &self.joints[self.dofs[i].0];
+        let (lower, upper) = (joint.limits.lower, joint.limits.upper);
+        (value < lower - LIMIT_TOLERANCE || value > upper + LIMIT_TOLERANCE).then(|| LimitViolation {
+            index: i,
+            joint: joint.name.clone(),
+            value,
+            lower,
+            upper,
+            prismatic: joint.kind == JointKind::Prismatic,
+        })
+    }
+
+    /// Every actuated joint of `q` outside its position limits, in order.
+    pub fn outside_limits(&self, q: &[f64]) -> Vec<LimitViolation> {
+        q.iter().enumerate().filter_map(|(i, v)| self.limit_violation(i, *v)).collect()
+    }
+}
+
+/// How far (rad or m) a joint value may lie beyond its limits and still
+/// count as inside them: round-off, not motion.
+pub const LIMIT_TOLERANCE: f64 = 1e-9;
+
+/// A joint value outside the joint's position limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitViolation {
+    /// Index of the actuated joint (`q[index]`).
+    pub index: usize,
+    /// Its name.
+    pub joint: String,
+    /// The value (rad or m).
+    pub value: f64,
+    /// Its lower limit.
+    pub lower: f64,
+    /// Its upper limit.
+    pub upper: f64,
+    /// Whether the joint is prismatic (the values are metres).
+    pub prismatic: bool,
 }

@@ -11,16 +11,16 @@
 pub mod render_spec;
 pub mod schema;
 mod source;
-pub mod validate;
+pub mod spec;
+mod validate;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-pub use render_spec::RenderSpec;
-pub use schema::ScenarioFile;
-pub use validate::{HomePose, HumanSpec, LayoutSpec, RobotSpec, SwitchSpec, TaskSpec};
+pub use render_spec::{BackendSpec, CameraPreset, CameraSpec, OverlaySpec, RenderSpec, TableSpec};
+pub use spec::{HomePose, HumanSpec, PerJoint, RobotSpec, SafetySpec, TaskSpec};
 
-use crate::control::FieldParams;
+use crate::control::{FieldParams, Strategy, StrategyKind, StrategyParams};
 use crate::geometry::GeometryLevel;
 
 /// A validated scenario.
@@ -47,9 +47,11 @@ pub struct Scenario {
     /// Distance geometry level.
     pub geometry: GeometryLevel,
     /// Avoidance strategy.
-    pub strategy: crate::control::Strategy,
+    pub strategy: StrategyKind,
+    /// The parameters of every strategy.
+    pub strategies: StrategyParams,
     /// SSM monitoring parameters.
-    pub safety: schema::SafetySection,
+    pub safety: SafetySpec,
     /// Co-worker.
     pub human: HumanSpec,
     /// Task.
@@ -59,9 +61,7 @@ pub struct Scenario {
     /// Rendering.
     pub render: RenderSpec,
     /// Tables and stands to draw (`[[cell.tables]]`).
-    pub tables: Vec<crate::render::scene::Table>,
-    /// The file as read, after overrides and defaults.
-    pub file: ScenarioFile,
+    pub tables: Vec<TableSpec>,
     /// The file's text and the keys `--set` overrode, to locate later
     /// problems (those that need the robot) the same way as parse errors.
     origin: Origin,
@@ -162,6 +162,17 @@ pub enum ScenarioError {
     },
 }
 
+impl crate::error::Kind for ScenarioError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            ScenarioError::Override { .. } => crate::error::ErrorKind::Usage,
+            ScenarioError::Read { .. } | ScenarioError::Syntax { .. } | ScenarioError::Invalid { .. } => {
+                crate::error::ErrorKind::Input
+            }
+        }
+    }
+}
+
 fn list(path: &Path, issues: &[Issue]) -> String {
     let lines: Vec<String> = issues.iter().map(|i| format!("{}: {i}", path.display())).collect();
     lines.join("\n")
@@ -219,7 +230,7 @@ impl Scenario {
         }
         let origin = Origin { text: text.to_string(), overridden };
         let locate = |issues: Vec<Issue>| origin.locate(path, issues);
-        let file: ScenarioFile = match serde_path_to_error::deserialize(toml::Value::Table(table.clone())) {
+        let file: schema::ScenarioFile = match serde_path_to_error::deserialize(toml::Value::Table(table.clone())) {
             Ok(f) => f,
             Err(e) => {
                 let key = e.path().to_string();
@@ -231,6 +242,11 @@ impl Scenario {
         let mut scenario = validate::validate(file, path).map_err(locate)?;
         scenario.origin = origin;
         Ok(scenario)
+    }
+
+    /// The avoidance strategy with its parameters.
+    pub fn strategy(&self) -> Strategy {
+        self.strategies.strategy(self.strategy)
     }
 
     /// A problem with one key found after loading (e.g. one that needs the

@@ -1,20 +1,33 @@
-//! The simulation: the [`World`], its fixed-step loop, the [`Frame`] each
-//! step yields and the [`Summary`] accumulated over a run.
+//! The simulation: the [`CellModel`] (fixed for a run) and the
+//! [`CellState`] (what a step changes), one [`step()`] from one to the next,
+//! the [`World`] that holds both, the [`Frame`] each step yields and the
+//! [`Summary`] accumulated over a run.
+//!
+//! * [`model`]: the cell model, built once from a scenario and shared.
+//! * [`state`]: the state, small and cheap to copy.
+//! * [`step`]: the step, its order and its command source.
+//! * [`world`]: model + state + scratch.
+//! * [`frame`], [`summary`]: what sinks read.
 
 pub mod frame;
+pub mod model;
+pub mod state;
+pub mod step;
 pub mod summary;
 pub mod world;
 
 use std::path::PathBuf;
 
 pub use frame::{Frame, FrameSink, OwnedFrame};
+pub use model::{CellModel, Settings};
+pub use state::CellState;
+pub use step::{CommandSource, Scratch, step};
 pub use summary::{ConveyorOutline, Separation, Summary, SummaryBuilder, SummaryContext};
 pub use world::World;
 
-use crate::control::TaskState;
 use crate::geometry::GeometryError;
 use crate::robot::RobotError;
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::ScenarioError;
 
 /// Why a world could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -41,6 +54,44 @@ pub enum SimError {
     },
 }
 
+impl crate::error::Kind for SimError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            SimError::Scenario(e) => e.kind(),
+            SimError::Robot { source, .. } => source.kind(),
+            SimError::Geometry { source, .. } => source.kind(),
+        }
+    }
+}
+
+/// Why a command from outside was refused (nothing was stepped).
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum CommandError {
+    /// Not one value per actuated joint.
+    #[error("the command has {given} joint velocities, the robot has {joints} actuated joints")]
+    Count {
+        /// Values given.
+        given: usize,
+        /// Actuated joints.
+        joints: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("the command for joint \"{joint}\" is {value}: joint velocities must be finite")]
+    NotFinite {
+        /// The joint.
+        joint: String,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl crate::error::Kind for CommandError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Usage
+    }
+}
+
 /// Run `steps` control steps, handing each frame to `on_frame`.
 pub fn run<E>(world: &mut World, steps: u64, mut on_frame: impl FnMut(&Frame<'_>) -> Result<(), E>) -> Result<(), E> {
     for _ in 0..steps {
@@ -50,33 +101,31 @@ pub fn run<E>(world: &mut World, steps: u64, mut on_frame: impl FnMut(&Frame<'_>
     Ok(())
 }
 
-/// The summary context of a world built from `scenario`.
-pub fn summary_context(scenario: &Scenario, world: &World) -> SummaryContext {
-    let model = world.model();
-    let states = match world.task() {
-        crate::control::Task::Hold(_) => vec![TaskState::Hold, TaskState::Avoid],
-        crate::control::Task::PickAndPlace(_) => TaskState::ALL[1..].to_vec(),
-    };
+/// The summary context of a cell: its name, robot, geometry, limits and
+/// task, as `summary.json` reports them.
+pub fn summary_context(model: &CellModel) -> SummaryContext {
+    let robot = model.robot();
+    let settings = model.initial_settings();
     SummaryContext {
-        scenario: scenario.name.clone(),
-        scenario_file: scenario.path.display().to_string(),
-        robot: format!("{} ({})", model.name, model.source),
-        geometry: match world.geometry_level() {
+        scenario: model.name().to_string(),
+        scenario_file: model.file().display().to_string(),
+        robot: format!("{} ({})", robot.name, robot.source),
+        geometry: match settings.geometry {
             crate::geometry::GeometryLevel::Capsules => "capsules".into(),
             crate::geometry::GeometryLevel::Exact => "exact".into(),
         },
-        dt: world.dt(),
-        velocity_limits: model.velocity_limits().to_vec(),
-        link_names: model.links().iter().map(|l| l.name.clone()).collect(),
-        rest: world.task().rest_position(),
-        states,
-        d0: world.params.d0,
-        joint_names: (0..model.dof()).map(|i| model.dof_name(i).to_string()).collect(),
-        conveyors: world
+        dt: model.dt(),
+        velocity_limits: robot.velocity_limits().to_vec(),
+        link_names: robot.links().iter().map(|l| l.name.clone()).collect(),
+        rest: model.task().rest_position(),
+        states: model.task().states(),
+        d0: settings.gains.d0,
+        joint_names: (0..robot.dof()).map(|i| robot.dof_name(i).to_string()).collect(),
+        conveyors: model
             .task()
             .pick_place_config()
             .map(|c| {
-                [c.conveyor_a, c.conveyor_b]
+                [c.layout.conveyor_a, c.layout.conveyor_b]
                     .iter()
                     .map(|k| ConveyorOutline { start: k.start.to_array(), end: k.end.to_array(), width: k.width })
                     .collect()

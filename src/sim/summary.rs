@@ -130,6 +130,46 @@ pub struct SummaryContext {
     pub conveyors: Vec<ConveyorOutline>,
 }
 
+/// The summary as `safecell run` prints it: the figures a reader looks at
+/// first, one per line.
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = self;
+        writeln!(f, "{}: {} steps of {} ms in {:.2} s", s.scenario, s.steps, s.dt_s * 1e3, s.wall_time_s)?;
+        writeln!(
+            f,
+            "  min distance     {:.3} m at t = {:.2} s ({} <-> {})",
+            s.min_distance_m, s.min_distance_time_s, s.min_distance_link, s.min_distance_part
+        )?;
+        writeln!(
+            f,
+            "  min TCP-human    x {:.3} m, y {:.3} m, floor {:.3} m",
+            s.min_tcp_separation_m.x, s.min_tcp_separation_m.y, s.min_tcp_separation_m.xy
+        )?;
+        writeln!(f, "  collision steps  {}", s.collision_steps)?;
+        let stop = if s.protective_stop_time_s > 0.0 {
+            format!(", {:.2} s in protective stop", s.protective_stop_time_s)
+        } else {
+            String::new()
+        };
+        writeln!(
+            f,
+            "  ISO/TS 15066     worst margin d_min - S_p {:.3} m at t = {:.2} s, {:.2} s below S_p{stop}",
+            s.worst_ssm_margin_m, s.worst_ssm_margin_time_s, s.time_below_sp_s
+        )?;
+        writeln!(f, "  max TCP speed    {:.3} m/s, accel {:.2} m/s^2", s.max_tcp_speed_mps, s.max_tcp_accel_mps2)?;
+        let in_avoid = s.time_in_state_s.get(TaskState::Avoid.name()).copied().unwrap_or(0.0);
+        writeln!(f, "  repulsion on     {:.2} s (f_rep > 0), {in_avoid:.2} s in Avoid", s.avoidance_time_s)?;
+        // The task's own result: how well a held pose was held, or how
+        // many objects were placed.
+        if s.time_in_state_s.contains_key(TaskState::Hold.name()) {
+            write!(f, "  final rest error {:.4} m (TCP to its resting pose at the end)", s.final_rest_error_m)
+        } else {
+            write!(f, "  cycles completed {}", s.cycles_completed)
+        }
+    }
+}
+
 /// Accumulates a [`Summary`] frame by frame.
 #[derive(Debug, Clone)]
 pub struct SummaryBuilder {

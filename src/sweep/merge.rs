@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use super::results::RunResult;
-use super::{SweepError, SweepMeta, Written, plan, results, run_seed, write_outputs};
+use super::{SweepError, SweepMeta, Written, is_comparison, plan, results, run_seed, write_outputs};
 
 /// Check that every row of `rows` (read from `path`) is one the sweep of
 /// `meta` computes: an episode of its shards, with that episode's
@@ -38,7 +38,8 @@ pub(super) fn check_rows(meta: &SweepMeta, rows: &[RunResult], path: &Path) -> R
 }
 
 /// Combine the shard folders `dirs` into `out`: the same `results.csv`
-/// and `summary.json` as the unsharded sweep. Every shard of the sweep
+/// and `summary.json` as the unsharded sweep, and for the shards of a
+/// comparison its `compare.md`. Every shard of the sweep
 /// must be there exactly once, all from the same scenario and arguments.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
     // The merged result replaces what `out` holds: never one of the shards.
@@ -46,7 +47,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
         && let Some(dir) = dirs.iter().find(|d| d.canonicalize().is_ok_and(|d| d == target))
     {
         return Err(SweepError::Shards(format!(
-            "--out {} is one of the shard folders ({}): merge into a new folder",
+            "the output folder {} is one of the shard folders ({}): merge into a new folder",
             out.display(),
             dir.display()
         )));
@@ -120,7 +121,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
     // Like a sweep, one writer at a time in the folder.
     crate::output::create_dir(out)?;
     let lock = super::journal::FolderLock::acquire(out)?;
-    let written = write_outputs(out, &meta, &rows)?;
+    let mut written = write_outputs(out, &meta, &rows)?;
+    // The shards of a comparison make a comparison again.
+    written.compare = super::execute::compare_md(out, &written.summary_data, is_comparison(&written.summary_data))?;
     lock.release()?;
     Ok(written)
 }

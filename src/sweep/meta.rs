@@ -51,13 +51,13 @@ impl SweepMeta {
         if self.scenario_fingerprint != other.scenario_fingerprint {
             Some("scenario file content")
         } else if self.set != other.set {
-            Some("--set overrides")
+            Some("overridden keys")
         } else if self.runs != other.runs {
-            Some("--runs")
+            Some("runs per combination")
         } else if self.seed != other.seed {
-            Some("--seed")
+            Some("seed")
         } else if self.vary != other.vary {
-            Some("--vary")
+            Some("varied keys")
         } else if self.shard_count != other.shard_count {
             Some("shard count N")
         } else if self.safecell_version != other.safecell_version {

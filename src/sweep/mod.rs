@@ -12,6 +12,8 @@
 //! * [`results`]: the per-run rows and the per-combination summary.
 //! * [`figures`]: the sweep's plots.
 //! * [`journal`]: the record of a sweep in progress, and its folder's lock.
+//! * `execute`: a sweep into its folder, start to finish under its lock
+//!   ([`SweepPlan::execute`]).
 //! * `merge`: shard folders back into one sweep ([`merge()`]).
 //! * `signature`: the robot's fingerprint in `sweep.json`.
 //!
@@ -19,6 +21,7 @@
 //! run is a pure function of (scenario, combination, seed), and rows are
 //! ordered by episode index.
 
+mod execute;
 pub mod figures;
 pub mod journal;
 mod merge;
@@ -32,12 +35,14 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::human::MotionSpec;
+use std::sync::Arc;
+
 use crate::output::OutputError;
 use crate::output::atomic::write_atomic;
 use crate::plots::PlotError;
 use crate::scenario::{Scenario, ScenarioError};
-use crate::sim::{SimError, World};
+use crate::sim::{CellModel, SimError};
+pub use execute::{ExecuteOptions, Executed, is_comparison};
 use merge::check_rows;
 pub use merge::merge;
 pub use meta::SweepMeta;
@@ -48,16 +53,16 @@ pub use results::{CombinationSummary, Outcome, Rate, RunResult, Stats, SweepSumm
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SweepError {
-    /// A `--vary` argument is malformed.
-    #[error("--vary {arg}: {reason}")]
+    /// A varied key (`KEY=SPEC`) is malformed.
+    #[error("{arg}: {reason}")]
     Vary {
         /// The argument as given.
         arg: String,
         /// What is wrong.
         reason: String,
     },
-    /// A `--shard` argument is malformed.
-    #[error("--shard {arg}: {reason}")]
+    /// A shard (`I/N`) is malformed.
+    #[error("shard {arg}: {reason}")]
     Shard {
         /// The argument as given.
         arg: String,
@@ -65,7 +70,7 @@ pub enum SweepError {
         reason: String,
     },
     /// The number of runs is 0.
-    #[error("--runs must be at least 1")]
+    #[error("a sweep needs at least 1 run per combination")]
     NoRuns,
     /// The sweep has more runs than one sweep may hold.
     #[error("the sweep is too large: {0}")]
@@ -120,8 +125,8 @@ pub enum SweepError {
     Shards(String),
     /// The output folder holds the journal of an interrupted sweep.
     #[error(
-        "{dir} holds an interrupted sweep ({done} of {total} runs finished): add --resume to continue it, or \
-         remove {dir}/{rows} to start over",
+        "{dir} holds an interrupted sweep ({done} of {total} runs finished): resume it, or remove {dir}/{rows} \
+         to start over",
         dir = dir.display(),
         rows = journal::ROWS
     )]
@@ -136,7 +141,7 @@ pub enum SweepError {
     /// Another sweep or merge is writing to the output folder now.
     #[error(
         "{dir} is in use by another safecell sweep or merge (it holds {dir}/{lock} locked): wait for that \
-         one to finish, or give this one another --out",
+         one to finish, or give this one another output folder",
         dir = dir.display(),
         lock = journal::LOCK
     )]
@@ -150,6 +155,31 @@ pub enum SweepError {
     /// Plotting failed.
     #[error(transparent)]
     Plot(#[from] PlotError),
+}
+
+impl crate::error::Kind for SweepError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        use crate::error::ErrorKind;
+        match self {
+            SweepError::Vary { .. }
+            | SweepError::Shard { .. }
+            | SweepError::NoRuns
+            | SweepError::TooLarge(_)
+            | SweepError::Interrupted { .. } => ErrorKind::Usage,
+            SweepError::Scenario(e) => e.kind(),
+            SweepError::Combination { source, .. } => source.kind(),
+            SweepError::Read { .. } | SweepError::Results { .. } | SweepError::Meta { .. } | SweepError::Shards(_) => {
+                ErrorKind::Input
+            }
+            SweepError::Threads { .. } | SweepError::Busy { .. } => ErrorKind::Environment,
+            SweepError::Output(e) => e.kind(),
+            SweepError::Plot(e) => e.kind(),
+        }
+    }
+
+    fn remedy(&self) -> Option<crate::error::Remedy> {
+        matches!(self, SweepError::Interrupted { .. }).then_some(crate::error::Remedy::ResumeSweep)
+    }
 }
 
 /// Most runs in one sweep (all shards together).
@@ -176,12 +206,14 @@ pub struct SweepConfig {
     pub shard: Shard,
 }
 
-/// A validated sweep, ready to run.
+/// A validated sweep, ready to run: one cell model per combination, which
+/// every episode of the combination shares (an episode compiles only its
+/// co-worker's random walk).
 #[derive(Debug, Clone)]
 pub struct SweepPlan {
     config: SweepConfig,
-    text: String,
     combos: Vec<Vec<(String, String)>>,
+    models: Vec<Arc<CellModel>>,
     meta: SweepMeta,
 }
 
@@ -199,10 +231,7 @@ impl SweepPlan {
         let mut keys: Vec<&str> = Vec::new();
         for v in &config.vary {
             if keys.contains(&v.key.as_str()) {
-                return Err(SweepError::Vary {
-                    arg: v.to_string(),
-                    reason: format!("{} is already varied by another --vary", v.key),
-                });
+                return Err(SweepError::Vary { arg: v.to_string(), reason: format!("{} is varied twice", v.key) });
             }
             keys.push(&v.key);
         }
@@ -217,15 +246,17 @@ impl SweepPlan {
         let combos = plan::combinations(&config.vary);
         let mut durations = Vec::with_capacity(combos.len());
         let mut random_motion = Vec::with_capacity(combos.len());
+        let mut models = Vec::with_capacity(combos.len());
         let mut robot_fingerprint = String::new();
         for combo in &combos {
-            let scenario = load(&text, &config, combo, None)?;
-            let world = World::from_scenario(&scenario).map_err(|e| combination_error(combo, e))?;
+            let scenario = load(&text, &config, combo)?;
+            let model = CellModel::from_scenario(&scenario).map_err(|e| combination_error(combo, e))?;
             if robot_fingerprint.is_empty() {
-                robot_fingerprint = signature::robot_signature(&world);
+                robot_fingerprint = signature::robot_signature(&model);
             }
             durations.push(scenario.steps as f64 * scenario.dt);
-            random_motion.push(matches!(scenario.human.motion, MotionSpec::Random(_)));
+            random_motion.push(model.random_walk());
+            models.push(Arc::new(model));
         }
         let shard = config.shard;
         let (n, i) = (u64::from(shard.count), u64::from(shard.index));
@@ -247,7 +278,7 @@ impl SweepPlan {
             // Episodes e < total with e mod n = i.
             episodes: if i < total { (total - i).div_ceil(n) } else { 0 },
         };
-        Ok(Self { config, text, combos, meta })
+        Ok(Self { config, combos, models, meta })
     }
 
     /// The metadata of this sweep (or shard).
@@ -312,10 +343,13 @@ impl SweepPlan {
         let runs = self.config.runs;
         let (combination, run) = ((e / runs) as usize, e % runs);
         let combo = &self.combos[combination];
-        let random = self.meta.random_motion.get(combination).copied().unwrap_or(false);
-        let seed = random.then(|| run_seed(self.config.seed, run));
-        let scenario = load(&self.text, &self.config, combo, seed)?;
-        let s = crate::runner::simulate(&scenario).map_err(|err| combination_error(combo, err))?;
+        let shared = &self.models[combination];
+        let seed = shared.random_walk().then(|| run_seed(self.config.seed, run));
+        let model = match seed {
+            Some(seed) => Arc::new(shared.with_walk_seed(seed)),
+            None => Arc::clone(shared),
+        };
+        let s = crate::runner::simulate_model(model);
         Ok(RunResult {
             episode: e,
             combination,
@@ -340,17 +374,9 @@ impl SweepPlan {
     }
 }
 
-fn load(
-    text: &str,
-    config: &SweepConfig,
-    combo: &[(String, String)],
-    seed: Option<u64>,
-) -> Result<Scenario, SweepError> {
+fn load(text: &str, config: &SweepConfig, combo: &[(String, String)]) -> Result<Scenario, SweepError> {
     let mut overrides = config.overrides.clone();
     overrides.extend(combo.iter().map(|(k, v)| format!("{k}={v}")));
-    if let Some(seed) = seed {
-        overrides.push(format!("human.seed={seed}"));
-    }
     let mut scenario = Scenario::from_str(text, &config.scenario, &overrides)
         .map_err(|e| combination_error(combo, SimError::Scenario(e)))?;
     for (name, dir) in &config.packages {
@@ -388,6 +414,8 @@ pub struct Written {
     pub meta: PathBuf,
     /// Plots.
     pub plots: Vec<PathBuf>,
+    /// `compare.md`, for a comparison of strategies.
+    pub compare: Option<PathBuf>,
     /// The summary written.
     pub summary_data: SweepSummary,
 }
@@ -406,7 +434,7 @@ fn write_outputs(dir: &Path, meta: &SweepMeta, rows: &[RunResult]) -> Result<Wri
     let summary_path = write_atomic(&dir.join("summary.json"), &pretty(&summary))?;
     let meta_path = write_atomic(&dir.join("sweep.json"), &pretty(meta))?;
     let plots = figures::write_all(&summary, rows, &dir.join("plots"))?;
-    Ok(Written { results, summary: summary_path, meta: meta_path, plots, summary_data: summary })
+    Ok(Written { results, summary: summary_path, meta: meta_path, plots, compare: None, summary_data: summary })
 }
 
 /// The summary as a Markdown table, one row per combination.

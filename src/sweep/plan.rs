@@ -43,7 +43,7 @@ impl FromStr for Vary {
             return Err(bad("the key is empty or has an empty component".into()));
         }
         if key == "human.seed" {
-            return Err(bad("the sweep sets human.seed for every run from --seed and the run index".into()));
+            return Err(bad("the sweep sets human.seed for every run from its seed and the run index".into()));
         }
         let spec = spec.trim();
         let values = if spec.contains(':') {
@@ -220,18 +220,18 @@ mod tests {
         let err = |s: &str| s.parse::<Vary>().unwrap_err().to_string();
         assert_eq!(
             err("controller.d0"),
-            "--vary controller.d0: expected KEY=START:STOP:STEP or KEY=A,B,C, e.g. controller.d0=0.6:1.2:0.2"
+            "controller.d0: expected KEY=START:STOP:STEP or KEY=A,B,C, e.g. controller.d0=0.6:1.2:0.2"
         );
-        assert_eq!(err("controller.d0=1:0:0.1"), "--vary controller.d0=1:0:0.1: STEP 0.1 does not lead from 1 to 0");
-        assert_eq!(err("controller.d0=a:1:0.1"), "--vary controller.d0=a:1:0.1: START \"a\" is not a number");
-        assert_eq!(err("controller.d0=0:1"), "--vary controller.d0=0:1: a range is START:STOP:STEP");
-        assert_eq!(err("x=1,,2"), "--vary x=1,,2: a list value is empty");
+        assert_eq!(err("controller.d0=1:0:0.1"), "controller.d0=1:0:0.1: STEP 0.1 does not lead from 1 to 0");
+        assert_eq!(err("controller.d0=a:1:0.1"), "controller.d0=a:1:0.1: START \"a\" is not a number");
+        assert_eq!(err("controller.d0=0:1"), "controller.d0=0:1: a range is START:STOP:STEP");
+        assert_eq!(err("x=1,,2"), "x=1,,2: a list value is empty");
         assert!(err("human.seed=1,2").contains("sets human.seed for every run"));
         let shard = |s: &str| s.parse::<Shard>().unwrap_err().to_string();
-        assert_eq!(shard("4/4"), "--shard 4/4: I must be below N (shards count from 0: 0/4 .. 3/4)");
-        assert_eq!(shard("2/2"), "--shard 2/2: I must be below N (shards count from 0: 0/2 .. 1/2)");
-        assert_eq!(shard("1"), "--shard 1: expected I/N, e.g. 0/4 (I counts from 0)");
-        assert_eq!(shard("0/0"), "--shard 0/0: N must be at least 1");
+        assert_eq!(shard("4/4"), "shard 4/4: I must be below N (shards count from 0: 0/4 .. 3/4)");
+        assert_eq!(shard("2/2"), "shard 2/2: I must be below N (shards count from 0: 0/2 .. 1/2)");
+        assert_eq!(shard("1"), "shard 1: expected I/N, e.g. 0/4 (I counts from 0)");
+        assert_eq!(shard("0/0"), "shard 0/0: N must be at least 1");
     }
 
     #[test]

@@ -3,16 +3,16 @@
 //! robot (an edited URDF or mesh) are refused rather than mixed in.
 
 use super::plan;
-use crate::sim::World;
+use crate::sim::CellModel;
 
 /// A digest of what of the robot decides the results: joint limits, link
 /// poses at two configurations (so joint origins and axes) and the
 /// collision geometry ([`geometry_signature`]), rounded to 1e-9 so that
 /// last-bit differences of the maths library between machines do not
 /// count.
-pub(super) fn robot_signature(world: &World) -> String {
+pub(super) fn robot_signature(cell: &CellModel) -> String {
     use std::fmt::Write;
-    let model = world.model();
+    let model = cell.robot();
     let mut text = String::new();
     let mut put = |x: f64| {
         let _ = write!(text, "{:.9},", x);
@@ -22,13 +22,13 @@ pub(super) fn robot_signature(world: &World) -> String {
     }
     let mut kin = crate::robot::KinematicState::new(model);
     for offset in [0.0, 0.3] {
-        let q: Vec<f64> = world.home_q().iter().map(|q| q + offset).collect();
+        let q: Vec<f64> = cell.home_q().iter().map(|q| q + offset).collect();
         crate::robot::forward_kinematics(model, &q, &mut kin);
         for pose in kin.link_poses() {
             pose.to_cols_array().iter().for_each(|x| put(*x));
         }
     }
-    geometry_signature(world.geometry().elements(), &mut put);
+    geometry_signature(cell.geometry().elements(), &mut put);
     plan::fingerprint(&text)
 }
 

@@ -17,15 +17,15 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
+use super::orbit::{OrbitCamera, floor_point};
 use super::ui::{self, Actions, UiState};
 use super::{ViewOptions, ViewOutcome, ViewerError, capture};
 use crate::control::TaskState;
 use crate::math::DVec2;
 use crate::output::frames::write_png;
-use crate::render::{
-    Camera, Gpu, HudText, OrbitCamera, OverlayState, RenderError, Renderer, SceneStatic, floor_point, gpu::describe,
-};
-use crate::scenario::Scenario;
+use crate::recording::spec;
+use crate::render::{Camera, Gpu, HudText, OverlayState, Overlays, RenderError, Renderer, SceneStatic, gpu::describe};
+use crate::scenario::{CameraPreset, CameraSpec, Scenario};
 use crate::session::{Command, Session};
 
 /// Run the viewer's event loop until the window closes.
@@ -157,22 +157,20 @@ impl App {
         // The renderer of the offscreen frames, with its HUD available (the
         // panel shows the same numbers, so the HUD starts off).
         let world = self.session.world();
-        let mut settings = scenario.render.settings.clone();
+        let mut settings = spec::settings(&scenario.render);
         let mut overlays = settings.overlays;
         settings.overlays.hud = true;
         overlays.hud = false;
-        let (scene, meshes) = SceneStatic::for_world(world, &scenario.tables);
+        let (scene, meshes) = SceneStatic::for_cell(world.model(), world.params().d0, &spec::tables(&scenario.tables));
         let renderer = Renderer::new(gpu, scene, &meshes, settings)?;
 
         // Keys 1–9: the scenario's cameras, then the other presets.
         let mut names: Vec<String> = scenario.render.cameras.iter().map(|(n, _)| n.clone()).collect();
-        let mut cameras: Vec<Camera> = scenario.render.cameras.iter().map(|(_, c)| *c).collect();
-        for name in crate::render::camera::PRESETS {
-            if !names.iter().any(|n| n == name)
-                && let Some(c) = Camera::preset(name)
-            {
-                names.push(name.to_string());
-                cameras.push(c);
+        let mut cameras: Vec<Camera> = scenario.render.cameras.iter().map(|(_, c)| spec::camera(c)).collect();
+        for preset in CameraPreset::ALL {
+            if !names.iter().any(|n| n == preset.name()) {
+                names.push(preset.name().to_string());
+                cameras.push(spec::camera(&CameraSpec::Preset(preset)));
             }
         }
         names.truncate(9);
@@ -250,14 +248,12 @@ impl App {
         let quit = apply(&mut self.session, r, &actions);
         r.renderer.resize(actions.view_size[0], actions.view_size[1])?;
         ensure_view_texture(r, actions.view_size);
-        *r.renderer.overlays_mut() = r.ui.overlays;
-        r.renderer.scene_mut().set_d0(self.session.world().params.d0);
 
         // The 3-D view.
         let camera = current_camera(r);
         let hud = r.ui.overlays.hud.then(|| hud_text(&self.session, &r.ui));
         if let Some(view) = &r.view {
-            r.renderer.render_to_texture(&self.session.frame(), &r.trail, &camera, hud.as_ref(), &view.texture)?;
+            draw_view(&mut r.renderer, &self.session, r.ui.overlays, &r.trail, &camera, hud.as_ref(), &view.texture)?;
         }
 
         // The interface, over the window.
@@ -379,9 +375,28 @@ fn hud_text(session: &Session, ui: &UiState) -> HudText {
         d0: f.d0,
         f_rep: f.terms.f_rep,
         ssm: Some((f.ssm.s_p, f.ssm.margin)),
-        cycles: session.world().task().pick_place_config().map(|_| f.cycles),
+        cycles: session.world().model().task().pick_place_config().map(|_| f.cycles),
         camera: ui.camera.and_then(|i| ui.cameras.get(i).cloned()).unwrap_or_else(|| "orbit".into()),
     }
+}
+
+/// Draw the 3-D view of the session's shown frame into `texture` (the
+/// renderer's size, `Rgba8Unorm(Srgb)`, `COPY_DST`), with the interface's
+/// `overlays` and the frame's own d0. Neither touches the cameras' cached
+/// backgrounds: with nothing changed, a frame reuses them.
+pub(super) fn draw_view(
+    renderer: &mut Renderer,
+    session: &Session,
+    overlays: Overlays,
+    trail: &OverlayState,
+    camera: &Camera,
+    hud: Option<&HudText>,
+    texture: &wgpu::Texture,
+) -> Result<(), RenderError> {
+    let frame = session.frame();
+    *renderer.overlays_mut() = overlays;
+    renderer.set_d0(frame.d0);
+    renderer.render_to_texture(&frame, trail, camera, hud, texture)
 }
 
 /// (Re)create the 3-D view's texture when the view changes size; its egui

@@ -6,6 +6,7 @@
 //! * [`ui`]: the panels; they emit [`Command`](crate::session::Command)s
 //!   and never touch the world.
 //! * [`capture`]: screenshots (3-D view alone, and the whole window).
+//! * [`orbit`]: the orbit camera and picking a floor point under the mouse.
 //!
 //! Data flow: wall time → [`Session::advance`](crate::session::Session::advance)
 //! (fixed steps) → frame → renderer (into a texture) → egui → window. UI
@@ -13,6 +14,7 @@
 
 pub mod app;
 pub mod capture;
+pub mod orbit;
 pub mod ui;
 
 use std::path::PathBuf;
@@ -48,6 +50,18 @@ pub enum ViewerError {
     /// A screenshot could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+}
+
+impl crate::error::Kind for ViewerError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        use crate::error::ErrorKind;
+        match self {
+            ViewerError::NoDisplay { .. } | ViewerError::Window(_) => ErrorKind::Environment,
+            ViewerError::Render(e) => e.kind(),
+            ViewerError::Sim(e) => e.kind(),
+            ViewerError::Output(e) => e.kind(),
+        }
+    }
 }
 
 /// How to run the viewer.

@@ -10,10 +10,10 @@ use egui::{Color32, RichText};
 use egui_plot::{Line, LineStyle, Plot, PlotPoints};
 use glam::Vec2;
 
+use crate::control::StrategyKind;
 use crate::control::TaskState;
 use crate::geometry::GeometryLevel;
 use crate::render::Overlays;
-use crate::scenario::schema::StrategyKind;
 use crate::session::{AfterDrag, Command, Session};
 
 /// What the user asked for in one frame.
@@ -196,7 +196,7 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
         ui.label("TCP speed");
         ui.label(RichText::new(format!("{:.3} m/s", frame.tcp_velocity.length())).monospace());
         ui.end_row();
-        if world.task().pick_place_config().is_some() {
+        if world.model().task().pick_place_config().is_some() {
             ui.label("cycles");
             ui.label(RichText::new(frame.cycles.to_string()).monospace());
             ui.end_row();
@@ -295,7 +295,7 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
             Command::SetLambda(c.lambda),
             Command::SetKpRot(c.kp_rot),
             Command::SetGeometry(scenario.geometry),
-            Command::SetStrategy(scenario.strategy.kind()),
+            Command::SetStrategy(scenario.strategy),
         ]);
     }
 

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::control::StrategyKind;
 use crate::geometry::GeometryLevel;
 
 mod render;
@@ -194,38 +195,6 @@ impl Default for ControllerSection {
             ssm_slow_band: 0.5,
             ssm_resume_margin: 0.1,
             predict_time: 0.5,
-        }
-    }
-}
-
-/// `controller.strategy`: how the controller avoids the co-worker.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum StrategyKind {
-    /// The paper's single closest-point repulsion (eq. 1–8).
-    #[default]
-    Paper,
-    /// Repulsion at the closest point of every link, summed.
-    MultiPoint,
-    /// The paper's law with the task's speed scaled by the SSM margin and
-    /// a protective stop below it.
-    SsmScaling,
-    /// The paper's law on a distance shortened by the co-worker's approach.
-    Predictive,
-}
-
-impl StrategyKind {
-    /// Every strategy, in documentation order.
-    pub const ALL: [StrategyKind; 4] =
-        [StrategyKind::Paper, StrategyKind::MultiPoint, StrategyKind::SsmScaling, StrategyKind::Predictive];
-
-    /// The name used in scenarios and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            StrategyKind::Paper => "paper",
-            StrategyKind::MultiPoint => "multi_point",
-            StrategyKind::SsmScaling => "ssm_scaling",
-            StrategyKind::Predictive => "predictive",
         }
     }
 }

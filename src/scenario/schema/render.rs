@@ -6,6 +6,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::scenario::render_spec::{BackendSpec, OverlaySpec};
+
 /// A custom camera in `[render.camera.NAME]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -49,9 +51,9 @@ pub struct RenderSection {
     /// Custom cameras.
     pub camera: BTreeMap<String, CameraEntry>,
     /// Graphics backend: `auto`, `vulkan` or `gl`. Default `auto`.
-    pub backend: crate::render::BackendChoice,
+    pub backend: BackendSpec,
     /// Overlays.
-    pub overlays: crate::render::Overlays,
+    pub overlays: OverlaySpec,
 }
 
 impl Default for RenderSection {
@@ -64,8 +66,8 @@ impl Default for RenderSection {
             shadows: true,
             cameras: vec!["iso".to_string()],
             camera: BTreeMap::new(),
-            backend: crate::render::BackendChoice::Auto,
-            overlays: crate::render::Overlays::default(),
+            backend: BackendSpec::Auto,
+            overlays: OverlaySpec::default(),
         }
     }
 }

@@ -1,10 +1,11 @@
 //! `[human]`: the co-worker's size, gait and motion, with the keys each
 //! motion needs and those it does not use.
 
-use super::{Checker, HumanSpec, fmt_value};
+use super::{Checker, fmt_value};
 use crate::human::{Gait, MotionSpec, RandomWalk, Waypoint};
 use crate::math::DVec2;
 use crate::scenario::schema::{HumanSection, MotionKind};
+use crate::scenario::spec::HumanSpec;
 
 pub(super) fn human(c: &mut Checker, h: &HumanSection) -> HumanSpec {
     let height = c.positive("human.height", h.height);

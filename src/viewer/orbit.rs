@@ -7,7 +7,7 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::Camera;
+use crate::render::Camera;
 
 /// Highest elevation (rad): just short of straight down, where the view's
 /// up direction would be undefined.
@@ -114,6 +114,7 @@ pub fn floor_point(camera: &Camera, pixel: Vec2, size: Vec2) -> Option<Vec3> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::camera::Preset;
 
     fn project(camera: &Camera, p: Vec3, size: Vec2) -> Vec2 {
         let clip = camera.view_projection(size.x / size.y) * p.extend(1.0);
@@ -123,14 +124,14 @@ mod tests {
 
     #[test]
     fn a_preset_round_trips_through_the_orbit_camera() {
-        for name in ["iso", "front", "side"] {
-            let c = Camera::preset(name).unwrap();
+        for preset in [Preset::Iso, Preset::Front, Preset::Side] {
+            let c = Camera::preset(preset);
             let o = OrbitCamera::from_camera(&c);
-            assert!((o.eye() - c.eye).length() < 1e-4, "{name}: {:?} vs {:?}", o.eye(), c.eye);
+            assert!((o.eye() - c.eye).length() < 1e-4, "{preset:?}: {:?} vs {:?}", o.eye(), c.eye);
         }
         // Straight down: the eye moves by at most the 1° pitch limit, and
         // the image keeps +Y up.
-        let top = Camera::preset("top").unwrap();
+        let top = Camera::preset(Preset::Top);
         let o = OrbitCamera::from_camera(&top);
         assert!((o.eye() - top.eye).length() < 0.2);
         let size = Vec2::new(800.0, 600.0);
@@ -142,7 +143,7 @@ mod tests {
     #[test]
     fn floor_picking_inverts_projection() {
         let size = Vec2::new(960.0, 540.0);
-        for camera in [Camera::preset("iso").unwrap(), Camera::preset("top").unwrap()] {
+        for camera in [Camera::preset(Preset::Iso), Camera::preset(Preset::Top)] {
             for p in [Vec3::new(1.0, 0.5, 0.0), Vec3::new(3.0, -1.2, 0.0), Vec3::new(0.2, 2.0, 0.0)] {
                 let px = project(&camera, p, size);
                 let hit = floor_point(&camera, px, size).unwrap();
@@ -150,13 +151,13 @@ mod tests {
             }
         }
         // Above the horizon there is no floor.
-        let side = Camera::preset("side").unwrap();
+        let side = Camera::preset(Preset::Side);
         assert!(floor_point(&side, Vec2::new(480.0, 0.0), size).is_none());
     }
 
     #[test]
     fn orbit_pan_and_zoom_move_the_eye_as_expected() {
-        let mut o = OrbitCamera::from_camera(&Camera::preset("iso").unwrap());
+        let mut o = OrbitCamera::from_camera(&Camera::preset(Preset::Iso));
         let (d, t) = (o.distance, o.target);
         o.orbit(Vec2::new(100.0, 0.0));
         assert!((o.distance - d).abs() < 1e-6 && (o.target - t).length() < 1e-6);
@@ -169,7 +170,7 @@ mod tests {
         assert_eq!(o.distance, DISTANCE_RANGE.1);
         // Panning right by the view's height moves the target by the
         // visible height at the target's depth.
-        let mut o = OrbitCamera::from_camera(&Camera::preset("front").unwrap());
+        let mut o = OrbitCamera::from_camera(&Camera::preset(Preset::Front));
         let before = o.target;
         o.pan(Vec2::new(0.0, 600.0), 600.0);
         let moved = (o.target - before).length();

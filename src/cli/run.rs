@@ -1,0 +1,206 @@
+//! `safecell run`, `render-frame`, `check` and `plot`: argument parsing and
+//! printing; the work is in `safecell::runner`, `recording` and `plots`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use safecell::recording::{self, RenderFrameError, spec};
+use safecell::runner;
+use safecell::sim::CellModel;
+
+use super::{BackendArg, Failure, Outcome, Overrides, Progress, count, default_out, load};
+
+/// `safecell run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Output directory [default: out/<scenario file stem>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Do not render: trace and summary only (the same trace, bit for bit).
+    #[arg(long, conflicts_with = "video")]
+    no_render: bool,
+    /// Do not draw DIR/plots/.
+    #[arg(long)]
+    no_plots: bool,
+    /// Also encode DIR/CAMERA.mp4 with ffmpeg (same as output.video = true).
+    #[arg(long)]
+    video: bool,
+    /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
+    #[arg(long, value_enum)]
+    backend: Option<BackendArg>,
+    #[command(flatten)]
+    overrides: Overrides,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// `safecell render-frame`.
+#[derive(Args, Debug)]
+pub struct RenderFrameArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Simulated time of the frame (s).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    time: f64,
+    /// Camera name.
+    #[arg(long, default_value = "iso")]
+    camera: String,
+    /// Output PNG file.
+    #[arg(long, value_name = "FILE.png", value_parser = super::parse_png_path)]
+    out: PathBuf,
+    /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
+    #[arg(long, value_enum)]
+    backend: Option<BackendArg>,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+/// `safecell check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+/// `safecell plot`.
+#[derive(Args, Debug)]
+pub struct PlotArgs {
+    /// A trace.csv written by `safecell run`.
+    trace: PathBuf,
+    /// Output directory [default: plots/ beside the trace].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// `safecell run`.
+pub fn cmd_run(args: RunArgs) -> Outcome {
+    let scenario = load(&args.scenario, &args.overrides, "error: ")?;
+    let out = args.out.clone().unwrap_or_else(|| default_out(None, &args.scenario));
+    let interactive = std::io::stdout().is_terminal() && !args.quiet;
+    let plan = spec::recording_plan(
+        &scenario,
+        &spec::RenderRequest { render: !args.no_render, video: args.video, backend: args.backend.map(Into::into) },
+    );
+    let quiet = args.quiet;
+    if let Some(note) = plan.note.filter(|_| !quiet) {
+        eprintln!("note: {note}");
+    }
+    let mut progress =
+        Progress::new(scenario.steps, interactive, "{spinner} [{bar:30}] {percent:>3}%  {msg}  ETA {eta}");
+    let title = scenario.name.clone();
+    let outcome = runner::run_to_dir(
+        &scenario,
+        &out,
+        runner::RunOptions { plots: !args.no_plots, render: plan.options },
+        &mut |note| {
+            if !quiet {
+                eprintln!("{note}");
+            }
+        },
+        &mut |p| {
+            let secs = progress.elapsed().max(1e-9);
+            let msg = if p.total_frames > 0 {
+                format!("{title}: {}/{} frames, {:.1} frames/s", p.frames, p.total_frames, p.frames as f64 / secs)
+            } else {
+                format!("{title}: {}/{} steps", p.steps, p.total_steps)
+            };
+            let bar = progress.bar();
+            bar.set_message(msg);
+            bar.set_position(p.steps);
+        },
+    );
+    progress.finish();
+    let outcome = outcome?;
+    if quiet {
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("{}", outcome.summary);
+    println!("wrote {} and {}", outcome.trace_path.display(), outcome.summary_path.display());
+    if let Some(r) = &outcome.recording {
+        let rate = r.frames as f64 / outcome.summary.wall_time_s.max(1e-9);
+        let images = if r.cameras.len() > 1 {
+            format!(" ({:.1} images/s)", rate * r.cameras.len() as f64)
+        } else {
+            String::new()
+        };
+        println!(
+            "rendered {} frames x {} ({}) at {rate:.1} frames/s{images}",
+            r.frames,
+            count(r.cameras.len() as u64, "camera"),
+            r.cameras.join(", "),
+        );
+        for d in &r.frame_dirs {
+            println!("wrote {}/", d.display());
+        }
+        for v in &r.videos {
+            println!("wrote {}", v.display());
+        }
+    }
+    if let Some(first) = outcome.plots.first().and_then(|p| p.parent()) {
+        println!("wrote {} plots to {}/", outcome.plots.len() / 2, first.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `safecell render-frame`.
+pub fn cmd_render_frame(args: RenderFrameArgs) -> Outcome {
+    let scenario = load(&args.scenario, &args.overrides, "error: ")?;
+    let backend = spec::backend(args.backend.map(Into::into), scenario.render.backend);
+    let adapter =
+        recording::render_frame(&scenario, args.time, &args.camera, &args.out, || safecell::render::Gpu::new(backend))
+            .map_err(|e| match e {
+                RenderFrameError::UnknownCamera { .. } => Failure::of_option("--camera", e),
+                RenderFrameError::TimeOutOfRange { .. } => Failure::of_option("--time", e),
+                other => other.into(),
+            })?;
+    eprintln!("renderer: {adapter}");
+    println!("wrote {}", args.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `safecell check`.
+pub fn cmd_check(args: CheckArgs) -> Outcome {
+    let scenario = load(&args.scenario, &args.overrides, "")?;
+    let model = match CellModel::from_scenario(&scenario) {
+        Ok(model) => model,
+        Err(e) => {
+            eprintln!("{e}");
+            return Err(Failure::Reported(safecell::error::Kind::kind(&e)));
+        }
+    };
+    let robot = model.robot();
+    println!(
+        "ok: {} (\"{}\"): {} of {} s; robot {} with {}, tip \"{}\"",
+        args.scenario.display(),
+        scenario.name,
+        count(scenario.steps, "step"),
+        scenario.dt,
+        robot.name,
+        count(robot.dof() as u64, "joint"),
+        robot.link(robot.tip()).name
+    );
+    if let Some(reason) = scenario.render.rate_problem(scenario.dt) {
+        println!(
+            "note: {}: {reason} (rendering would stop here; headless runs and sweeps are fine)",
+            scenario.path.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `safecell plot`.
+pub fn cmd_plot(args: PlotArgs) -> Outcome {
+    let out = args.out.unwrap_or_else(|| args.trace.with_file_name("plots"));
+    let files = safecell::plots::plot_trace(&args.trace, &out)?;
+    for f in &files {
+        println!("wrote {}", f.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

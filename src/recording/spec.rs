@@ -1,0 +1,125 @@
+//! From what the scenario asks of rendering (`scenario::render_spec`) to
+//! the renderer's own types, and the render policy: which backend, and
+//! whether a run renders at all. The one place where the scenario's plain
+//! data meets `render`.
+
+use super::RecordingOptions;
+use crate::render::camera::Preset;
+use crate::render::scene::Table;
+use crate::render::{BackendChoice, Camera, Overlays, RenderSettings};
+use crate::scenario::{BackendSpec, CameraPreset, CameraSpec, OverlaySpec, RenderSpec, Scenario, TableSpec};
+
+/// The renderer's camera for a scenario's camera.
+pub fn camera(spec: &CameraSpec) -> Camera {
+    match *spec {
+        CameraSpec::Preset(p) => Camera::preset(match p {
+            CameraPreset::Iso => Preset::Iso,
+            CameraPreset::Front => Preset::Front,
+            CameraPreset::Side => Preset::Side,
+            CameraPreset::Top => Preset::Top,
+        }),
+        CameraSpec::Custom { eye, target, up, fov_deg } => Camera {
+            eye: eye.as_vec3(),
+            target: target.as_vec3(),
+            up: up.as_vec3(),
+            fov_y: (fov_deg as f32).to_radians(),
+        },
+    }
+}
+
+/// The renderer's overlays.
+pub fn overlays(spec: &OverlaySpec) -> Overlays {
+    let OverlaySpec { distance, envelope, trail, trajectory, hud, proxies, trail_seconds } = *spec;
+    Overlays { distance, envelope, trail, trajectory, hud, proxies, trail_seconds }
+}
+
+/// The renderer's settings: size, samples, shadows, overlays.
+pub fn settings(spec: &RenderSpec) -> RenderSettings {
+    RenderSettings {
+        width: spec.width,
+        height: spec.height,
+        msaa: spec.msaa,
+        shadows: spec.shadows,
+        overlays: overlays(&spec.overlays),
+    }
+}
+
+/// The renderer's table.
+pub fn table(spec: &TableSpec) -> Table {
+    Table { position: spec.position.as_vec2(), size: spec.size.as_vec3(), yaw: (spec.yaw_deg as f32).to_radians() }
+}
+
+/// The renderer's tables.
+pub fn tables(specs: &[TableSpec]) -> Vec<Table> {
+    specs.iter().map(table).collect()
+}
+
+/// The backend to render with. Precedence: `chosen` (the caller's, e.g. a
+/// command-line option), then the scenario's `render.backend`; `auto`
+/// leaves it to `WGPU_BACKEND`, then to the best adapter found.
+pub fn backend(chosen: Option<BackendSpec>, scenario: BackendSpec) -> BackendChoice {
+    match chosen.unwrap_or(scenario) {
+        BackendSpec::Auto => BackendChoice::Auto,
+        BackendSpec::Vulkan => BackendChoice::Vulkan,
+        BackendSpec::Gl => BackendChoice::Gl,
+    }
+}
+
+/// What a caller asks of a run's rendering, beyond the scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RenderRequest {
+    /// Render at all (a headless run writes the same trace).
+    pub render: bool,
+    /// Encode videos, whatever `output.video` says.
+    pub video: bool,
+    /// The backend, over `render.backend`.
+    pub backend: Option<BackendSpec>,
+}
+
+/// How a run renders: the recording's options, or none, and why not.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordingPlan {
+    /// The recording's options; `None` for a headless run.
+    pub options: Option<RecordingOptions>,
+    /// Why a run asked to render does not (nothing to draw).
+    pub note: Option<String>,
+}
+
+/// The render policy: whether and how a run of `scenario` renders. Frames
+/// as `output.frames` says, videos as `output.video` or the request says,
+/// the backend by [`backend`]; a run with neither frames nor video draws
+/// nothing and says so.
+pub fn recording_plan(scenario: &Scenario, request: &RenderRequest) -> RecordingPlan {
+    let r = &scenario.render;
+    let video = request.video || r.video;
+    let nothing = request.render && !r.frames && !video;
+    RecordingPlan {
+        options: (request.render && !nothing).then(|| RecordingOptions {
+            frames: r.frames,
+            video,
+            backend: backend(request.backend, r.backend),
+        }),
+        note: nothing
+            .then(|| "output.frames = false and no video asked for: nothing to draw, rendering skipped".into()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_have_their_own_poses() {
+        let poses: Vec<Camera> = CameraPreset::ALL.iter().map(|p| camera(&CameraSpec::Preset(*p))).collect();
+        for (i, a) in poses.iter().enumerate() {
+            assert!(poses[i + 1..].iter().all(|b| a != b), "{} repeats a pose", CameraPreset::ALL[i].name());
+        }
+    }
+
+    #[test]
+    fn the_callers_backend_wins_over_the_scenarios() {
+        assert_eq!(backend(Some(BackendSpec::Gl), BackendSpec::Vulkan), BackendChoice::Gl);
+        assert_eq!(backend(None, BackendSpec::Vulkan), BackendChoice::Vulkan);
+        assert_eq!(backend(None, BackendSpec::Auto), BackendChoice::Auto);
+    }
+}

@@ -1,0 +1,125 @@
+//! The plain, validated parts of a [`super::Scenario`]: what the rest of
+//! safecell reads instead of the file's raw sections (`schema`). Values
+//! that need the robot to be checked (per-joint lists, home poses) stay as
+//! written here and are matched to the robot when the cell model is built.
+
+use crate::human::{Gait, MotionSpec};
+use crate::math::DVec3;
+use crate::robot::RobotSource;
+
+/// One value for every actuated joint, or one per joint (as written; the
+/// count is checked against the robot).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PerJoint {
+    /// The same value for every joint.
+    All(f64),
+    /// One value per joint, in `q1..qn` order.
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// The values for a robot of `n` actuated joints, or the count given
+    /// when it is not `n`.
+    pub fn resolve(&self, n: usize) -> Result<Vec<f64>, usize> {
+        match self {
+            PerJoint::All(v) => Ok(vec![*v; n]),
+            PerJoint::Each(v) if v.len() == n => Ok(v.clone()),
+            PerJoint::Each(v) => Err(v.len()),
+        }
+    }
+}
+
+/// The robot part of a scenario (checked against the model when the cell
+/// is built).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotSpec {
+    /// Which robot and chain.
+    pub source: RobotSource,
+    /// TCP offset in the tip link frame (m).
+    pub tcp_offset: DVec3,
+    /// Acceleration limits (rad/s² or m/s²).
+    pub max_joint_accel: PerJoint,
+    /// First-order lag of the joint drives (s; 0 = ideal).
+    pub drive_time_constant: f64,
+}
+
+/// The co-worker part of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HumanSpec {
+    /// Height (m).
+    pub height: f64,
+    /// Where it walks.
+    pub motion: MotionSpec,
+    /// Walking limits.
+    pub gait: Gait,
+}
+
+/// `[safety]`: the ISO/TS 15066 speed and separation monitoring
+/// parameters (see `safety::ssm`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SafetySpec {
+    /// v_h (m/s).
+    pub human_speed: f64,
+    /// T_r (s).
+    pub reaction_time: f64,
+    /// Stop decelerations (rad/s² or m/s²); `None`: the robot's
+    /// acceleration limits.
+    pub stop_decel: Option<PerJoint>,
+    /// C (m).
+    pub intrusion: f64,
+    /// Z_d (m).
+    pub sensor_uncertainty: f64,
+    /// Z_r (m).
+    pub robot_uncertainty: f64,
+    /// Monitor the closest point of every link (`safety.monitor =
+    /// "every_link"`), not only P_r.
+    pub every_link: bool,
+}
+
+/// Home (or resting) joint positions as written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum HomePose {
+    /// Not given: all joints at 0.
+    Zero,
+    /// `home_q` (rad or m).
+    Si(Vec<f64>),
+    /// `home_q_deg` (deg).
+    Degrees(Vec<f64>),
+}
+
+/// The task part of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TaskSpec {
+    /// Keep the resting pose.
+    Hold {
+        /// Resting pose.
+        home: HomePose,
+        /// Avoid labelling.
+        switch: crate::control::AvoidSwitch,
+    },
+    /// Pick and place.
+    PickAndPlace {
+        /// Home pose.
+        home: HomePose,
+        /// Avoid switching.
+        switch: crate::control::AvoidSwitch,
+        /// Cell layout.
+        layout: Box<crate::control::PickPlaceLayout>,
+    },
+}
+
+impl TaskSpec {
+    /// The home pose as written.
+    pub fn home(&self) -> &HomePose {
+        match self {
+            TaskSpec::Hold { home, .. } | TaskSpec::PickAndPlace { home, .. } => home,
+        }
+    }
+
+    /// The Avoid switch.
+    pub fn switch(&self) -> &crate::control::AvoidSwitch {
+        match self {
+            TaskSpec::Hold { switch, .. } | TaskSpec::PickAndPlace { switch, .. } => switch,
+        }
+    }
+}

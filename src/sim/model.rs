@@ -1,0 +1,272 @@
+//! [`CellModel`]: everything a run does not change — the robot and its
+//! collision geometry, the co-worker and its compiled motion, the task's
+//! layout, the gains the run starts with, the safety parameters — built
+//! once from a [`Scenario`] and shared (`Arc`) by every episode, session
+//! snapshot and thread that runs it.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use crate::control::{FieldParams, Goal, PickPlaceConfig, Strategy, StrategyParams, Task};
+use crate::geometry::{GeometryLevel, RobotGeometry};
+use crate::human::{Human, MotionSpec, Trajectory};
+use crate::math::{DVec3, quat_of};
+use crate::robot::{JointKind, KinematicState, LinkId, RobotModel, forward_kinematics};
+use crate::safety::SsmParams;
+use crate::scenario::{HomePose, HumanSpec, Scenario, TaskSpec};
+
+use super::SimError;
+
+/// What the user may change between steps (the viewer's panels, a remote
+/// client): the gains, the strategy and the distance geometry. A run starts
+/// with the scenario's ([`CellModel::initial_settings`]); the settings in
+/// force are part of the state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Potential-field gains.
+    pub gains: FieldParams,
+    /// Avoidance strategy.
+    pub strategy: Strategy,
+    /// Distance geometry.
+    pub geometry: GeometryLevel,
+}
+
+/// The fixed part of a simulated cell.
+#[derive(Debug, Clone)]
+pub struct CellModel {
+    name: String,
+    file: PathBuf,
+    robot: Arc<RobotModel>,
+    geometry: Arc<RobotGeometry>,
+    human: Human,
+    human_spec: HumanSpec,
+    /// How far ahead the co-worker's motion is planned (s).
+    horizon: f64,
+    dt: f64,
+    steps: u64,
+    tool_link: LinkId,
+    tcp_offset: DVec3,
+    home_q: Vec<f64>,
+    drive_tau: f64,
+    ssm: SsmParams,
+    task: Task,
+    strategies: StrategyParams,
+    initial: Settings,
+}
+
+fn invalid(scenario: &Scenario, key: &str, value: Option<String>, reason: String) -> SimError {
+    SimError::Scenario(scenario.invalid(key, value, reason))
+}
+
+impl CellModel {
+    /// Build the cell a scenario describes: load the robot, check the
+    /// robot-dependent keys, compile the co-worker's motion, lay out the
+    /// task.
+    pub fn from_scenario(scenario: &Scenario) -> Result<Self, SimError> {
+        let mut robot = crate::robot::load(&scenario.robot.source, &scenario.base_dir)
+            .map_err(|source| SimError::Robot { scenario: scenario.path.clone(), source: Box::new(source) })?;
+        let n = robot.dof();
+        if n == 0 {
+            return Err(invalid(
+                scenario,
+                "robot.model",
+                Some(format!("\"{}\"", scenario.robot.source.model)),
+                format!(
+                    "the chain from \"{}\" to \"{}\" has no movable joint",
+                    robot.link(robot.base()).name,
+                    robot.link(robot.tip()).name
+                ),
+            ));
+        }
+        let count = |key: &str, given: usize| {
+            invalid(scenario, key, None, format!("has {given} values, the robot has {n} actuated joints"))
+        };
+        // Acceleration limits: the lower of the URDF's and the scenario's.
+        let accel = scenario.robot.max_joint_accel.resolve(n).map_err(|given| count("robot.max_joint_accel", given))?;
+        let accel: Vec<f64> = accel.iter().zip(robot.acceleration_limits()).map(|(a, b)| a.min(*b)).collect();
+        robot.set_acceleration_limits(&accel);
+
+        let home_q = home_pose(scenario, &robot)?;
+        let s = &scenario.safety;
+        let stop_decel = match &s.stop_decel {
+            None => accel.clone(),
+            Some(v) => v.resolve(n).map_err(|given| count("safety.stop_decel", given))?,
+        };
+        let ssm = SsmParams {
+            human_speed: s.human_speed,
+            reaction_time: s.reaction_time,
+            stop_decel,
+            intrusion: s.intrusion,
+            sensor_uncertainty: s.sensor_uncertainty,
+            robot_uncertainty: s.robot_uncertainty,
+            every_link: s.every_link,
+        };
+        let geometry = RobotGeometry::new(&robot)
+            .map_err(|source| SimError::Geometry { scenario: scenario.path.clone(), source: Box::new(source) })?;
+        let h = &scenario.human;
+        let human = Human::new(h.height, Trajectory::compile(&h.motion, h.gait, scenario.duration), h.gait);
+
+        let tool_link = robot.tip();
+        let tcp_offset = scenario.robot.tcp_offset;
+        let mut kin = KinematicState::new(&robot);
+        forward_kinematics(&robot, &home_q, &mut kin);
+        let tip = *kin.link_pose(tool_link);
+        let home_tcp = tip.transform_point3(tcp_offset);
+        let home_rot = quat_of(&tip);
+        let task = match &scenario.task {
+            TaskSpec::Hold { switch, .. } => Task::Hold {
+                goal: Goal { position: home_tcp, velocity: DVec3::ZERO, orientation: home_rot },
+                switch: *switch,
+            },
+            TaskSpec::PickAndPlace { switch, layout, .. } => Task::PickAndPlace {
+                config: Box::new(PickPlaceConfig { layout: (**layout).clone(), home: home_tcp, orientation: home_rot }),
+                switch: *switch,
+            },
+        };
+        Ok(Self {
+            name: scenario.name.clone(),
+            file: scenario.path.clone(),
+            robot: Arc::new(robot),
+            geometry: Arc::new(geometry),
+            human,
+            human_spec: scenario.human.clone(),
+            horizon: scenario.duration,
+            dt: scenario.dt,
+            steps: scenario.steps,
+            tool_link,
+            tcp_offset,
+            home_q,
+            drive_tau: scenario.robot.drive_time_constant,
+            ssm,
+            task,
+            strategies: scenario.strategies,
+            initial: Settings {
+                gains: scenario.controller,
+                strategy: scenario.strategy(),
+                geometry: scenario.geometry,
+            },
+        })
+    }
+
+    /// The same cell with the co-worker's random walk drawn from `seed`
+    /// (its `human.seed`): the robot, its geometry and the rest are shared,
+    /// only the motion is compiled again. A motion that is not random is
+    /// kept as it is.
+    pub fn with_walk_seed(&self, seed: u64) -> Self {
+        let MotionSpec::Random(walk) = &self.human_spec.motion else { return self.clone() };
+        let mut spec = self.human_spec.clone();
+        spec.motion = MotionSpec::Random(crate::human::RandomWalk { seed, ..*walk });
+        let trajectory = Trajectory::compile(&spec.motion, spec.gait, self.horizon);
+        Self { human: Human::new(spec.height, trajectory, spec.gait), human_spec: spec, ..self.clone() }
+    }
+
+    /// Whether the co-worker's motion is a seeded random walk.
+    pub fn random_walk(&self) -> bool {
+        matches!(self.human_spec.motion, MotionSpec::Random(_))
+    }
+
+    /// The scenario's display name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The scenario file the cell came from.
+    pub fn file(&self) -> &std::path::Path {
+        &self.file
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &RobotModel {
+        &self.robot
+    }
+
+    /// The robot's collision geometry.
+    pub fn geometry(&self) -> &RobotGeometry {
+        &self.geometry
+    }
+
+    /// The co-worker.
+    pub fn human(&self) -> &Human {
+        &self.human
+    }
+
+    /// Control period dt (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Steps of a run, `round(sim.duration / dt)`.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The TCP's link and its offset in that link's frame (m).
+    pub fn tool(&self) -> (LinkId, DVec3) {
+        (self.tool_link, self.tcp_offset)
+    }
+
+    /// The home (resting) joint positions.
+    pub fn home_q(&self) -> &[f64] {
+        &self.home_q
+    }
+
+    /// Time constant of the first-order drive lag (s; 0 = ideal drives).
+    pub fn drive_time_constant(&self) -> f64 {
+        self.drive_tau
+    }
+
+    /// The SSM parameters.
+    pub fn ssm_params(&self) -> &SsmParams {
+        &self.ssm
+    }
+
+    /// The task.
+    pub fn task(&self) -> &Task {
+        &self.task
+    }
+
+    /// The parameters of every strategy (to switch strategies between
+    /// steps with the scenario's values).
+    pub fn strategies(&self) -> &StrategyParams {
+        &self.strategies
+    }
+
+    /// The settings a run starts with: the scenario's.
+    pub fn initial_settings(&self) -> Settings {
+        self.initial
+    }
+}
+
+fn home_pose(scenario: &Scenario, model: &RobotModel) -> Result<Vec<f64>, SimError> {
+    let n = model.dof();
+    let (key, q) = match scenario.task.home() {
+        HomePose::Zero => ("task.home_q", vec![0.0; n]),
+        HomePose::Si(v) => ("task.home_q", v.clone()),
+        HomePose::Degrees(v) => ("task.home_q_deg", v.iter().map(|d| d.to_radians()).collect()),
+    };
+    if q.len() != n {
+        return Err(invalid(scenario, key, None, format!("has {} values, the robot has {n} actuated joints", q.len())));
+    }
+    let degrees = key.ends_with("_deg");
+    let show = |v: f64| if degrees { format!("{:.1}", v.to_degrees()) } else { format!("{v}") };
+    for (i, jid) in model.dofs().iter().enumerate() {
+        let joint = model.joint(*jid);
+        if degrees && joint.kind == JointKind::Prismatic {
+            return Err(invalid(
+                scenario,
+                key,
+                None,
+                format!("joint \"{}\" is prismatic: give task.home_q in rad and m instead", joint.name),
+            ));
+        }
+        if let Some(out) = model.limit_violation(i, q[i]) {
+            return Err(invalid(
+                scenario,
+                &format!("{key}[{i}]"),
+                Some(show(out.value)),
+                format!("outside joint \"{}\" limits [{}, {}]", out.joint, show(out.lower), show(out.upper)),
+            ));
+        }
+    }
+    Ok(q)
+}
