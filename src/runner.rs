@@ -210,7 +210,7 @@ pub fn run_to_dir(
 
 /// Run a scenario headless without writing anything; returns the summary.
 pub fn simulate(scenario: &Scenario) -> Result<Summary, SimError> {
-    Ok(simulate_model(std::sync::Arc::new(CellModel::from_scenario(scenario)?)))
+    Ok(simulate_model(std::sync::Arc::new(CellModel::headless(scenario)?)))
 }
 
 /// Run a cell model headless from its initial state for its steps, writing

@@ -177,11 +177,14 @@ fn execute(plan: &SweepPlan, out: &std::path::Path, args: &RunsArgs, comparison:
         let timing = if done.ran == 0 {
             "nothing left to run".to_string()
         } else {
+            // Short sweeps in ms, so the setup's share is seen.
+            let secs = |s: f64| if s < 10.0 { format!("{s:.3} s") } else { format!("{s:.1} s") };
             format!(
-                "{} runs in {:.1} s ({:.2} runs/s)",
+                "{} runs in {} ({:.2} runs/s; {} of it simulating)",
                 done.ran,
-                done.seconds,
-                done.ran as f64 / done.seconds.max(1e-9)
+                secs(done.seconds),
+                done.ran as f64 / done.seconds.max(1e-9),
+                secs(done.simulation_s)
             )
         };
         let w = &done.written;

@@ -6,27 +6,16 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::PlotContext;
 use super::style::{
     BLUE_, COLORS, GREEN_, GREY_, LEGEND_HEADROOM, ORANGE_, PURPLE_, RED_, e, legend, legend_dashed, legend_line,
     range, tick_formatter, title_font,
 };
 use super::table::TraceTable;
+use super::{DrawResult, Figure, PlotContext};
 
 /// The file stems of every figure, for clearing stale ones.
 pub const NAMES: [&str; 7] =
     ["tcp_human_x", "tcp_human_y", "min_distance", "tcp_velocity", "top_view", "states", "joint_speeds"];
-
-/// Drawing failures come from two backends; both become strings.
-pub type DrawResult = Result<(), String>;
-
-/// A figure that can draw on any backend.
-pub trait Figure {
-    /// File stem, e.g. `min_distance`.
-    fn name(&self) -> &str;
-    /// Draw onto `root`.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
-}
 
 /// At most about this many points per series (the figures are for
 /// reading, not for every 1 ms sample).

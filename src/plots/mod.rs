@@ -29,7 +29,6 @@ use crate::output::OutputError;
 use crate::output::atomic::write_atomic;
 use crate::output::frames::write_png;
 use crate::sim::{ConveyorOutline, Summary};
-use figures::Figure;
 pub use table::{PLOT_ROWS, TraceTable};
 
 /// Plotting failures.
@@ -122,29 +121,52 @@ pub(crate) fn register_fonts() {
     });
 }
 
+/// Drawing failures come from two backends; both become strings.
+pub type DrawResult = Result<(), String>;
+
+/// A figure that can draw on any backend (once for PNG, once for SVG).
+pub trait Figure {
+    /// File stem, e.g. `min_distance`.
+    fn name(&self) -> &str;
+    /// Draw onto `root`.
+    fn draw<DB: plotters::prelude::DrawingBackend>(
+        &self,
+        root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    ) -> DrawResult;
+}
+
 /// Draw one figure as `dir/NAME.png` and `dir/NAME.svg`.
-pub fn save<F: Figure>(figure: &F, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub fn save<F: Figure + Sync>(figure: &F, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     register_fonts();
     let draw_err = |message: String| PlotError::Draw { figure: figure.name().to_string(), message };
     let (w, h) = SIZE;
-    let mut rgb = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = text::GlyphText(BitMapBackend::with_buffer(&mut rgb, (w, h))).into_drawing_area();
-        figure.draw(&root).map_err(draw_err)?;
-        root.present().map_err(|e| draw_err(e.to_string()))?;
-    }
-    let rgba: Vec<u8> = rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
-    let png = dir.join(format!("{}.png", figure.name()));
-    write_png(&png, w, h, &rgba)?;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-        figure.draw(&root).map_err(draw_err)?;
-        root.present().map_err(|e| draw_err(e.to_string()))?;
-    }
-    let svg_path = dir.join(format!("{}.svg", figure.name()));
-    write_atomic(&svg_path, svg.as_bytes())?;
-    Ok(vec![png, svg_path])
+    // The two drawings are independent: make them side by side.
+    let (png, svg) = rayon::join(
+        || -> Result<PathBuf, PlotError> {
+            let mut rgb = vec![255u8; (w * h * 3) as usize];
+            {
+                let root = text::GlyphText(BitMapBackend::with_buffer(&mut rgb, (w, h))).into_drawing_area();
+                figure.draw(&root).map_err(draw_err)?;
+                root.present().map_err(|e| draw_err(e.to_string()))?;
+            }
+            let rgba: Vec<u8> = rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
+            let png = dir.join(format!("{}.png", figure.name()));
+            write_png(&png, w, h, &rgba)?;
+            Ok(png)
+        },
+        || -> Result<PathBuf, PlotError> {
+            let mut svg = String::new();
+            {
+                let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+                figure.draw(&root).map_err(draw_err)?;
+                root.present().map_err(|e| draw_err(e.to_string()))?;
+            }
+            let svg_path = dir.join(format!("{}.svg", figure.name()));
+            write_atomic(&svg_path, svg.as_bytes())?;
+            Ok(svg_path)
+        },
+    );
+    Ok(vec![png?, svg?])
 }
 
 fn spread(values: &[f64]) -> f64 {

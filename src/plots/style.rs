@@ -6,7 +6,7 @@ use plotters::element::{Drawable, PointCollection};
 use plotters::prelude::*;
 use plotters_backend::DrawingErrorKind;
 
-use super::figures::DrawResult;
+use super::DrawResult;
 
 /// A drawing result with its error as text (the PNG and SVG backends fail
 /// with different types).

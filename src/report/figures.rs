@@ -9,7 +9,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::output::OutputError;
 use crate::output::frames::write_png;
-use crate::plots::figures::{DrawResult, Figure};
+use crate::plots::{DrawResult, Figure};
 
 fn e<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<T, String> {
     r.map_err(|e| e.to_string())

@@ -111,7 +111,14 @@ pub struct RobotSource {
 /// Load a robot model. Relative paths in `source.model` are taken relative
 /// to `base_dir` (typically the scenario's directory).
 pub fn load(source: &RobotSource, base_dir: &Path) -> Result<RobotModel, RobotError> {
-    let chain = urdf::ChainSpec { base_link: source.base_link.clone(), tip_link: source.tip_link.clone() };
+    load_as(source, base_dir, false)
+}
+
+/// [`load`], skipping the visual meshes of links that have collision
+/// geometry with `collision_only` (see [`urdf::ChainSpec::collision_only`]).
+pub fn load_as(source: &RobotSource, base_dir: &Path, collision_only: bool) -> Result<RobotModel, RobotError> {
+    let chain =
+        urdf::ChainSpec { base_link: source.base_link.clone(), tip_link: source.tip_link.clone(), collision_only };
     if let Some(name) = source.model.strip_prefix("builtin:") {
         return builtin::load(name, &chain);
     }

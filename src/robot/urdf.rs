@@ -25,13 +25,19 @@ use super::model::{
 };
 use crate::math::{DVec3, pose_from_xyz_rpy};
 
-/// Which chain of the tree to control.
+/// Which chain of the tree to control, and what of the description to
+/// read.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct ChainSpec {
     /// Base link (default: the root).
     pub base_link: Option<String>,
     /// Tip link (default: the single leaf below the base).
     pub tip_link: Option<String>,
+    /// Skip the visual elements (their meshes are not read) of every link
+    /// that has collision elements: its visuals are then its collision
+    /// shapes. For work that draws nothing (a sweep), where the visual
+    /// meshes are most of the loading time.
+    pub collision_only: bool,
 }
 
 /// Roots for `package://NAME/...` URIs.
@@ -110,7 +116,7 @@ pub fn load_str(
 ) -> Result<RobotModel, RobotError> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| RobotError::Malformed { path: path.to_path_buf(), message: e.to_string() })?;
-    let ctx = Ctx { path, base_dir, packages };
+    let ctx = Ctx { path, base_dir, packages, collision_only: chain.collision_only };
     ctx.convert(robot, chain)
 }
 
@@ -118,6 +124,7 @@ struct Ctx<'a> {
     path: &'a Path,
     base_dir: Option<&'a Path>,
     packages: &'a PackageMap,
+    collision_only: bool,
 }
 
 impl Ctx<'_> {
@@ -383,8 +390,9 @@ impl Ctx<'_> {
         parent_joint: Option<JointId>,
         materials: &HashMap<&str, [f64; 4]>,
     ) -> Result<Link, RobotError> {
+        let skip_visuals = self.collision_only && !ul.collision.is_empty();
         let mut visuals = Vec::with_capacity(ul.visual.len());
-        for (i, v) in ul.visual.iter().enumerate() {
+        for (i, v) in ul.visual.iter().enumerate().filter(|_| !skip_visuals) {
             let element = format!("link \"{}\" visual {i}", ul.name);
             let shape = self.shape(&element, &v.origin, &v.geometry)?;
             let (rgba, material) = match &v.material {

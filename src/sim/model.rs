@@ -63,7 +63,19 @@ impl CellModel {
     /// robot-dependent keys, compile the co-worker's motion, lay out the
     /// task.
     pub fn from_scenario(scenario: &Scenario) -> Result<Self, SimError> {
-        let mut robot = crate::robot::load(&scenario.robot.source, &scenario.base_dir)
+        Self::build(scenario, false)
+    }
+
+    /// [`CellModel::from_scenario`] for work that draws nothing (a sweep,
+    /// a headless episode): the robot's visual meshes are not read where it
+    /// has collision geometry, so its visuals are its collision shapes. The
+    /// simulation is the same, bit for bit.
+    pub fn headless(scenario: &Scenario) -> Result<Self, SimError> {
+        Self::build(scenario, true)
+    }
+
+    fn build(scenario: &Scenario, collision_only: bool) -> Result<Self, SimError> {
+        let mut robot = crate::robot::load_as(&scenario.robot.source, &scenario.base_dir, collision_only)
             .map_err(|source| SimError::Robot { scenario: scenario.path.clone(), source: Box::new(source) })?;
         let n = robot.dof();
         if n == 0 {

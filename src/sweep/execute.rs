@@ -34,6 +34,9 @@ pub struct Executed {
     pub ran: u64,
     /// Wall time of the runs done now (s).
     pub seconds: f64,
+    /// Of which the episodes' simulation loops took, summed over threads
+    /// (s): the rest of `seconds × threads` went to setting episodes up.
+    pub simulation_s: f64,
 }
 
 impl SweepPlan {
@@ -53,17 +56,20 @@ impl SweepPlan {
         let resumed = done.len() as u64;
         started(resumed);
         let start = Instant::now();
-        let rows = self.run_remaining(done, &|r| {
+        let simulation = std::sync::Mutex::new(0.0f64);
+        let rows = self.run_remaining_timed(done, &|r, wall| {
             journal.append(r)?;
+            *simulation.lock().unwrap_or_else(|p| p.into_inner()) += wall;
             finished();
             Ok(())
         })?;
         let seconds = start.elapsed().as_secs_f64();
+        let simulation_s = simulation.into_inner().unwrap_or_else(|p| p.into_inner());
         let mut written = self.write(out, &rows)?;
         let whole = self.meta().shard_count == 1;
         written.compare = compare_md(out, &written.summary_data, options.comparison && whole)?;
         journal.finish()?;
-        Ok(Executed { written, resumed, ran: self.meta().episodes - resumed, seconds })
+        Ok(Executed { written, resumed, ran: self.meta().episodes - resumed, seconds, simulation_s })
     }
 }
 

@@ -14,10 +14,10 @@ use plotters::prelude::*;
 use super::results::{Outcome, Rate, RunResult, SweepSummary};
 use crate::output::OutputError;
 use crate::plots::PlotError;
-use crate::plots::figures::{DrawResult, Figure};
 use crate::plots::style::{
     BLUE_, COLORS, LEGEND_HEADROOM, ORANGE_, RED_, e, legend, legend_line, range, tick_formatter, title_font,
 };
+use crate::plots::{DrawResult, Figure};
 
 /// Most combinations drawn as separate series; beyond, runs are pooled.
 const MAX_SERIES: usize = 7;

@@ -250,7 +250,7 @@ impl SweepPlan {
         let mut robot_fingerprint = String::new();
         for combo in &combos {
             let scenario = load(&text, &config, combo)?;
-            let model = CellModel::from_scenario(&scenario).map_err(|e| combination_error(combo, e))?;
+            let model = CellModel::headless(&scenario).map_err(|e| combination_error(combo, e))?;
             if robot_fingerprint.is_empty() {
                 robot_fingerprint = signature::robot_signature(&model);
             }
@@ -311,6 +311,16 @@ impl SweepPlan {
         done: Vec<RunResult>,
         finished: &(dyn Fn(&RunResult) -> Result<(), SweepError> + Sync),
     ) -> Result<Vec<RunResult>, SweepError> {
+        self.run_remaining_timed(done, &|r, _| finished(r))
+    }
+
+    /// [`SweepPlan::run_remaining`], telling `finished` each episode's
+    /// simulation time too (s, its loop's wall time).
+    pub fn run_remaining_timed(
+        &self,
+        done: Vec<RunResult>,
+        finished: &(dyn Fn(&RunResult, f64) -> Result<(), SweepError> + Sync),
+    ) -> Result<Vec<RunResult>, SweepError> {
         let jobs = if self.config.jobs == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
@@ -327,8 +337,8 @@ impl SweepPlan {
         let fresh: Vec<RunResult> = pool.install(|| {
             todo.into_par_iter()
                 .map(|e| {
-                    let r = self.run_episode(e)?;
-                    finished(&r)?;
+                    let (r, wall) = self.episode(e);
+                    finished(&r, wall)?;
                     Ok(r)
                 })
                 .collect::<Result<_, SweepError>>()
@@ -340,6 +350,11 @@ impl SweepPlan {
 
     /// One episode: a pure function of the plan and `e`.
     pub fn run_episode(&self, e: u64) -> Result<RunResult, SweepError> {
+        Ok(self.episode(e).0)
+    }
+
+    /// One episode and the wall time of its simulation loop (s).
+    fn episode(&self, e: u64) -> (RunResult, f64) {
         let runs = self.config.runs;
         let (combination, run) = ((e / runs) as usize, e % runs);
         let combo = &self.combos[combination];
@@ -350,7 +365,7 @@ impl SweepPlan {
             None => Arc::clone(shared),
         };
         let s = crate::runner::simulate_model(model);
-        Ok(RunResult {
+        let result = RunResult {
             episode: e,
             combination,
             run,
@@ -365,7 +380,8 @@ impl SweepPlan {
             protective_stop_time_s: s.protective_stop_time_s,
             min_distance_link: s.min_distance_link,
             min_distance_part: s.min_distance_part,
-        })
+        };
+        (result, s.wall_time_s)
     }
 
     /// Write `rows` (this plan's episodes) into `dir`.

@@ -11,11 +11,14 @@ use crate::sim::CellModel;
 /// last-bit differences of the maths library between machines do not
 /// count.
 pub(super) fn robot_signature(cell: &CellModel) -> String {
-    use std::fmt::Write;
     let model = cell.robot();
     let mut text = String::new();
+    // Each number as an integer count of 1e-9 (what `{:.9}` would print,
+    // without formatting millions of mesh coordinates as decimals).
+    let mut buffer = itoa::Buffer::new();
     let mut put = |x: f64| {
-        let _ = write!(text, "{:.9},", x);
+        text.push_str(buffer.format((x * 1e9).round() as i64));
+        text.push(',');
     };
     for limits in [model.lower_limits(), model.upper_limits(), model.velocity_limits(), model.acceleration_limits()] {
         limits.iter().for_each(|x| put(*x));
