@@ -128,7 +128,7 @@ fn ripple_separates_smooth_motion_from_chatter() {
         let t = i as f64 * dt;
         (t, 0.0, 0.0, 0.5 * (std::f64::consts::PI * t / 4.0).sin())
     }));
-    let r = velocity_ripple(&smooth).unwrap();
+    let r = velocity_ripple(&smooth).unwrap().unwrap();
     assert!((r.peak_speed - 0.5).abs() < 1e-3);
     assert!(r.ratio() < 0.001, "{r:?}");
     // The same with a 20 Hz, ±0.05 m/s chatter on top: RMS ≈ 0.05/√2.
@@ -141,17 +141,30 @@ fn ripple_separates_smooth_motion_from_chatter() {
             0.5 * (std::f64::consts::PI * t / 4.0).sin() + 0.05 * (2.0 * std::f64::consts::PI * 20.0 * t).sin(),
         )
     }));
-    let r = velocity_ripple(&chatter).unwrap();
+    let r = velocity_ripple(&chatter).unwrap().unwrap();
     assert!((r.rms - 0.05 / 2f64.sqrt()).abs() < 0.004, "{r:?}");
     // Too short to judge.
-    assert!(velocity_ripple(&trace((0..50).map(|i| (i as f64 * dt, 0.0, 0.0, 0.0)))).is_none());
+    assert!(velocity_ripple(&trace((0..50).map(|i| (i as f64 * dt, 0.0, 0.0, 0.0)))).unwrap().is_none());
+}
+
+#[test]
+fn a_column_the_checks_need_is_an_error_not_a_skipped_check() {
+    // A trace without d0 (a renamed column): the reaction check cannot be
+    // made, and says which column it lacks.
+    let t = trace((0..10).map(|i| (i as f64 * 0.001, 0.0, 0.0, 0.0)));
+    let err = safecell::report::reaction(&t).unwrap_err();
+    assert_eq!(err.to_string(), "the trace has no column \"d0\"");
+    assert!(joint_excursion(&t, 3).unwrap_err().to_string().contains("\"q3\""));
+    let summary = summary();
+    let err = TestResult::measure(summary, &t, false).unwrap_err();
+    assert_eq!(err.0, "d0");
 }
 
 #[test]
 fn excursion_is_the_largest_distance_from_the_start() {
     let t =
         trace([(0.0, 0.5, 0.0, 0.0), (0.1, 0.2, 0.1, 0.0), (0.2, 0.6, -0.3, 0.0), (0.3, 0.5, 0.0, 0.0)].into_iter());
-    let x = joint_excursion(&t);
+    let x = joint_excursion(&t, 2).unwrap();
     assert_eq!(x.len(), 2);
     assert!((x[0] - 0.3).abs() < 1e-12 && (x[1] - 0.3).abs() < 1e-12, "{x:?}");
 }

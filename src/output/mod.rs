@@ -1,6 +1,7 @@
 //! What the program writes: atomic files and the trace.
 
 pub mod atomic;
+pub mod columns;
 pub mod compare;
 pub mod frames;
 pub mod trace;

@@ -2,7 +2,7 @@
 //! steps). Floats are written in their shortest exact form, so the file
 //! round-trips bit for bit; time is rounded to the nanosecond for display.
 //!
-//! Columns (n = number of actuated joints):
+//! Columns (n = number of actuated joints, named in [`super::columns`]):
 //! `t, q1..qn, qd1..qdn, tcp_x, tcp_y, tcp_z, tcp_vx, tcp_vy, tcp_vz,
 //! goal_x, goal_y, goal_z, human_x, human_y, human_z, human_heading,
 //! human_speed, d_min, d0, pr_x, pr_y, pr_z, po_x, po_y, po_z, s_p,
@@ -28,49 +28,9 @@ use crate::control::{ObjectState, TaskState};
 use crate::human::BodyPart;
 use crate::sim::{Frame, FrameSink};
 
-/// The column names for `dof` joints.
+/// The column names for `dof` joints ([`super::columns::names`]).
 pub fn columns(dof: usize) -> Vec<String> {
-    let mut c = vec!["t".to_string()];
-    c.extend((1..=dof).map(|i| format!("q{i}")));
-    c.extend((1..=dof).map(|i| format!("qd{i}")));
-    for name in [
-        "tcp_x",
-        "tcp_y",
-        "tcp_z",
-        "tcp_vx",
-        "tcp_vy",
-        "tcp_vz",
-        "goal_x",
-        "goal_y",
-        "goal_z",
-        "human_x",
-        "human_y",
-        "human_z",
-        "human_heading",
-        "human_speed",
-        "d_min",
-        "d0",
-        "pr_x",
-        "pr_y",
-        "pr_z",
-        "po_x",
-        "po_y",
-        "po_z",
-        "s_p",
-        "ssm_margin",
-        "ssm_scale",
-        "link",
-        "part",
-        "f_rep",
-        "state",
-        "cycles",
-        "object_x",
-        "object_y",
-        "object_z",
-    ] {
-        c.push(name.to_string());
-    }
-    c
+    super::columns::names(dof)
 }
 
 /// Rows per batch handed to the writer thread.

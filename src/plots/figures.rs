@@ -12,6 +12,7 @@ use super::style::{
 };
 use super::table::TraceTable;
 use super::{DrawResult, Figure, PlotContext};
+use crate::output::columns as col;
 
 /// The file stems of every figure, for clearing stale ones.
 pub const NAMES: [&str; 7] =
@@ -111,9 +112,9 @@ impl Figure for AxisSeparation<'_> {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let a = self.axis;
-        let t = self.table.column("t").ok_or("no t")?;
-        let tcp = self.table.column(&format!("tcp_{a}")).ok_or("no tcp column")?;
-        let hum = self.table.column(&format!("human_{a}")).ok_or("no human column")?;
+        let t = self.table.require(col::T)?;
+        let tcp = self.table.require(if self.axis == 'x' { col::TCP_X } else { col::TCP_Y })?;
+        let hum = self.table.require(if self.axis == 'x' { col::HUMAN_X } else { col::HUMAN_Y })?;
         let diff: Vec<f64> = hum.iter().zip(tcp).map(|(h, p)| h - p).collect();
         let y = range(tcp.iter().chain(hum).chain(&diff).copied());
         let title = format!("{}: {} of the TCP and of the co-worker", self.ctx.title, a.to_uppercase());
@@ -149,10 +150,10 @@ impl Figure for MinDistance<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let t = self.table.column("t").ok_or("no t")?;
-        let d = self.table.column("d_min").ok_or("no d_min")?;
-        let d0 = self.table.column("d0");
-        let sp = self.table.column("s_p");
+        let t = self.table.require(col::T)?;
+        let d = self.table.require(col::D_MIN)?;
+        let d0 = self.table.column(col::D0);
+        let sp = self.table.column(col::S_P);
         let (lo, hi) =
             range(d.iter().copied().chain(d0.into_iter().flatten().copied()).chain(sp.into_iter().flatten().copied()));
         let rows_min = d.iter().enumerate().filter(|(_, v)| v.is_finite()).min_by(|a, b| a.1.total_cmp(b.1));
@@ -178,7 +179,7 @@ impl Figure for MinDistance<'_> {
                 .label("d0 (repulsion starts)")
                 .legend(legend_dashed(RED_, 2));
         }
-        if let Some(sp) = self.table.column("s_p") {
+        if let Some(sp) = self.table.column(col::S_P) {
             e(chart.draw_series(LineSeries::new(series(t, sp), PURPLE_.stroke_width(width(t.len())))))?
                 .label("S_p (ISO/TS 15066 protective separation)")
                 .legend(legend_line(PURPLE_));
@@ -216,9 +217,9 @@ impl Figure for TcpVelocity<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let t = self.table.column("t").ok_or("no t")?;
-        let c = |n: &str| self.table.column(n).ok_or(format!("no {n}"));
-        let (vx, vy, vz) = (c("tcp_vx")?, c("tcp_vy")?, c("tcp_vz")?);
+        let t = self.table.require(col::T)?;
+        let c = |n: &str| self.table.require(n);
+        let (vx, vy, vz) = (c(col::TCP_VX)?, c(col::TCP_VY)?, c(col::TCP_VZ)?);
         let speed: Vec<f64> = (0..vx.len()).map(|i| (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]).sqrt()).collect();
         let component = match self.axis {
             'y' => vy,
@@ -254,8 +255,8 @@ impl Figure for TopView<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let c = |n: &str| self.table.column(n).ok_or(format!("no {n}"));
-        let (tx, ty, hx, hy) = (c("tcp_x")?, c("tcp_y")?, c("human_x")?, c("human_y")?);
+        let c = |n: &str| self.table.require(n);
+        let (tx, ty, hx, hy) = (c(col::TCP_X)?, c(col::TCP_Y)?, c(col::HUMAN_X)?, c(col::HUMAN_Y)?);
         let mut xs: Vec<f64> = tx.iter().chain(hx).copied().chain([0.0]).collect();
         let mut ys: Vec<f64> = ty.iter().chain(hy).copied().chain([0.0]).collect();
         for k in &self.ctx.conveyors {
@@ -360,8 +361,8 @@ impl Figure for StateTimeline<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let t = self.table.column("t").ok_or("no t")?;
-        let state = self.table.text("state").ok_or("no state")?;
+        let t = self.table.require(col::T)?;
+        let state = self.table.require_text(col::STATE)?;
         let used: Vec<&str> = STATES.iter().copied().filter(|s| state.iter().any(|x| x == s)).collect();
         let rows = used.len().max(1) as f64;
         e(root.fill(&WHITE))?;
@@ -430,13 +431,13 @@ impl Figure for JointSpeeds<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let t = self.table.column("t").ok_or("no t")?;
+        let t = self.table.require(col::T)?;
         let n = self.table.dof();
         let limits = self.ctx.joint_limits.as_ref().filter(|l| l.len() == n);
         let mut all = Vec::new();
         let mut curves = Vec::new();
         for i in 0..n {
-            let qd = self.table.column(&format!("qd{}", i + 1)).ok_or("no qd column")?;
+            let qd = self.table.require(&col::qd(i + 1))?;
             let y: Vec<f64> = match limits {
                 Some(l) => qd.iter().map(|v| 100.0 * v.abs() / l[i]).collect(),
                 None => qd.iter().map(|v| v.abs()).collect(),

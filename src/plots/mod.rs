@@ -29,7 +29,7 @@ use crate::output::OutputError;
 use crate::output::atomic::write_atomic;
 use crate::output::frames::write_png;
 use crate::sim::{ConveyorOutline, Summary};
-pub use table::{PLOT_ROWS, TraceTable};
+pub use table::{MissingColumn, PLOT_ROWS, TraceTable};
 
 /// Plotting failures.
 #[derive(Debug, thiserror::Error)]
@@ -195,16 +195,17 @@ pub fn write_plots(table: &TraceTable, ctx: &PlotContext, dir: &Path) -> Result<
         }
     }
     let mut out = Vec::new();
-    let spread_of = |axis: &str| table.column(&format!("human_{axis}")).map_or(0.0, spread);
-    let moves = |axis: &str| spread_of(axis) >= 0.3;
+    use crate::output::columns as col;
+    let spread_of = |column: &str| table.column(column).map_or(0.0, spread);
+    let moves = |column: &str| spread_of(column) >= 0.3;
     // The velocity component along the co-worker's main direction of travel.
-    let axis = if spread_of("y") > spread_of("x") { 'y' } else { 'x' };
-    if moves("x") {
+    let axis = if spread_of(col::HUMAN_Y) > spread_of(col::HUMAN_X) { 'y' } else { 'x' };
+    if moves(col::HUMAN_X) {
         out.extend(save(&figures::AxisSeparation { table, ctx, axis: 'x' }, dir)?);
     }
     out.extend(save(&figures::MinDistance { table, ctx }, dir)?);
     out.extend(save(&figures::TcpVelocity { table, ctx, axis }, dir)?);
-    if moves("y") {
+    if moves(col::HUMAN_Y) {
         out.extend(save(&figures::AxisSeparation { table, ctx, axis: 'y' }, dir)?);
     }
     out.extend(save(&figures::TopView { table, ctx }, dir)?);

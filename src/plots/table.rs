@@ -22,7 +22,18 @@ pub struct TraceTable {
     is_text: Vec<bool>,
 }
 
-const TEXT_COLUMNS: [&str; 3] = ["link", "part", "state"];
+use crate::output::columns as col;
+
+/// A column a reader needs is not in the trace.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("the trace has no column \"{0}\"")]
+pub struct MissingColumn(pub String);
+
+impl From<MissingColumn> for String {
+    fn from(e: MissingColumn) -> Self {
+        e.to_string()
+    }
+}
 
 /// The most rows the plots read ([`TraceTable::read_at_most`]): every row
 /// of a run of up to 200 s at 1 ms, about 75 MB for the 46 columns of the
@@ -95,7 +106,7 @@ impl TraceTable {
             let text = line.trim_end_matches(['\n', '\r']);
             let Some(t) = table.as_mut() else {
                 let t = Self::with_header(text).map_err(format)?;
-                d_col = t.index("d_min").unwrap_or(0);
+                d_col = t.index(col::D_MIN).unwrap_or(0);
                 table = Some(t);
                 continue;
             };
@@ -133,12 +144,12 @@ impl TraceTable {
 
     fn with_header(header: &str) -> Result<Self, String> {
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-        for required in ["t", "d_min", "tcp_x", "tcp_y", "human_x", "human_y", "state"] {
+        for required in [col::T, col::D_MIN, col::TCP_X, col::TCP_Y, col::HUMAN_X, col::HUMAN_Y, col::STATE] {
             if !names.iter().any(|n| n == required) {
                 return Err(format!("not a safecell trace: no column \"{required}\""));
             }
         }
-        let is_text: Vec<bool> = names.iter().map(|n| TEXT_COLUMNS.contains(&n.as_str())).collect();
+        let is_text: Vec<bool> = names.iter().map(|n| col::TEXT.contains(&n.as_str())).collect();
         Ok(Self {
             numeric: vec![Vec::new(); names.len()],
             text: vec![(Vec::new(), Vec::new()); names.len()],
@@ -199,6 +210,16 @@ impl TraceTable {
         self.index(name).filter(|&i| !self.is_text[i]).map(|i| self.numeric[i].as_slice())
     }
 
+    /// A numeric column that must be there.
+    pub fn require(&self, name: &str) -> Result<&[f64], MissingColumn> {
+        self.column(name).ok_or_else(|| MissingColumn(name.to_string()))
+    }
+
+    /// A text column that must be there.
+    pub fn require_text(&self, name: &str) -> Result<Vec<&str>, MissingColumn> {
+        self.text(name).ok_or_else(|| MissingColumn(name.to_string()))
+    }
+
     /// A text column, one value per row.
     pub fn text(&self, name: &str) -> Option<Vec<&str>> {
         self.index(name).filter(|&i| self.is_text[i]).map(|i| {
@@ -223,7 +244,7 @@ impl TraceTable {
 
     /// Number of joints (`q1..qn` columns).
     pub fn dof(&self) -> usize {
-        (1..).take_while(|i| self.index(&format!("q{i}")).is_some()).count()
+        (1..).take_while(|i| self.index(&col::q(*i)).is_some()).count()
     }
 }
 

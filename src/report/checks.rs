@@ -2,7 +2,8 @@
 //! velocity ripple, joint excursions) and the rows of the comparison table,
 //! each with the paper's value, safecell's and the tolerance.
 
-use crate::plots::TraceTable;
+use crate::output::columns as col;
+use crate::plots::{MissingColumn, TraceTable};
 use crate::sim::Summary;
 
 /// One row of the comparison table.
@@ -49,15 +50,16 @@ pub struct TestResult {
 }
 
 impl TestResult {
-    /// Everything measured from a run's summary and trace.
-    pub fn measure(summary: Summary, table: &TraceTable, quick: bool) -> Self {
-        Self {
+    /// Everything measured from a run's summary and trace; a column the
+    /// checks need and the trace lacks is an error, never a check skipped.
+    pub fn measure(summary: Summary, table: &TraceTable, quick: bool) -> Result<Self, MissingColumn> {
+        Ok(Self {
+            reaction: reaction(table)?,
+            ripple: velocity_ripple(table)?,
+            excursion: joint_excursion(table, summary.joint_names.len())?,
             summary,
-            reaction: reaction(table),
-            ripple: velocity_ripple(table),
-            excursion: joint_excursion(table),
             quick,
-        }
+        })
     }
 }
 
@@ -71,20 +73,21 @@ pub struct Reaction {
 }
 
 /// d_min (and d0) when the robot first reacts: the first row where the TCP
-/// moves faster than 5 mm/s. Whenever the robot starts at rest this follows
-/// from d0 (nothing else moves it), so it checks that repulsion starts where
-/// it should rather than measuring an independent quantity.
-pub fn reaction(table: &TraceTable) -> Option<Reaction> {
+/// moves faster than 5 mm/s (`None`: it never does). Whenever the robot
+/// starts at rest this follows from d0 (nothing else moves it), so it
+/// checks that repulsion starts where it should rather than measuring an
+/// independent quantity.
+pub fn reaction(table: &TraceTable) -> Result<Option<Reaction>, MissingColumn> {
     let (vx, vy, vz, d, d0) = (
-        table.column("tcp_vx")?,
-        table.column("tcp_vy")?,
-        table.column("tcp_vz")?,
-        table.column("d_min")?,
-        table.column("d0")?,
+        table.require(col::TCP_VX)?,
+        table.require(col::TCP_VY)?,
+        table.require(col::TCP_VZ)?,
+        table.require(col::D_MIN)?,
+        table.require(col::D0)?,
     );
-    (0..vx.len())
+    Ok((0..vx.len())
         .find(|&i| (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]).sqrt() > 0.005)
-        .map(|i| Reaction { distance: d[i], d0: d0[i] })
+        .map(|i| Reaction { distance: d[i], d0: d0[i] }))
 }
 
 /// Chatter in the TCP velocity.
@@ -119,19 +122,22 @@ pub const RIPPLE_MIN_PEAK_MPS: f64 = 0.02;
 /// moving mean over ±[`RIPPLE_WINDOW_S`] is subtracted. A smooth avoidance
 /// leaves a few per cent of the peak speed; a robot that chatters between
 /// closest points leaves much more. `None` when the trace is too short.
-pub fn velocity_ripple(table: &TraceTable) -> Option<Ripple> {
+pub fn velocity_ripple(table: &TraceTable) -> Result<Option<Ripple>, MissingColumn> {
     let (t, vx, vy, vz) =
-        (table.column("t")?, table.column("tcp_vx")?, table.column("tcp_vy")?, table.column("tcp_vz")?);
+        (table.require(col::T)?, table.require(col::TCP_VX)?, table.require(col::TCP_VY)?, table.require(col::TCP_VZ)?);
+    Ok(ripple(t, [vx, vy, vz]))
+}
+
+fn ripple(t: &[f64], v: [&[f64]; 3]) -> Option<Ripple> {
     let step = t.get(1)? - t.first()?;
     if step.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let w = ((RIPPLE_WINDOW_S / step).round() as usize).max(1);
-    let n = vx.len();
+    let n = v[0].len();
     if n < 2 * w + 2 {
         return None;
     }
-    let v = [vx, vy, vz];
     // Prefix sums for the moving mean.
     let prefix: Vec<[f64; 3]> = std::iter::once([0.0; 3])
         .chain((0..n).scan([0.0; 3], |acc, i| {
@@ -159,13 +165,13 @@ pub fn velocity_ripple(table: &TraceTable) -> Option<Ripple> {
     Some(Ripple { rms: (sum_sq / count as f64).sqrt(), peak_speed: peak })
 }
 
-/// max |q_i − q_i(0)| of each joint over the trace.
-pub fn joint_excursion(table: &TraceTable) -> Vec<f64> {
-    (1..=table.dof())
-        .map_while(|i| table.column(&format!("q{i}")))
-        .map(|q| {
+/// max |q_i − q_i(0)| of each of the `dof` joints over the trace.
+pub fn joint_excursion(table: &TraceTable, dof: usize) -> Result<Vec<f64>, MissingColumn> {
+    (1..=dof)
+        .map(|i| {
+            let q = table.require(&col::q(i))?;
             let q0 = q.first().copied().unwrap_or(0.0);
-            q.iter().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max((v - q0).abs()))
+            Ok(q.iter().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max((v - q0).abs())))
         })
         .collect()
 }
@@ -309,7 +315,7 @@ pub fn rows(results: &[TestResult; 3]) -> Vec<Row> {
             pass: Some(s3.collision_steps == 0),
         },
     ];
-    let avoid = s3.time_in_state_s.get("avoid").copied().unwrap_or(0.0);
+    let avoid = s3.time_in_state_s.get(crate::control::TaskState::Avoid.name()).copied().unwrap_or(0.0);
     rows.push(Row {
         test: "Test 3",
         quantity: "the co-worker gets in the way (time in Avoid)".into(),

@@ -18,9 +18,11 @@ pub use checks::{
 };
 use doc::Block;
 
+use crate::control::TaskState;
 use crate::output::OutputError;
 use crate::output::atomic::write_atomic;
-use crate::plots::{TraceTable, save};
+use crate::output::columns as col;
+use crate::plots::{MissingColumn, PlotError, TraceTable, save};
 use crate::recording::RecordingOptions;
 use crate::runner::{self, RunError, RunOptions, RunOutcome};
 use crate::scenario::{Scenario, ScenarioError, TaskSpec};
@@ -195,12 +197,10 @@ fn overrides(def: &TestDef, quick: bool) -> Vec<String> {
 /// Times of interest in a trace: approach (d_min drops below d0 for the
 /// pass that holds the closest point), closest point, retreat (d_min back
 /// above d0 after the closest point).
-fn key_moments(table: &TraceTable) -> Vec<(f64, String)> {
-    let (Some(t), Some(d), Some(d0)) = (table.column("t"), table.column("d_min"), table.column("d0")) else {
-        return Vec::new();
-    };
+fn key_moments(table: &TraceTable) -> Result<Vec<(f64, String)>, MissingColumn> {
+    let (t, d, d0) = (table.require(col::T)?, table.require(col::D_MIN)?, table.require(col::D0)?);
     let mut out = Vec::new();
-    let Some(imin) = (0..d.len()).min_by(|&a, &b| d[a].total_cmp(&d[b])) else { return out };
+    let Some(imin) = (0..d.len()).min_by(|&a, &b| d[a].total_cmp(&d[b])) else { return Ok(out) };
     if d[imin] < d0[imin] {
         let i = (0..imin).rev().find(|&i| d[i] >= d0[i]).map_or(0, |i| i + 1);
         out.push((t[i], format!("approach: d_min reaches d0, t = {:.2} s", t[i])));
@@ -209,23 +209,25 @@ fn key_moments(table: &TraceTable) -> Vec<(f64, String)> {
     if let Some(i) = (imin..d.len()).find(|&i| d[i] > d0[i]) {
         out.push((t[i], format!("retreat: back outside d0, t = {:.2} s", t[i])));
     }
-    out
+    Ok(out)
 }
 
 /// The first time each task state appears (Test 3).
-fn state_moments(table: &TraceTable) -> Vec<(f64, String)> {
-    let (Some(t), Some(state)) = (table.column("t"), table.text("state")) else { return Vec::new() };
+fn state_moments(table: &TraceTable) -> Result<Vec<(f64, String)>, MissingColumn> {
+    let (t, state) = (table.require(col::T)?, table.require_text(col::STATE)?);
     // Home lasts about one step; the first frame shows the robot there.
     let home = t.first().map(|&t0| (t0, format!("home pose: t = {t0:.2} s (Home lasts one step)")));
-    home.into_iter()
-        .chain(["to_object", "pick", "to_goal", "place", "to_home", "avoid"].iter().filter_map(|s| {
+    use TaskState::*;
+    Ok(home
+        .into_iter()
+        .chain([ToObject, Pick, ToGoal, Place, ToHome, Avoid].map(TaskState::name).iter().filter_map(|s| {
             // The middle of the state's first occurrence shows it best.
             let start = state.iter().position(|x| x == s)?;
             let end = (start..state.len()).find(|&i| state[i] != *s).unwrap_or(state.len());
             let i = (start + end) / 2;
             Some((t[i], format!("{}: t = {:.2} s", s.replace('_', " "), t[i])))
         }))
-        .collect()
+        .collect())
 }
 
 fn frame_path(dir: &Path, t: f64, fps: f64, frames: u64) -> PathBuf {
@@ -347,7 +349,11 @@ pub fn run_paper(
     let mut sheets = Vec::new();
     for ((def, scenario), (outcome, _)) in TESTS.iter().zip(&scenarios).zip(&outcomes) {
         let table = TraceTable::read(&outcome.trace_path).map_err(ReportError::Plot)?;
+        let trace_error = |e: MissingColumn| {
+            ReportError::Plot(PlotError::Trace { path: outcome.trace_path.clone(), reason: e.to_string() })
+        };
         let moments = if def.key == "test3" { state_moments(&table) } else { key_moments(&table) };
+        let moments = moments.map_err(trace_error)?;
         let nframes = outcome.recording.as_ref().map_or(0, |r| r.frames);
         let frames_dir = opts.out.join(def.key).join("frames").join("iso");
         let shots: Vec<figures::Shot> = moments
@@ -365,7 +371,7 @@ pub fn run_paper(
         if has_video && !opts.keep_frames {
             keep_only(&opts.out.join(def.key), &frames_dir, &shots)?;
         }
-        results.push(TestResult::measure(outcome.summary.clone(), &table, opts.quick));
+        results.push(TestResult::measure(outcome.summary.clone(), &table, opts.quick).map_err(trace_error)?);
     }
     let switch = match &scenarios[2].task {
         TaskSpec::PickAndPlace { switch, .. } | TaskSpec::Hold { switch, .. } => *switch,

@@ -1,0 +1,135 @@
+//! The columns of `trace.csv`, named once: the writer ([`super::trace`]),
+//! the reader (`plots::TraceTable`), the figures and the report's checks
+//! all use these names, so a renamed column is renamed everywhere (and a
+//! reader that asks for a column the trace lacks gets an error naming it).
+//!
+//! Order (n = number of actuated joints): `t, q1..qn, qd1..qdn`, then
+//! [`AFTER_JOINTS`]. Units: s, rad (or m), m, m/s, rad.
+
+/// Time (s).
+pub const T: &str = "t";
+/// TCP position (m).
+pub const TCP_X: &str = "tcp_x";
+/// TCP position (m).
+pub const TCP_Y: &str = "tcp_y";
+/// TCP position (m).
+pub const TCP_Z: &str = "tcp_z";
+/// TCP velocity (m/s).
+pub const TCP_VX: &str = "tcp_vx";
+/// TCP velocity (m/s).
+pub const TCP_VY: &str = "tcp_vy";
+/// TCP velocity (m/s).
+pub const TCP_VZ: &str = "tcp_vz";
+/// The attraction's goal (m).
+pub const GOAL_X: &str = "goal_x";
+/// The attraction's goal (m).
+pub const GOAL_Y: &str = "goal_y";
+/// The attraction's goal (m).
+pub const GOAL_Z: &str = "goal_z";
+/// The co-worker's reference point (m).
+pub const HUMAN_X: &str = "human_x";
+/// The co-worker's reference point (m).
+pub const HUMAN_Y: &str = "human_y";
+/// The co-worker's reference point (m).
+pub const HUMAN_Z: &str = "human_z";
+/// The co-worker's heading (rad).
+pub const HUMAN_HEADING: &str = "human_heading";
+/// The co-worker's walking speed (m/s).
+pub const HUMAN_SPEED: &str = "human_speed";
+/// Signed minimum robot–co-worker distance (m).
+pub const D_MIN: &str = "d_min";
+/// The repulsion's activation distance in force (m).
+pub const D0: &str = "d0";
+/// P_r, the robot's closest point (m).
+pub const PR_X: &str = "pr_x";
+/// P_r (m).
+pub const PR_Y: &str = "pr_y";
+/// P_r (m).
+pub const PR_Z: &str = "pr_z";
+/// P_o, the co-worker's closest point (m).
+pub const PO_X: &str = "po_x";
+/// P_o (m).
+pub const PO_Y: &str = "po_y";
+/// P_o (m).
+pub const PO_Z: &str = "po_z";
+/// ISO/TS 15066 protective separation distance S_p (m).
+pub const S_P: &str = "s_p";
+/// d_min − S_p (m).
+pub const SSM_MARGIN: &str = "ssm_margin";
+/// The `ssm_scaling` speed scale (1 under other strategies).
+pub const SSM_SCALE: &str = "ssm_scale";
+/// The link holding P_r (text).
+pub const LINK: &str = "link";
+/// The body part holding P_o (text).
+pub const PART: &str = "part";
+/// f_rep (m/s).
+pub const F_REP: &str = "f_rep";
+/// The task state (text).
+pub const STATE: &str = "state";
+/// Pick-and-place cycles completed.
+pub const CYCLES: &str = "cycles";
+/// The object the task works on (m; empty when none).
+pub const OBJECT_X: &str = "object_x";
+/// The object (m).
+pub const OBJECT_Y: &str = "object_y";
+/// The object (m).
+pub const OBJECT_Z: &str = "object_z";
+
+/// The columns after the joints', in order.
+pub const AFTER_JOINTS: [&str; 33] = [
+    TCP_X,
+    TCP_Y,
+    TCP_Z,
+    TCP_VX,
+    TCP_VY,
+    TCP_VZ,
+    GOAL_X,
+    GOAL_Y,
+    GOAL_Z,
+    HUMAN_X,
+    HUMAN_Y,
+    HUMAN_Z,
+    HUMAN_HEADING,
+    HUMAN_SPEED,
+    D_MIN,
+    D0,
+    PR_X,
+    PR_Y,
+    PR_Z,
+    PO_X,
+    PO_Y,
+    PO_Z,
+    S_P,
+    SSM_MARGIN,
+    SSM_SCALE,
+    LINK,
+    PART,
+    F_REP,
+    STATE,
+    CYCLES,
+    OBJECT_X,
+    OBJECT_Y,
+    OBJECT_Z,
+];
+
+/// The text columns; every other one is a number.
+pub const TEXT: [&str; 3] = [LINK, PART, STATE];
+
+/// Joint `i`'s position (1-based: `q1`).
+pub fn q(i: usize) -> String {
+    format!("q{i}")
+}
+
+/// Joint `i`'s velocity (1-based: `qd1`).
+pub fn qd(i: usize) -> String {
+    format!("qd{i}")
+}
+
+/// Every column name for `dof` joints, in order.
+pub fn names(dof: usize) -> Vec<String> {
+    let mut c = vec![T.to_string()];
+    c.extend((1..=dof).map(q));
+    c.extend((1..=dof).map(qd));
+    c.extend(AFTER_JOINTS.iter().map(|s| s.to_string()));
+    c
+}
