@@ -1,6 +1,6 @@
 //! The co-worker's body: 16 capsules and spheres, sized from the height.
 
-use crate::geometry::Capsule;
+use crate::geometry::capsule::Capsule;
 use crate::math::DVec3;
 
 /// The parts of the mannequin, in the order of [`Body::parts`].

@@ -13,7 +13,7 @@
 
 use super::body::{Body, BodyPart, Mannequin};
 use super::motion::MotionSample;
-use crate::geometry::Capsule;
+use crate::geometry::capsule::Capsule;
 use crate::math::{DVec3, smoothstep};
 
 /// Distance walked in one full gait cycle (two steps) for a 1.75 m person (m).

@@ -384,7 +384,7 @@ fn hud_text(session: &Session, ui: &UiState) -> HudText {
 /// renderer's size, `Rgba8Unorm(Srgb)`, `COPY_DST`), with the interface's
 /// `overlays` and the frame's own d0. Neither touches the cameras' cached
 /// backgrounds: with nothing changed, a frame reuses them.
-pub(super) fn draw_view(
+pub fn draw_view(
     renderer: &mut Renderer,
     session: &Session,
     overlays: Overlays,

@@ -4,9 +4,7 @@
 //! behaviour that is meant changes them on purpose: re-measure with
 //! `sha256sum`, and say in the commit why the traces moved.
 
-mod common;
-
-use common::root;
+use crate::common::root;
 use safecell::runner::run_to_dir;
 use safecell::scenario::Scenario;
 use safecell::sweep::{Shard, SweepConfig, SweepPlan};

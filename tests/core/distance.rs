@@ -6,11 +6,9 @@
 //! true distance by at most about the sample spacing, so the query must lie
 //! within [brute − spacing, brute].
 
-mod common;
-
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use common::{Rng, fanuc, fixture};
+use crate::common::{Rng, fanuc, fixture};
 use safecell::geometry::{Capsule, DistanceQuery, GeometryLevel, RobotGeometry};
 use safecell::human::gait::pose_body;
 use safecell::human::{Body, Mannequin, MotionSample};

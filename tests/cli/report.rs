@@ -1,12 +1,10 @@
 //! The paper report: its table follows the summaries, and a quick run
 //! writes the whole report.
 
-mod common;
-
 use std::collections::BTreeMap;
 use std::process::Command;
 
-use common::root;
+use crate::common::root;
 use safecell::plots::TraceTable;
 use safecell::report::{Reaction, Ripple, TestResult, joint_excursion, rows, velocity_ripple};
 use safecell::sim::{Separation, Summary};

@@ -1,9 +1,7 @@
 //! The paper's Tests 1–3, run headless from scenarios/, against the figures
 //! the paper reports (tolerances from the issue that asked for them).
 
-mod common;
-
-use common::scenario;
+use crate::common::scenario;
 use safecell::runner::simulate;
 
 #[test]

@@ -1,10 +1,8 @@
 //! URDF loading: path forms, chain selection and the element-level errors.
 
-mod common;
-
 use std::path::Path;
 
-use common::fixture;
+use crate::common::fixture;
 use safecell::robot::{self, PackageMap, RobotSource};
 
 fn load(urdf: &Path, base: Option<&str>, tip: Option<&str>) -> Result<safecell::robot::RobotModel, String> {

@@ -1,9 +1,7 @@
 //! Same scenario and seed → the same trace, bit for bit; another seed → a
 //! different co-worker.
 
-mod common;
-
-use common::root;
+use crate::common::root;
 use safecell::runner::run_to_dir;
 use safecell::scenario::Scenario;
 

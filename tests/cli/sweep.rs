@@ -1,12 +1,10 @@
 //! Monte Carlo sweeps: independence from threads and shards, merging, and
 //! every bad-input path of `sweep`, `merge` and `compare`.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::root;
+use crate::common::root;
 use safecell::sweep::{self, Shard, SweepConfig, SweepPlan, Vary};
 
 /// Short Test-3 runs (random co-worker) so a sweep takes seconds.

@@ -4,11 +4,9 @@
 //! The interaction itself (commands for drag, gains, pause, scrubbing) is
 //! tested without a window in `src/session.rs`.
 
-mod common;
-
 use std::process::{Command, Output};
 
-use common::root;
+use crate::common::root;
 
 fn safecell() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_safecell"));
@@ -126,4 +124,48 @@ fn under_xvfb_the_window_runs_and_screenshots_show_the_robot() {
     let (yellow, colours) = robot_pixels(&view);
     assert!(yellow > 2000, "3-D view: {yellow} robot pixels");
     assert!(colours > 500, "3-D view: only {colours} colours");
+}
+
+/// The viewer's 3-D view, drawn as its frame loop draws it but into an
+/// offscreen texture: with the simulation paused and nothing changed, the
+/// frames after the second are drawn over the camera's cached background
+/// (the fixed passes are not drawn again).
+#[test]
+#[cfg(feature = "viewer")]
+fn a_paused_view_reuses_the_cached_background() {
+    use safecell::recording::{renderer_with, spec};
+    use safecell::render::{Gpu, OverlayState};
+    use safecell::session::{Command, Session};
+
+    let scenario = crate::common::scenario("test3.toml", &["render.width=320", "render.height=240"]);
+    let mut session = Session::new(scenario.clone()).unwrap();
+    session.advance(0.5);
+    session.apply(Command::Pause);
+    let gpu = Gpu::new(safecell::render::BackendChoice::Auto).expect("a graphics adapter");
+    let mut renderer = renderer_with(&scenario, session.world(), gpu).unwrap();
+    if !renderer.caches_backgrounds() {
+        eprintln!("SKIPPED: this adapter ({:?}) keeps no backgrounds (GL)", renderer.adapter().backend);
+        return;
+    }
+    let texture = renderer.gpu().device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("view"),
+        size: wgpu::Extent3d { width: 320, height: 240, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    let camera = spec::camera(&scenario.render.cameras[0].1);
+    let overlays = spec::overlays(&scenario.render.overlays);
+    let trail = OverlayState::default();
+    for _ in 0..5 {
+        session.advance(0.05);
+        safecell::viewer::app::draw_view(&mut renderer, &session, overlays, &trail, &camera, None, &texture).unwrap();
+    }
+    // Frame 1 draws and notes the camera, frame 2 builds its background,
+    // frames 3 to 5 copy it in.
+    assert_eq!(renderer.background_reuses(), 3);
+    assert_eq!(renderer.cached_backgrounds(), 1);
 }

@@ -1,9 +1,7 @@
 //! Every bad-input path: the error names the file, the key or element, and
 //! the reason; nothing panics.
 
-mod common;
-
-use common::{fixture, root, scenario_file};
+use crate::common::{fixture, root, scenario_file};
 use safecell::scenario::Scenario;
 use safecell::sim::World;
 

@@ -1,10 +1,8 @@
 //! The `safecell` binary: run, check, kin, help and usage errors.
 
-mod common;
-
 use std::process::Command;
 
-use common::{fixture, root};
+use crate::common::{fixture, root};
 
 fn safecell() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_safecell"));

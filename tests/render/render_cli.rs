@@ -1,11 +1,9 @@
 //! Rendering from the command line: frames, video (or the message when
 //! ffmpeg is missing), render-frame, and its bad inputs.
 
-mod common;
-
 use std::process::Command;
 
-use common::root;
+use crate::common::root;
 
 fn safecell() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_safecell"));

@@ -2,9 +2,7 @@
 //! behaviour: S_p against hand-computed values, the protective stop and its
 //! hysteresis, the paper strategy unchanged.
 
-mod common;
-
-use common::scenario;
+use crate::common::scenario;
 use safecell::robot::{KinematicState, forward_kinematics};
 use safecell::sim::{self, World};
 

@@ -1,11 +1,9 @@
 //! Plots from a trace alone: the plot command on a small trace writes the
 //! expected files, with real content.
 
-mod common;
-
 use std::process::Command;
 
-use common::root;
+use crate::common::root;
 
 fn safecell() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_safecell"));

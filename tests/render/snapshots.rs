@@ -11,11 +11,9 @@
 //! * Goldens are rendered through `render_frame`, the path behind
 //!   `safecell render-frame`.
 
-mod common;
-
 use std::path::PathBuf;
 
-use common::root;
+use crate::common::root;
 use safecell::output::compare::{Tolerance, compare, diff_image};
 use safecell::output::frames::write_png;
 use safecell::recording::{render_frame, renderer_with, spec};

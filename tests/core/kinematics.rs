@@ -2,9 +2,7 @@
 //! against finite differences (the FANUC and a gantry with prismatic,
 //! continuous and rpy-rotated joints).
 
-mod common;
-
-use common::{Rng, assert_pose_close, assert_vec_close, fanuc, fixture};
+use crate::common::{Rng, assert_pose_close, assert_vec_close, fanuc, fixture};
 use safecell::math::{DAffine3, DMat3, DQuat, DVec3, rotation_error};
 use safecell::robot::{
     KinematicState, LinkId, RobotModel, RobotSource, forward_kinematics, frame_jacobian, point_jacobian,

@@ -1,0 +1,13 @@
+//! The `safecell` command line as a user drives it: usage, exit statuses
+//! by kind for every subcommand, sweeps and their merge, plots, the report
+//! and the paper's figures.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod cli;
+mod exit_status;
+mod paper;
+mod plots;
+mod report;
+mod sweep;
