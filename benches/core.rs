@@ -174,5 +174,45 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, distance, step, episode, sweep);
+/// A sweep episode of a URDF arm with mesh files (STL, OBJ, DAE) and a
+/// random co-worker: its setup from the combination's shared cell model
+/// (what a sweep does), its setup with the model rebuilt from the scenario
+/// text (what it did before: the TOML read and validated again, the URDF
+/// parsed, every mesh loaded), and its 2 s of simulation, for scale.
+fn sweep_episode(c: &mut Criterion) {
+    use std::sync::Arc;
+    let fixture = root().join("tests/fixtures/urdf/mesh_arm");
+    let text = format!(
+        "[sim]\nduration = 2.0\n[robot]\nmodel = \"{}\"\npackage_paths = {{ mesh_arm = \"{}\" }}\n\
+         [human]\nmotion = \"random\"\nfrom = [1.0, 0.0]\narea = {{ min = [0.6, -0.5], max = [1.4, 0.5] }}\n",
+        fixture.join("mesh_arm.urdf").display(),
+        fixture.display()
+    );
+    let path = root().join("benches/mesh_arm_sweep.toml");
+    let scenario = Scenario::from_str(&text, &path, &[]).unwrap();
+    let shared = Arc::new(safecell::sim::CellModel::headless(&scenario).unwrap());
+    let mut group = c.benchmark_group("sweep_episode");
+    let mut seed = 0u64;
+    group.bench_function("mesh_arm_setup_shared_model", |b| {
+        b.iter(|| {
+            seed += 1;
+            black_box(Arc::new(shared.with_walk_seed(seed)))
+        })
+    });
+    let mut seed = 0u64;
+    group.bench_function("mesh_arm_setup_rebuilt_model", |b| {
+        b.iter(|| {
+            seed += 1;
+            let s = Scenario::from_str(&text, &path, &[format!("human.seed={seed}")]).unwrap();
+            black_box(Arc::new(safecell::sim::CellModel::from_scenario(&s).unwrap()))
+        })
+    });
+    let episode = Arc::new(shared.with_walk_seed(7));
+    group.bench_function("mesh_arm_2s_simulation", |b| {
+        b.iter(|| black_box(safecell::runner::simulate_model(Arc::clone(&episode)).min_distance_m))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, distance, step, episode, sweep, sweep_episode);
 criterion_main!(benches);
