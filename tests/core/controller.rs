@@ -147,3 +147,30 @@ fn a_malformed_command_is_refused_and_nothing_steps() {
     assert_eq!(err.to_string(), "the command for joint \"joint_3\" is NaN: joint velocities must be finite");
     assert_eq!(world.steps_taken(), 0);
 }
+
+/// The README's example controller, as written there (it must compile and
+/// do what it says: back away from the co-worker).
+#[test]
+fn the_readme_controller_backs_away() {
+    use safecell::scenario::Scenario;
+
+    struct Retreat;
+    impl Controller for Retreat {
+        fn command(&mut self, step: &StepInputs<'_>, qd: &mut [f64]) -> FieldTerms {
+            let v = step.proximity.direction * 0.2; // m/s, world frame
+            for (i, q) in qd.iter_mut().enumerate() {
+                *q = step.tool_linear[i].dot(v); // Jᵀ v
+            }
+            FieldTerms::default()
+        }
+    }
+
+    let path = crate::common::root().join("scenarios/test1.toml");
+    let scenario = Scenario::load(&path, &["sim.duration=2".into()]).unwrap();
+    let mut world = World::from_scenario(&scenario).unwrap();
+    let start = world.frame().proximity.distance;
+    for _ in 0..scenario.steps {
+        world.step_with(&mut Retreat);
+    }
+    assert!(world.frame().proximity.distance > start, "{start} -> {}", world.frame().proximity.distance);
+}
