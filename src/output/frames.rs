@@ -55,10 +55,31 @@ pub fn encode_png(
 
 /// Write one PNG atomically.
 pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<(), OutputError> {
+    write_png_of(path, width, height, rgba, image::ExtendedColorType::Rgba8)
+}
+
+/// Write one PNG of 8-bit RGB pixels (no alpha) atomically.
+pub fn write_png_rgb(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError> {
+    write_png_of(path, width, height, rgb, image::ExtendedColorType::Rgb8)
+}
+
+fn write_png_of(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[u8],
+    color: image::ExtendedColorType,
+) -> Result<(), OutputError> {
+    use image::ImageEncoder;
     let mut file = AtomicFile::create(path)?;
-    let mut bytes = Vec::with_capacity(rgba.len() / 2);
-    encode_png(width, height, rgba, &mut bytes)
-        .map_err(|e| OutputError::Image { path: path.to_path_buf(), message: e.to_string() })?;
+    let mut bytes = Vec::with_capacity(pixels.len() / 2);
+    image::codecs::png::PngEncoder::new_with_quality(
+        &mut bytes,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Sub,
+    )
+    .write_image(pixels, width, height, color)
+    .map_err(|e| OutputError::Image { path: path.to_path_buf(), message: e.to_string() })?;
     file.write_all(&bytes)?;
     file.commit()?;
     Ok(())

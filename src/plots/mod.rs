@@ -27,7 +27,7 @@ use plotters::prelude::*;
 
 use crate::output::OutputError;
 use crate::output::atomic::write_atomic;
-use crate::output::frames::write_png;
+use crate::output::frames::write_png_rgb;
 use crate::sim::{ConveyorOutline, Summary};
 pub use table::{MissingColumn, PLOT_ROWS, TraceTable};
 
@@ -149,9 +149,8 @@ pub fn save<F: Figure + Sync>(figure: &F, dir: &Path) -> Result<Vec<PathBuf>, Pl
                 figure.draw(&root).map_err(draw_err)?;
                 root.present().map_err(|e| draw_err(e.to_string()))?;
             }
-            let rgba: Vec<u8> = rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
             let png = dir.join(format!("{}.png", figure.name()));
-            write_png(&png, w, h, &rgba)?;
+            write_png_rgb(&png, w, h, &rgb)?;
             Ok(png)
         },
         || -> Result<PathBuf, PlotError> {

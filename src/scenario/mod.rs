@@ -2,14 +2,15 @@
 //! controller, co-worker, task, outputs).
 //!
 //! [`Scenario::load`] reads a file, applies `--set KEY=VALUE` overrides,
-//! checks it against the schema ([`schema`], unknown keys rejected) and
-//! validates every value ([`validate`]). Errors name the file, the key and
+//! checks it against the file format (`schema`, private: unknown keys rejected) and
+//! validates every value (`validate`, into the plain types of [`spec`] and
+//! [`render_spec`]). Errors name the file, the key and
 //! the reason — `scenarios/x.toml: controller.d0 = -1: must be > 0 (line 12)`
 //! — and TOML syntax errors give line and column. All problems found are
 //! reported together.
 
 pub mod render_spec;
-pub mod schema;
+mod schema;
 mod source;
 pub mod spec;
 mod validate;

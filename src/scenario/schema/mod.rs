@@ -12,7 +12,7 @@ use crate::control::StrategyKind;
 use crate::geometry::GeometryLevel;
 
 mod render;
-pub use render::{CameraEntry, OutputSection, RenderSection};
+pub use render::{OutputSection, RenderSection};
 
 /// A whole scenario file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -126,16 +126,6 @@ pub enum Gain3 {
     One(f64),
     /// Per-axis gains.
     Three([f64; 3]),
-}
-
-impl Gain3 {
-    /// As a per-axis array.
-    pub fn to_array(&self) -> [f64; 3] {
-        match self {
-            Gain3::One(v) => [*v; 3],
-            Gain3::Three(a) => *a,
-        }
-    }
 }
 
 /// `[controller]`: the potential field's gains.
