@@ -31,6 +31,7 @@
 //! * [`runner`]: one scenario end to end.
 //! * [`session`]: a world under interactive control (commands, pacing,
 //!   history), used by the viewer and testable without a window.
+//! * [`remote`]: `safecell serve`, CoppeliaSim's ZeroMQ remote API.
 //! * `viewer` (cargo feature `viewer`, on by default): `safecell view`, the
 //!   window with winit + egui.
 //!
@@ -62,6 +63,7 @@ pub mod math;
 pub mod output;
 pub mod plots;
 pub mod recording;
+pub mod remote;
 pub mod render;
 pub mod report;
 pub mod robot;

@@ -135,6 +135,48 @@ safecell kin --robot my_arm.urdf --q 0.1,0.2,0.3 --link forearm --point 0,0,0.25
 safecell kin --robot my_arm.urdf --q 0.1,0.2,0.3 --package-path my_arm=./urdf"
     )]
     Kin(cli::kin::KinArgs),
+    /// Serve a scenario over CoppeliaSim's ZeroMQ remote API: drive the cell from your own program.
+    #[command(
+        long_about = "Load a scenario and serve it over CoppeliaSim's ZeroMQ remote API (protocol 2, a REP \
+socket; CBOR requests {func, args, ...}, replies {ret} or {err}), so that CoppeliaSim clients and scripts work \
+unchanged: Python's coppeliasim-zmqremoteapi-client, MATLAB, Octave, C++, Java, Rust, Lua. Serves until Ctrl-C \
+or sim.quitSimulator(). Each run (sim.startSimulation() to sim.stopSimulation()) writes DIR/trace.csv and \
+DIR/summary.json as `safecell run` does; a run still going when serving ends is written too. In stepping mode \
+(sim.setStepping(true)) every sim.step() advances one control step of the scenario and the same calls give the \
+same trace; otherwise the simulation runs in real time.
+
+Scene tree (sim.getObject paths):
+  /ROBOT                 the robot's base, by its URDF name (e.g. /fanuc_m710ic50)
+  /ROBOT/JOINT           each actuated joint (e.g. /fanuc_m710ic50/joint_1)
+  /ROBOT/LINK            each link
+  /ROBOT/tcp             the tool centre point
+  /Bill                  the co-worker; /Bill/PART its body parts (head, torso, hand_left, ...)
+  robot, coworker        collections, for sim.checkDistance
+
+sim functions: getObject, getObjectAlias, getObjectType, startSimulation, stopSimulation, pauseSimulation, \
+getSimulationState, getSimulationTime, getSimulationTimeStep, setStepping, step, getJointPosition, \
+getJointVelocity, setJointTargetVelocity, setJointTargetPosition, setJointPosition, getJointInterval, \
+getJointType, getObjectPosition, getObjectQuaternion, getObjectOrientation, getObjectMatrix, checkDistance, \
+addLog, quitSimulator; constants handle_world, simulation_*, joint_*.
+
+safecell functions (require('safecell')): getInfo, getClosestPoints (d_min, P_r, P_o, S as `run` computes \
+them), getToolJacobian (6xn), getPointJacobian(link, point), getSsm (S_p, margin), getJointPositions, \
+getJointVelocities, setJointTargetVelocities, getState (all a control cycle reads, in one call), \
+stepWith(velocities) (command, step and read in one round trip).
+
+Joints the client commands (target velocity or position) follow the client; the others follow safecell's \
+controller; the drive lag and the velocity and acceleration limits apply to both. --controller builtin keeps \
+safecell's controller on every joint (the client observes).",
+        after_help = "Examples:\n  safecell serve scenarios/test1.toml\n  \
+safecell serve scenarios/test1.toml --port 23001 --set sim.dt=0.01 --out out/remote\n  \
+python examples/paper_controller.py    # the paper's controller in NumPy, against a served Test 1\n\n\
+From Python (pip install coppeliasim-zmqremoteapi-client):\n  \
+from coppeliasim_zmqremoteapi_client import RemoteAPIClient\n  \
+sim = RemoteAPIClient().require('sim')\n  \
+j1 = sim.getObject('/fanuc_m710ic50/joint_1'); sim.setStepping(True); sim.startSimulation()\n  \
+sim.setJointTargetVelocity(j1, 0.1); sim.step(); print(sim.getJointPosition(j1)); sim.stopSimulation()"
+    )]
+    Serve(cli::serve::ServeArgs),
 }
 
 /// Mesa's Vulkan loader complains on stderr when XDG_RUNTIME_DIR is unset
@@ -171,6 +213,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cli::sweep::cmd_sweep(args),
         Command::Merge(args) => cli::sweep::cmd_merge(args),
         Command::Compare(args) => cli::sweep::cmd_compare(args),
+        Command::Serve(args) => cli::serve::cmd_serve(args),
     };
     match result {
         Ok(code) => code,
@@ -201,6 +244,7 @@ impl Command {
             Command::RenderFrame(_) => "render-frame",
             Command::Check(_) => "check",
             Command::Kin(_) => "kin",
+            Command::Serve(_) => "serve",
         }
     }
 }

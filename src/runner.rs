@@ -148,10 +148,7 @@ pub fn run_to_dir(
         None => None,
     };
     let total_frames = recording.as_ref().map_or(0, |r| r.frames_for(scenario.steps));
-    let robot = world.model().robot();
-    let link_names = robot.links().iter().map(|l| l.name.clone()).collect();
-    let mut trace = TraceWriter::create(&out_dir.join("trace.csv"), robot.dof(), link_names, scenario.trace_every)?;
-    let mut summary = SummaryBuilder::new(sim::summary_context(world.model()));
+    let mut files = RunFiles::create(out_dir, world.model(), scenario.trace_every)?;
     let start = Instant::now();
     let total = scenario.steps;
     let mut done = 0;
@@ -159,8 +156,7 @@ pub fn run_to_dir(
     while done < total {
         let chunk = PROGRESS_EVERY.min(total - done);
         sim::run(&mut world, chunk, |frame| -> Result<(), RunError> {
-            let Ok(()) = summary.record(frame);
-            trace.record(frame)?;
+            files.record(frame)?;
             if let Some(r) = recording.as_mut() {
                 let t = Instant::now();
                 r.record(frame)?;
@@ -176,22 +172,7 @@ pub fn run_to_dir(
     let finish_start = Instant::now();
     let recording = recording.map(Recording::finish).transpose()?;
     render_time += finish_start.elapsed();
-    let trace_file = trace.finish()?;
-    let summary = summary.finish(start.elapsed().as_secs_f64());
-    let summary_path = out_dir.join("summary.json");
-    let mut json = serde_json::to_vec_pretty(&summary)
-        .map_err(|source| OutputError::Json { path: summary_path.clone(), source })?;
-    json.push(b'\n');
-    let mut summary_file = AtomicFile::create(&summary_path)?;
-    summary_file.write_all(&json)?;
-    // Both files are complete; publish them. Should the second rename fail,
-    // withdraw the first, so the directory never pairs a new trace with an
-    // old summary.
-    let trace_path = trace_file.commit()?;
-    if let Err(e) = summary_file.commit() {
-        let _ = std::fs::remove_file(&trace_path);
-        return Err(e.into());
-    }
+    let (summary, trace_path, summary_path) = files.finish(start.elapsed().as_secs_f64())?;
     let plots_start = Instant::now();
     let plots = if options.plots {
         // At most PLOT_ROWS rows: memory stays flat however long the run.
@@ -206,6 +187,55 @@ pub fn run_to_dir(
         plots_s: plots_start.elapsed().as_secs_f64(),
     };
     Ok(RunOutcome { summary, trace_path, summary_path, recording, plots, timings })
+}
+
+/// A run's `trace.csv` and `summary.json`: frames stream into both, and
+/// [`RunFiles::finish`] publishes them together (never a new trace beside an
+/// old summary).
+#[derive(Debug)]
+pub struct RunFiles {
+    trace: TraceWriter,
+    summary: SummaryBuilder,
+    dir: PathBuf,
+}
+
+impl RunFiles {
+    /// Start both files in `dir` (which must exist) for a run of `model`,
+    /// the trace keeping every `trace_every`-th step.
+    pub fn create(dir: &Path, model: &CellModel, trace_every: u32) -> Result<Self, OutputError> {
+        let robot = model.robot();
+        let link_names = robot.links().iter().map(|l| l.name.clone()).collect();
+        let trace = TraceWriter::create(&dir.join("trace.csv"), robot.dof(), link_names, trace_every)?;
+        Ok(Self { trace, summary: SummaryBuilder::new(sim::summary_context(model)), dir: dir.to_path_buf() })
+    }
+
+    /// Record one frame in both.
+    pub fn record(&mut self, frame: &crate::sim::Frame<'_>) -> Result<(), OutputError> {
+        let Ok(()) = self.summary.record(frame);
+        self.trace.record(frame)
+    }
+
+    /// Complete both and publish them; `wall_time_s` is the run's. Returns
+    /// the summary and the two paths.
+    pub fn finish(self, wall_time_s: f64) -> Result<(Summary, PathBuf, PathBuf), OutputError> {
+        let trace_file = self.trace.finish()?;
+        let summary = self.summary.finish(wall_time_s);
+        let summary_path = self.dir.join("summary.json");
+        let mut json = serde_json::to_vec_pretty(&summary)
+            .map_err(|source| OutputError::Json { path: summary_path.clone(), source })?;
+        json.push(b'\n');
+        let mut summary_file = AtomicFile::create(&summary_path)?;
+        summary_file.write_all(&json)?;
+        // Both files are complete; publish them. Should the second rename
+        // fail, withdraw the first, so the directory never pairs a new
+        // trace with an old summary.
+        let trace_path = trace_file.commit()?;
+        if let Err(e) = summary_file.commit() {
+            let _ = std::fs::remove_file(&trace_path);
+            return Err(e);
+        }
+        Ok((summary, trace_path, summary_path))
+    }
 }
 
 /// Run a scenario headless without writing anything; returns the summary.

@@ -18,6 +18,7 @@ use safecell::scenario::{BackendSpec, Scenario, ScenarioError, check_override};
 pub mod kin;
 pub mod paper;
 pub mod run;
+pub mod serve;
 pub mod sweep;
 pub mod view;
 

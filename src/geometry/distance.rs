@@ -163,6 +163,42 @@ impl DistanceQuery {
         self.per_link_best = best;
     }
 
+    /// The closest pair between the robot elements on `link` (all of the
+    /// robot's when `None`) and the body part `part` (the whole body when
+    /// `None`), at the query's level, every pair of the two searched (no
+    /// pruning: for occasional queries such as a remote client's
+    /// `checkDistance`). `None` when `link` holds no collision geometry.
+    pub fn between(
+        &mut self,
+        geometry: &RobotGeometry,
+        link_poses: &[DAffine3],
+        body: &Body,
+        link: Option<LinkId>,
+        part: Option<BodyPart>,
+    ) -> Option<Proximity> {
+        self.place(geometry, link_poses, body);
+        let mut best = Best::new();
+        let mut any = false;
+        for (i, e) in geometry.elements().iter().enumerate() {
+            if link.is_some_and(|l| e.link != l) {
+                continue;
+            }
+            any = true;
+            for j in (0..BODY_PARTS).filter(|j| part.is_none_or(|p| p.index() == *j)) {
+                match self.level {
+                    GeometryLevel::Capsules => {
+                        let (d, p, q) = distance_capsule_capsule(&self.world[i], &body.parts[j]);
+                        if d < best.distance {
+                            best = Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, exact: None };
+                        }
+                    }
+                    GeometryLevel::Exact => self.exact_pair(geometry, link_poses, body, i, j, &mut best),
+                }
+            }
+        }
+        (any && best.distance < f64::INFINITY).then(|| best.finish(geometry, &self.world, body))
+    }
+
     /// Place the robot elements and refresh the bounding spheres.
     fn place(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) {
         for ((w, s), e) in self.world.iter_mut().zip(self.spheres.iter_mut()).zip(geometry.elements()) {

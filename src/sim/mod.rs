@@ -21,7 +21,7 @@ use std::path::PathBuf;
 pub use frame::{Frame, FrameSink, OwnedFrame};
 pub use model::{CellModel, Settings};
 pub use state::CellState;
-pub use step::{CommandSource, Scratch, step};
+pub use step::{CommandSource, Scratch, Sensed, sense, step};
 pub use summary::{ConveyorOutline, Separation, Summary, SummaryBuilder, SummaryContext};
 pub use world::World;
 

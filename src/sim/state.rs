@@ -6,15 +6,12 @@
 //! batch copy states, never models.
 
 use crate::control::{FieldTerms, SsmGate, TaskProgress, TaskState};
-use crate::geometry::{DistanceQuery, Proximity};
-use crate::human::{Body, Detour, MotionSample};
+use crate::human::Detour;
 use crate::math::DVec3;
-use crate::robot::{KinematicState, forward_kinematics};
-use crate::safety::SsmState;
 
 use super::frame::Frame;
 use super::model::{CellModel, Settings};
-use super::step;
+use super::step::Sensed;
 
 /// The changing part of a simulated cell, at the start of step `k`.
 #[derive(Debug, Clone)]
@@ -38,21 +35,16 @@ pub struct CellState {
 /// What a step saw and did, for [`CellState::frame`].
 #[derive(Debug, Clone)]
 pub(super) struct Observation {
-    pub step: u64,
+    /// What it measured (its SSM state with the gate's scale).
+    pub sensed: Sensed,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
-    pub kin: KinematicState,
-    pub body: Body,
-    pub motion: MotionSample,
-    pub proximity: Proximity,
     pub terms: FieldTerms,
-    pub tcp: DVec3,
     pub tcp_velocity: DVec3,
     pub goal: DVec3,
     pub state: TaskState,
     pub speed_scale: f64,
     pub d0: f64,
-    pub ssm: SsmState,
 }
 
 impl CellState {
@@ -60,37 +52,22 @@ impl CellState {
     /// the scenario's settings. Its frame shows the initial cell (the
     /// co-worker posed at t = 0, d_min measured, S_p at rest).
     pub fn initial(model: &CellModel) -> Self {
-        let robot = model.robot();
-        let n = robot.dof();
+        let n = model.robot().dof();
         let settings = model.initial_settings();
-        let mut kin = KinematicState::new(robot);
-        forward_kinematics(robot, model.home_q(), &mut kin);
-        let (tool_link, tcp_offset) = model.tool();
-        let home_tcp = kin.link_pose(tool_link).transform_point3(tcp_offset);
-        let task = model.task().start(home_tcp);
-        let mut body = Body::empty();
-        let motion = model.human().pose_at(None, 0.0, &mut body);
-        let mut query = DistanceQuery::new(model.geometry(), settings.geometry);
-        let proximity = query.min_distance(model.geometry(), kin.link_poses(), &body);
         // At rest: S_p is the co-worker's travel during the reaction time
         // plus the constants.
-        let ssm = step::monitor(robot, model.ssm_params(), &vec![0.0; n], &mut vec![DVec3::ZERO; n], &kin, &proximity);
+        let sensed = Sensed::new(model);
+        let task = model.task().start(sensed.tcp);
         let last = Observation {
-            step: 0,
             q: model.home_q().to_vec(),
             qd: vec![0.0; n],
-            kin,
-            body,
-            motion,
-            proximity,
             terms: FieldTerms::default(),
-            tcp: home_tcp,
             tcp_velocity: DVec3::ZERO,
-            goal: home_tcp,
+            goal: sensed.tcp,
             state: task.state(),
             speed_scale: 1.0,
             d0: settings.gains.d0,
-            ssm,
+            sensed,
         };
         Self {
             step: 0,
@@ -108,25 +85,26 @@ impl CellState {
     /// The last step's frame (step 0's initial state before any step).
     pub fn frame(&self, model: &CellModel) -> Frame<'_> {
         let o = &self.last;
+        let s = &o.sensed;
         Frame {
-            step: o.step,
-            time: o.step as f64 * model.dt(),
+            step: s.step,
+            time: s.step as f64 * model.dt(),
             q: &o.q,
             qd: &o.qd,
-            link_poses: o.kin.link_poses(),
-            tcp: o.tcp,
+            link_poses: s.kin.link_poses(),
+            tcp: s.tcp,
             tcp_velocity: o.tcp_velocity,
             goal: o.goal,
-            body: &o.body,
-            motion: o.motion,
-            proximity: o.proximity,
+            body: &s.body,
+            motion: s.motion,
+            proximity: s.proximity,
             terms: o.terms,
             state: o.state,
             cycles: self.task.cycles(),
             objects: self.task.objects(),
             speed_scale: o.speed_scale,
             d0: o.d0,
-            ssm: o.ssm,
+            ssm: s.ssm,
         }
     }
 
@@ -167,6 +145,17 @@ impl CellState {
     /// The co-worker's detour in force, if any.
     pub fn detour(&self) -> Option<&Detour> {
         self.detour.as_ref()
+    }
+
+    /// Put actuated joint `i` at `position` (rad or m, clamped to its
+    /// limits) at rest: a teleport, as CoppeliaSim's `setJointPosition`
+    /// does for a kinematic joint. The next step starts from there.
+    pub fn set_joint_position(&mut self, model: &CellModel, i: usize, position: f64) {
+        let robot = model.robot();
+        if i < self.q.len() {
+            self.q[i] = position.clamp(robot.lower_limits()[i], robot.upper_limits()[i]);
+            self.qd_prev[i] = 0.0;
+        }
     }
 
     /// Send the co-worker walking from the next step's time to `target`

@@ -19,8 +19,9 @@ use crate::control::{
     Controller, FieldController, FieldTerms, Limits, PotentialField, StepInputs, Strategy, TaskInput, Tool,
     limit_joint_velocity,
 };
-use crate::geometry::{DistanceQuery, Proximity};
-use crate::math::{DVec3, quat_of};
+use crate::geometry::{DistanceQuery, GeometryLevel, Proximity};
+use crate::human::{Body, Detour, MotionSample};
+use crate::math::{DAffine3, DVec3, quat_of};
 use crate::robot::{KinematicState, RobotModel, frame_jacobian, point_jacobian};
 use crate::safety::{SsmParams, SsmState, protective_distance};
 
@@ -35,14 +36,139 @@ pub enum CommandSource<'a> {
     /// A controller of the caller's (an external program's commands, a
     /// controller under test).
     External(&'a mut dyn Controller),
+    /// The built-in controller, with the joints that have `Some(q̇)` here
+    /// commanded at that velocity instead (rad/s or m/s; one entry per
+    /// actuated joint): a remote client commanding some joints.
+    BuiltinExcept(&'a [Option<f64>]),
 }
 
 impl std::fmt::Debug for CommandSource<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            CommandSource::Builtin => "Builtin",
-            CommandSource::External(_) => "External",
-        })
+        match self {
+            CommandSource::Builtin => f.write_str("Builtin"),
+            CommandSource::External(_) => f.write_str("External"),
+            CommandSource::BuiltinExcept(o) => f.debug_tuple("BuiltinExcept").field(o).finish(),
+        }
+    }
+}
+
+/// What a step measures before it commands: the cell at t = k·dt with the
+/// robot at q_k. [`sense`] computes it for a state without stepping (what a
+/// remote client reads between steps); the step computes the same numbers,
+/// bit for bit, for its frame.
+#[derive(Debug, Clone)]
+pub struct Sensed {
+    /// Step index k.
+    pub step: u64,
+    /// t = k·dt (s).
+    pub time: f64,
+    /// Every link's pose at q_k (world).
+    pub kin: KinematicState,
+    /// The co-worker's body at t.
+    pub body: Body,
+    /// The co-worker's motion at t.
+    pub motion: MotionSample,
+    /// The tool link's pose (world).
+    pub tool_pose: DAffine3,
+    /// The TCP (world, m).
+    pub tcp: DVec3,
+    /// Linear columns of the tool's 6×n Jacobian at the TCP (world).
+    pub tool_linear: Vec<DVec3>,
+    /// Angular columns of the tool's Jacobian (world).
+    pub tool_angular: Vec<DVec3>,
+    /// The closest robot–co-worker pair at the settings' geometry.
+    pub proximity: Proximity,
+    /// ISO/TS 15066 monitoring from q̇_{k−1} (`scale` is 1: the gate is
+    /// the step's).
+    pub ssm: SsmState,
+}
+
+impl Sensed {
+    /// The cell at the start of a run of `model` (its initial state).
+    pub fn new(model: &CellModel) -> Self {
+        let robot = model.robot();
+        let n = robot.dof();
+        let mut out = Self {
+            step: 0,
+            time: 0.0,
+            kin: KinematicState::new(robot),
+            body: Body::empty(),
+            motion: model.human().sample(None, 0.0),
+            tool_pose: DAffine3::IDENTITY,
+            tcp: DVec3::ZERO,
+            tool_linear: vec![DVec3::ZERO; n],
+            tool_angular: vec![DVec3::ZERO; n],
+            proximity: Proximity {
+                distance: f64::INFINITY,
+                robot_point: DVec3::ZERO,
+                human_point: DVec3::ZERO,
+                direction: DVec3::X,
+                link: robot.base(),
+                part: crate::human::BodyPart::ALL[0],
+                element: 0,
+            },
+            ssm: SsmState { s_p: 0.0, margin: f64::INFINITY, robot_speed: 0.0, stop_time: 0.0, scale: 1.0 },
+        };
+        let rest = vec![0.0; n];
+        let inputs = SenseInputs {
+            step: 0,
+            q: model.home_q(),
+            qd_prev: &rest,
+            detour: None,
+            geometry: model.initial_settings().geometry,
+        };
+        sense_into(model, &inputs, &mut Scratch::new(model), &mut out);
+        out
+    }
+}
+
+/// The cell as the next step of `state` will measure it (see [`Sensed`]).
+pub fn sense(model: &CellModel, state: &CellState, scratch: &mut Scratch, out: &mut Sensed) {
+    let inputs = SenseInputs {
+        step: state.step,
+        q: &state.q,
+        qd_prev: &state.qd_prev,
+        detour: state.detour.as_ref(),
+        geometry: state.settings.geometry,
+    };
+    sense_into(model, &inputs, scratch, out);
+}
+
+/// What of the state the first stages of a step read.
+struct SenseInputs<'a> {
+    step: u64,
+    q: &'a [f64],
+    qd_prev: &'a [f64],
+    detour: Option<&'a Detour>,
+    geometry: GeometryLevel,
+}
+
+/// Stages 1–4 of the step, but the gate.
+fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out: &mut Sensed) {
+    let robot = model.robot();
+    let geometry = model.geometry();
+    out.step = s.step;
+    out.time = s.step as f64 * model.dt();
+    out.motion = model.human().pose_at(s.detour, out.time, &mut out.body);
+    crate::robot::forward_kinematics(robot, s.q, &mut out.kin);
+    let (tool_link, tcp_offset) = model.tool();
+    out.tool_pose = *out.kin.link_pose(tool_link);
+    out.tcp = out.tool_pose.transform_point3(tcp_offset);
+    frame_jacobian(robot, &out.kin, tool_link, out.tcp, &mut out.tool_linear, &mut out.tool_angular);
+    scratch.distance.set_level(s.geometry);
+    out.proximity = scratch.distance.min_distance(geometry, out.kin.link_poses(), &out.body);
+    // Safety: S_p from the speeds the robot moves at now.
+    let ssm = model.ssm_params();
+    out.ssm = monitor(robot, ssm, s.qd_prev, &mut scratch.pr_jacobian, &out.kin, &out.proximity);
+    if ssm.every_link {
+        scratch.monitored.clear();
+        scratch.distance.per_link(geometry, out.kin.link_poses(), &out.body, f64::INFINITY, &mut scratch.monitored);
+        for p in &scratch.monitored {
+            let m = monitor(robot, ssm, s.qd_prev, &mut scratch.pr_jacobian, &out.kin, p);
+            if m.margin < out.ssm.margin {
+                out.ssm = m;
+            }
+        }
     }
 }
 
@@ -52,8 +178,6 @@ impl std::fmt::Debug for CommandSource<'_> {
 pub struct Scratch {
     distance: DistanceQuery,
     field: PotentialField,
-    tool_linear: Vec<DVec3>,
-    tool_angular: Vec<DVec3>,
     pr_jacobian: Vec<DVec3>,
     /// The closest pair of every link, for the `every_link` monitor.
     monitored: Vec<Proximity>,
@@ -69,8 +193,6 @@ impl Scratch {
         Self {
             distance: DistanceQuery::new(model.geometry(), model.initial_settings().geometry),
             field: PotentialField::new(n),
-            tool_linear: vec![DVec3::ZERO; n],
-            tool_angular: vec![DVec3::ZERO; n],
             pr_jacobian: vec![DVec3::ZERO; n],
             monitored: Vec::new(),
             per_link: Vec::new(),
@@ -90,43 +212,31 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
     let t = k as f64 * dt;
     let settings = state.settings;
     let obs = &mut state.last;
-    obs.step = k;
     obs.q.copy_from_slice(&state.q);
-    obs.motion = model.human().pose_at(state.detour.as_ref(), t, &mut obs.body);
-    crate::robot::forward_kinematics(robot, &state.q, &mut obs.kin);
-    let (tool_link, tcp_offset) = model.tool();
-    let tip = *obs.kin.link_pose(tool_link);
-    let tcp = tip.transform_point3(tcp_offset);
-    frame_jacobian(robot, &obs.kin, tool_link, tcp, &mut scratch.tool_linear, &mut scratch.tool_angular);
-    scratch.distance.set_level(settings.geometry);
-    obs.proximity = scratch.distance.min_distance(geometry, obs.kin.link_poses(), &obs.body);
-
-    // Safety: S_p from the speeds the robot moves at now.
-    let ssm = model.ssm_params();
-    obs.ssm = monitor(robot, ssm, &state.qd_prev, &mut scratch.pr_jacobian, &obs.kin, &obs.proximity);
-    if ssm.every_link {
-        scratch.monitored.clear();
-        scratch.distance.per_link(geometry, obs.kin.link_poses(), &obs.body, f64::INFINITY, &mut scratch.monitored);
-        for p in &scratch.monitored {
-            let s = monitor(robot, ssm, &state.qd_prev, &mut scratch.pr_jacobian, &obs.kin, p);
-            if s.margin < obs.ssm.margin {
-                obs.ssm = s;
-            }
-        }
-    }
+    let inputs = SenseInputs {
+        step: k,
+        q: &state.q,
+        qd_prev: &state.qd_prev,
+        detour: state.detour.as_ref(),
+        geometry: settings.geometry,
+    };
+    sense_into(model, &inputs, scratch, &mut obs.sensed);
+    let sensed = &mut obs.sensed;
+    let (tool_link, _) = model.tool();
+    let (tip, tcp) = (sensed.tool_pose, sensed.tcp);
     let scale = match &settings.strategy {
-        Strategy::SsmScaling(p) => state.gate.scale(p, obs.ssm.margin),
+        Strategy::SsmScaling(p) => state.gate.scale(p, sensed.ssm.margin),
         _ => 1.0,
     };
-    obs.ssm.scale = scale;
+    sensed.ssm.scale = scale;
 
     let goal = model.task().update(
         &mut state.task,
-        &TaskInput { tcp, tool_z: tip.matrix3.z_axis, distance: obs.proximity.distance, dt, speed_scale: scale },
+        &TaskInput { tcp, tool_z: tip.matrix3.z_axis, distance: sensed.proximity.distance, dt, speed_scale: scale },
     );
 
     // The command.
-    let mut builtin;
+    let (mut builtin, mut excepted);
     let controller: &mut dyn Controller = match source {
         CommandSource::Builtin => {
             builtin = FieldController {
@@ -138,10 +248,22 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
             &mut builtin
         }
         CommandSource::External(c) => c,
+        CommandSource::BuiltinExcept(overrides) => {
+            excepted = Excepting {
+                builtin: FieldController {
+                    strategy: settings.strategy,
+                    integral: &mut state.integral,
+                    field: &mut scratch.field,
+                    repulsors: &mut scratch.repulsors,
+                },
+                overrides,
+            };
+            &mut excepted
+        }
     };
     scratch.per_link.clear();
     if let Some(cutoff) = controller.per_link_cutoff(&settings.gains) {
-        scratch.distance.per_link(geometry, obs.kin.link_poses(), &obs.body, cutoff, &mut scratch.per_link);
+        scratch.distance.per_link(geometry, sensed.kin.link_poses(), &sensed.body, cutoff, &mut scratch.per_link);
     }
     let inputs = StepInputs {
         time: t,
@@ -149,15 +271,15 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
         robot,
         q: &state.q,
         qd_prev: &state.qd_prev,
-        kinematics: &obs.kin,
+        kinematics: &sensed.kin,
         tool: Tool { link: tool_link, position: tcp, rotation: quat_of(&tip) },
-        tool_linear: &scratch.tool_linear,
-        tool_angular: &scratch.tool_angular,
+        tool_linear: &sensed.tool_linear,
+        tool_angular: &sensed.tool_angular,
         goal,
-        proximity: obs.proximity,
+        proximity: sensed.proximity,
         per_link: &scratch.per_link,
-        coworker_velocity: obs.motion.velocity.extend(0.0),
-        ssm: obs.ssm,
+        coworker_velocity: sensed.motion.velocity.extend(0.0),
+        ssm: sensed.ssm,
         gains: &settings.gains,
     };
     obs.terms = controller.command(&inputs, &mut obs.qd);
@@ -177,8 +299,7 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
         }
     }
     obs.speed_scale = limit_joint_velocity(&Limits::of(robot), &state.q, &mut obs.qd, &state.qd_prev, dt);
-    obs.tcp_velocity = scratch.tool_linear.iter().zip(&obs.qd).map(|(c, v)| *c * *v).sum::<DVec3>();
-    obs.tcp = tcp;
+    obs.tcp_velocity = obs.sensed.tool_linear.iter().zip(&obs.qd).map(|(c, v)| *c * *v).sum::<DVec3>();
     obs.d0 = settings.gains.d0;
     obs.goal = goal.position;
     obs.state = state.task.state();
@@ -190,6 +311,28 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
     }
     state.qd_prev.copy_from_slice(&obs.qd);
     state.step = k + 1;
+}
+
+/// The built-in controller with some joints commanded from outside.
+struct Excepting<'a, 's> {
+    builtin: FieldController<'s>,
+    overrides: &'a [Option<f64>],
+}
+
+impl Controller for Excepting<'_, '_> {
+    fn per_link_cutoff(&self, gains: &crate::control::FieldParams) -> Option<f64> {
+        self.builtin.per_link_cutoff(gains)
+    }
+
+    fn command(&mut self, inputs: &StepInputs<'_>, qd: &mut [f64]) -> FieldTerms {
+        let terms = self.builtin.command(inputs, qd);
+        for (v, o) in qd.iter_mut().zip(self.overrides) {
+            if let Some(o) = o {
+                *v = *o;
+            }
+        }
+        terms
+    }
 }
 
 /// ISO/TS 15066 monitoring of one step: S_p from the joint speeds the robot

@@ -1,6 +1,6 @@
 //! The `safecell` command line as a user drives it: usage, exit statuses
 //! by kind for every subcommand, sweeps and their merge, plots, the report
-//! and the paper's figures.
+//! and the paper's figures, the remote API on the wire.
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -10,4 +10,5 @@ mod exit_status;
 mod paper;
 mod plots;
 mod report;
+mod serve;
 mod sweep;

@@ -27,6 +27,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("recording", &["math", "error", "control", "output", "render", "scenario", "sim"]),
     ("runner", &["math", "error", "output", "plots", "recording", "render", "scenario", "sim"]),
     ("session", &["math", "error", "control", "geometry", "scenario", "sim"]),
+    ("remote", &["math", "error", "control", "geometry", "human", "output", "robot", "runner", "scenario", "sim"]),
     (
         "sweep",
         &["math", "error", "control", "geometry", "human", "output", "plots", "robot", "runner", "scenario", "sim"],
