@@ -476,10 +476,20 @@ impl RemoteCell {
         let mut pr = vec![DVec3::ZERO; model.robot().dof()];
         point_jacobian(model.robot(), &s.kin, p.link, p.robot_point, &mut pr);
         let q = quat_of(&s.tool_pose);
+        // The limits at work: what the client asked of each joint (NaN where
+        // safecell's controller commands it) beside what was applied.
+        let targets = self.targets.iter().map(|t| match *t {
+            Target::Velocity(v) => v,
+            Target::Position(p) => p,
+            Target::None => f64::NAN,
+        });
+        let speed_scale = self.state.frame(&model).speed_scale;
         map(vec![
             ("time", num(s.time)),
             ("q", list(self.state.q().to_vec())),
             ("qd", list(self.state.qd().to_vec())),
+            ("targets", list(targets)),
+            ("speedScale", num(speed_scale)),
             ("tcp", list(s.tcp.to_array())),
             ("tcpQuaternion", list([q.x, q.y, q.z, q.w])),
             ("toolJacobian", jacobian_rows(&s.tool_linear, Some(&s.tool_angular))),

@@ -58,9 +58,12 @@ impl Network {
                         }
                     }
                     loop {
+                        // Shutdown is looked for only between requests: a
+                        // reply owed is always sent (quitSimulator's too).
                         let message = tokio::select! {
-                            m = socket.recv() => m,
+                            biased;
                             _ = stop.changed() => break,
+                            m = socket.recv() => m,
                         };
                         // A peer that sent garbage at the ZMTP level, or left:
                         // wait for the next request.
@@ -70,11 +73,9 @@ impl Network {
                         if req_tx.send(Request { bytes, reply: reply_tx }).is_err() {
                             break;
                         }
-                        let reply = tokio::select! {
-                            r = reply_rx => r,
-                            _ = stop.changed() => break,
-                        };
-                        let Ok(reply) = reply else { break };
+                        // The simulation answers every request, or drops it
+                        // as it stops.
+                        let Ok(reply) = reply_rx.await else { break };
                         // A client that vanished before its reply: the reply
                         // is dropped and the socket serves the next one.
                         let _ = socket.send(ZmqMessage::from(reply)).await;

@@ -202,3 +202,24 @@ fn serve_exits_by_the_kind_of_failure() {
     let (code, _) = holder.interrupt();
     assert_eq!(code, Some(0));
 }
+
+#[test]
+fn quitting_replies_first_then_writes_and_exits() {
+    // The reply to sim.quitSimulator always comes (it raced the server's
+    // shutdown before), after the run's files are written.
+    let tmp = tempfile::tempdir().unwrap();
+    for i in 0..5 {
+        let out = tmp.path().join(format!("q{i}"));
+        let mut server = Server::start(&out, &[]);
+        let endpoint = server.endpoint();
+        runtime().block_on(async {
+            let mut s = connect(&endpoint).await;
+            call(&mut s, request("sim.startSimulation", vec![])).await.unwrap();
+            call(&mut s, request("sim.step", vec![])).await.unwrap();
+            assert_eq!(call(&mut s, request("sim.quitSimulator", vec![])).await.unwrap(), Vec::<Value>::new());
+            assert!(out.join("trace.csv").is_file() && out.join("summary.json").is_file());
+        });
+        let status = server.child.take().unwrap().wait().unwrap();
+        assert!(status.success());
+    }
+}
