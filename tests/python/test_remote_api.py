@@ -117,3 +117,29 @@ def test_observing_clients_cannot_command(serve):
     with pytest.raises(Exception, match=r"joint commands are refused"):
         sim.setJointTargetVelocity(j1, 0.1)
     assert server.stop() == 0
+
+
+def test_without_stepping_the_cell_runs_in_real_time(serve):
+    import time
+
+    server = serve("scenarios/test1.toml")
+    sim = server.client().require("sim")
+    sim.startSimulation()
+    assert sim.getSimulationState() == sim.simulation_advancing_running
+    start = time.perf_counter()
+    time.sleep(0.5)
+    t = sim.getSimulationTime()
+    wall = time.perf_counter() - start
+    # About as far as the wall clock went (the server catches up at most
+    # 0.25 s at a time, and never runs ahead).
+    assert 0.3 <= t <= wall + 0.05, (t, wall)
+    sim.pauseSimulation()
+    paused = sim.getSimulationTime()
+    time.sleep(0.2)
+    assert sim.getSimulationTime() == paused
+    assert sim.getSimulationState() == sim.simulation_paused
+    sim.stopSimulation()
+    assert sim.getSimulationTime() == 0.0
+    assert server.stop() == 0
+    rows = (server.out / "trace.csv").read_text().count("\n") - 1
+    assert rows == round(paused / 0.001)
