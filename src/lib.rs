@@ -19,6 +19,8 @@
 //! * [`human`]: capsule mannequin, walking gait, motions.
 //! * [`geometry`]: capsules, collision shapes, minimum distance.
 //! * [`control`]: potential field, DLS, joint limits, task state machine.
+//! * [`perception`]: simulated depth cameras and body trackers, ray cast on
+//!   the CPU; the co-worker as perceived.
 //! * [`sim`]: the world, the fixed-step loop, frames, the summary.
 //! * [`output`]: atomic files, the trace writer, PNG frames, ffmpeg video,
 //!   image comparison.
@@ -61,6 +63,7 @@ pub mod geometry;
 pub mod human;
 pub mod math;
 pub mod output;
+pub mod perception;
 pub mod plots;
 pub mod recording;
 pub mod remote;

@@ -205,7 +205,8 @@ impl RunFiles {
     pub fn create(dir: &Path, model: &CellModel, trace_every: u32) -> Result<Self, OutputError> {
         let robot = model.robot();
         let link_names = robot.links().iter().map(|l| l.name.clone()).collect();
-        let trace = TraceWriter::create(&dir.join("trace.csv"), robot.dof(), link_names, trace_every)?;
+        let sensors = model.perception().is_some();
+        let trace = TraceWriter::create(&dir.join("trace.csv"), robot.dof(), sensors, link_names, trace_every)?;
         Ok(Self { trace, summary: SummaryBuilder::new(sim::summary_context(model)), dir: dir.to_path_buf() })
     }
 

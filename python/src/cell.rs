@@ -51,7 +51,7 @@ fn state_dict<'py>(py: Python<'py>, world: &World, s: &Sensed) -> PyResult<Bound
     d.set_item("p_o", p.human_point.to_array().to_vec().into_pyarray(py))?;
     d.set_item("direction", p.direction.to_array().to_vec().into_pyarray(py))?;
     d.set_item("link", robot.link(p.link).name.clone())?;
-    d.set_item("part", p.part.name())?;
+    d.set_item("part", p.part.map(|q| q.name()))?;
     d.set_item("s_p", s.ssm.s_p)?;
     d.set_item("ssm_margin", s.ssm.margin)?;
     d.set_item("task_state", state.task().state().name())?;

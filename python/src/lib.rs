@@ -46,11 +46,12 @@ pub(crate) fn load(
     text: Option<&str>,
     set: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Scenario> {
-    let mut overrides = Vec::new();
+    let (mut keys, mut overrides) = (Vec::new(), Vec::new());
     if let Some(set) = set {
         for (k, v) in set.iter() {
             let key: String = k.extract().map_err(|_| PyTypeError::new_err("set: keys must be strings"))?;
             overrides.push(format!("{key}={}", toml_value(&v)?));
+            keys.push(key);
         }
     }
     let path = std::path::Path::new(path);
@@ -59,6 +60,14 @@ pub(crate) fn load(
         None => Scenario::load(path, &overrides),
     };
     result.map_err(|e| {
+        // The values came from `set`, not the command line's `--set`.
+        let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
+        let e = match e.set_by(&keys, "the set argument") {
+            safecell::scenario::ScenarioError::Override { arg, reason } => {
+                return ScenarioError::new_err(format!("set: {arg}: {reason}"));
+            }
+            e => e,
+        };
         let err = ScenarioError::new_err(e.messages().join("\n"));
         if let safecell::scenario::ScenarioError::Invalid { issues, .. } = &e {
             let list: Vec<(String, Option<String>, String, Option<usize>)> =

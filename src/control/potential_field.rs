@@ -266,7 +266,7 @@ mod tests {
             human_point: DVec3::ZERO,
             direction: dir.normalize(),
             link: crate::robot::LinkId(link),
-            part: BodyPart::ALL[0],
+            part: Some(BodyPart::ALL[0]),
             element: 0,
         };
         let (a, b) = (near(3, 0.4, DVec3::new(1.0, 0.2, 0.0)), near(5, 0.6, DVec3::new(0.3, -1.0, 0.2)));

@@ -194,7 +194,7 @@ mod tests {
             human_point: DVec3::new(0.0, 0.0, 1.0),
             direction: DVec3::X,
             link: LinkId(3),
-            part: BodyPart::ALL[0],
+            part: Some(BodyPart::ALL[0]),
             element: 0,
         };
         // Walking towards the robot at 0.8 m/s, seen 0.5 s ahead.

@@ -41,8 +41,9 @@ pub struct Proximity {
     pub direction: DVec3,
     /// The robot link that holds P_r.
     pub link: LinkId,
-    /// The body part that holds P_o.
-    pub part: BodyPart,
+    /// The body part that holds P_o; `None` when P_o is a point of a
+    /// perceived cloud (a depth camera does not know which part it saw).
+    pub part: Option<BodyPart>,
     /// Index of the robot collision element (into
     /// [`RobotGeometry::elements`]).
     pub element: usize,
@@ -390,7 +391,7 @@ impl Best {
 
     fn finish(&self, geometry: &RobotGeometry, world: &[Capsule], body: &Body) -> Proximity {
         let e = &geometry.elements()[self.element];
-        let part = BodyPart::ALL[self.part];
+        let part = Some(BodyPart::ALL[self.part]);
         if let Some(direction) = self.exact {
             return Proximity {
                 distance: self.distance,

@@ -5,13 +5,16 @@
 //! * [`shapes`]: robot collision elements as enclosing capsules and as exact
 //!   parry shapes.
 //! * [`distance`]: the minimum distance query with witness points.
+//! * [`fixture`]: the fixed cell (conveyors, tables) as boxes.
 
 pub mod capsule;
 pub mod distance;
+pub mod fixture;
 pub mod shapes;
 
 pub use capsule::{Capsule, distance_capsule_capsule};
 pub use distance::{DistanceQuery, GeometryLevel, Proximity};
+pub use fixture::{Obb, conveyor_boxes, table_boxes};
 pub use shapes::{Element, RobotGeometry};
 
 /// Errors while preparing collision geometry.

@@ -4,7 +4,13 @@
 //! reader that asks for a column the trace lacks gets an error naming it).
 //!
 //! Order (n = number of actuated joints): `t, q1..qn, qd1..qdn`, then
-//! [`AFTER_JOINTS`]. Units: s, rad (or m), m, m/s, rad.
+//! [`AFTER_JOINTS`], then in a cell with sensors [`PERCEPTION`]. Units: s,
+//! rad (or m), m, m/s, rad.
+//!
+//! In a cell with sensors, `d_min`, `pr_*`, `po_*`, `s_p`, `ssm_margin`,
+//! `link` and `part` are what the controller acted on, measured against
+//! the perceived co-worker (`part` is empty for a point of a depth
+//! cloud); `d_min_true` and `ssm_margin_true` are on the true body.
 
 /// Time (s).
 pub const T: &str = "t";
@@ -75,6 +81,20 @@ pub const OBJECT_Y: &str = "object_y";
 /// The object (m).
 pub const OBJECT_Z: &str = "object_z";
 
+/// d_min on the true body (m; cells with sensors).
+pub const D_MIN_TRUE: &str = "d_min_true";
+/// d_min_true − S_p on the true body (m; cells with sensors).
+pub const SSM_MARGIN_TRUE: &str = "ssm_margin_true";
+/// Time since the newest capture fused (s; empty before any).
+pub const OBS_AGE: &str = "obs_age";
+/// Points in the newest fusion.
+pub const POINTS: &str = "points";
+/// 1 when the newest fusion saw the co-worker, else 0.
+pub const SEEN: &str = "seen";
+
+/// The columns a cell with sensors adds at the end, in order.
+pub const PERCEPTION: [&str; 5] = [D_MIN_TRUE, SSM_MARGIN_TRUE, OBS_AGE, POINTS, SEEN];
+
 /// The columns after the joints', in order.
 pub const AFTER_JOINTS: [&str; 33] = [
     TCP_X,
@@ -125,11 +145,15 @@ pub fn qd(i: usize) -> String {
     format!("qd{i}")
 }
 
-/// Every column name for `dof` joints, in order.
-pub fn names(dof: usize) -> Vec<String> {
+/// Every column name for `dof` joints, in order, with the perception
+/// columns when `sensors`.
+pub fn names(dof: usize, sensors: bool) -> Vec<String> {
     let mut c = vec![T.to_string()];
     c.extend((1..=dof).map(q));
     c.extend((1..=dof).map(qd));
     c.extend(AFTER_JOINTS.iter().map(|s| s.to_string()));
+    if sensors {
+        c.extend(PERCEPTION.iter().map(|s| s.to_string()));
+    }
     c
 }

@@ -12,7 +12,9 @@
 //! P_o; `s_p` is the ISO/TS 15066 protective separation distance,
 //! `ssm_margin` = d_min − s_p and `ssm_scale` the `ssm_scaling` strategy's
 //! speed scale (1 for other strategies); `object_*` is the object the task is working on (empty when none).
-//! Units: s, rad (or m), m, m/s, rad.
+//! Units: s, rad (or m), m, m/s, rad. A cell with sensors adds
+//! `d_min_true, ssm_margin_true, obs_age, points, seen` (see
+//! [`super::columns`]).
 //!
 //! Formatting and writing run on a worker thread: the simulation thread only
 //! copies each row's numbers into a batch, and full batches travel through a
@@ -28,9 +30,10 @@ use crate::control::{ObjectState, TaskState};
 use crate::human::BodyPart;
 use crate::sim::{Frame, FrameSink};
 
-/// The column names for `dof` joints ([`super::columns::names`]).
-pub fn columns(dof: usize) -> Vec<String> {
-    super::columns::names(dof)
+/// The column names for `dof` joints, with the perception columns when
+/// `sensors` ([`super::columns::names`]).
+pub fn columns(dof: usize, sensors: bool) -> Vec<String> {
+    super::columns::names(dof, sensors)
 }
 
 /// Rows per batch handed to the writer thread.
@@ -47,11 +50,13 @@ fn head_width(dof: usize) -> usize {
 #[derive(Debug, Clone, Copy)]
 struct Tags {
     link: usize,
-    part: BodyPart,
+    part: Option<BodyPart>,
     state: TaskState,
     cycles: u32,
     f_rep: f64,
     object: Option<[f64; 3]>,
+    /// d_min_true, ssm_margin_true, obs_age (NaN: none), points, seen.
+    perception: Option<[f64; 5]>,
 }
 
 #[derive(Debug, Default)]
@@ -74,10 +79,17 @@ pub struct TraceWriter {
 }
 
 impl TraceWriter {
-    /// Create the file, write the header and start the writer thread.
-    pub fn create(path: &Path, dof: usize, link_names: Vec<String>, every: u32) -> Result<Self, OutputError> {
+    /// Create the file, write the header (with the perception columns
+    /// when `sensors`) and start the writer thread.
+    pub fn create(
+        path: &Path,
+        dof: usize,
+        sensors: bool,
+        link_names: Vec<String>,
+        every: u32,
+    ) -> Result<Self, OutputError> {
         let mut file = AtomicFile::create(path)?;
-        let mut header = columns(dof).join(",");
+        let mut header = columns(dof, sensors).join(",");
         header.push('\n');
         file.write_all(header.as_bytes())?;
         let width = head_width(dof);
@@ -173,6 +185,15 @@ impl FrameSink for TraceWriter {
             cycles: fr.cycles,
             f_rep: fr.terms.f_rep,
             object,
+            perception: fr.perception.map(|p| {
+                [
+                    fr.truth.proximity.distance,
+                    fr.truth.ssm.margin,
+                    p.age.unwrap_or(f64::NAN),
+                    p.points as f64,
+                    f64::from(u8::from(p.seen)),
+                ]
+            }),
         });
         if self.batch.tags.len() >= BATCH_ROWS { self.flush_batch() } else { Ok(()) }
     }
@@ -206,7 +227,7 @@ fn write_batches(
             }
             out.extend_from_slice(link_names.get(tags.link).map_or("", String::as_str).as_bytes());
             out.push(b',');
-            out.extend_from_slice(tags.part.name().as_bytes());
+            out.extend_from_slice(tags.part.map_or("", |p| p.name()).as_bytes());
             out.push(b',');
             f(&mut out, tags.f_rep);
             out.push(b',');
@@ -221,6 +242,20 @@ fn write_batches(
                     }
                 }
                 None => out.extend_from_slice(b",,,"),
+            }
+            if let Some([d, m, age, points, seen]) = tags.perception {
+                for x in [d, m] {
+                    out.push(b',');
+                    f(&mut out, x);
+                }
+                out.push(b',');
+                if !age.is_nan() {
+                    f(&mut out, age);
+                }
+                for x in [points, seen] {
+                    out.push(b',');
+                    out.extend_from_slice(int.format(x as u64).as_bytes());
+                }
             }
             out.push(b'\n');
         }

@@ -463,7 +463,7 @@ impl RemoteCell {
             ("link", int(self.tree.link(p.link))),
             ("part", int(self.tree.part(p.part))),
             ("linkName", text(self.model.robot().link(p.link).name.clone())),
-            ("partName", text(p.part.name())),
+            ("partName", text(p.part.map_or("", |q| q.name()))),
         ])
     }
 

@@ -119,9 +119,11 @@ impl Tree {
         self.entries.iter().find(|e| e.object == Object::Link(link)).map_or(-1, |e| e.handle)
     }
 
-    /// The handle of a body part.
-    pub fn part(&self, part: BodyPart) -> i64 {
-        self.entries.iter().find(|e| e.object == Object::Part(part)).map_or(-1, |e| e.handle)
+    /// The handle of a body part; of the co-worker itself for `None` (a
+    /// point of a perceived cloud, whose part is unknown).
+    pub fn part(&self, part: Option<BodyPart>) -> i64 {
+        let object = part.map_or(Object::Coworker, Object::Part);
+        self.entries.iter().find(|e| e.object == object).map_or(-1, |e| e.handle)
     }
 
     /// The handle of actuated joint `i`.

@@ -19,7 +19,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 pub use render_spec::{BackendSpec, CameraPreset, CameraSpec, OverlaySpec, RenderSpec, TableSpec};
-pub use spec::{HomePose, HumanSpec, PerJoint, RobotSpec, SafetySpec, TaskSpec};
+pub use spec::{HomePose, HumanSpec, PerJoint, PerceptionSpec, RobotSpec, SafetySpec, SensorSpec, TaskSpec};
 
 use crate::control::{FieldParams, Strategy, StrategyKind, StrategyParams};
 use crate::geometry::GeometryLevel;
@@ -63,6 +63,14 @@ pub struct Scenario {
     pub render: RenderSpec,
     /// Tables and stands to draw (`[[cell.tables]]`).
     pub tables: Vec<TableSpec>,
+    /// The cell's sensors (`[[sensor]]`; none: the controller knows the
+    /// co-worker exactly).
+    pub sensors: Vec<SensorSpec>,
+    /// What the perception pipeline does (`[perception]`).
+    pub perception: PerceptionSpec,
+    /// What the loader adjusted and says so, e.g. a sensor latency rounded
+    /// to the step: not errors, but worth a line (the CLI prints them).
+    pub notes: Vec<Issue>,
     /// The file's text and the keys `--set` overrode, to locate later
     /// problems (those that need the robot) the same way as parse errors.
     origin: Origin,
@@ -76,16 +84,21 @@ struct Origin {
 
 impl Origin {
     fn locate(&self, path: &Path, mut issues: Vec<Issue>) -> ScenarioError {
-        for issue in &mut issues {
+        self.annotate(&mut issues);
+        // Report in file order; keys not written in the file last.
+        issues.sort_by_key(|i| i.line.unwrap_or(usize::MAX));
+        ScenarioError::Invalid { path: path.into(), issues }
+    }
+
+    /// Give each issue its line, or mark it as overridden.
+    fn annotate(&self, issues: &mut [Issue]) {
+        for issue in issues {
             if self.overridden.iter().any(|k| source::same_or_inside(&issue.key, k)) {
                 issue.set_by = Some("--set");
             } else {
                 issue.line = source::line_of_key_or_parent(&self.text, &issue.key);
             }
         }
-        // Report in file order; keys not written in the file last.
-        issues.sort_by_key(|i| i.line.unwrap_or(usize::MAX));
-        ScenarioError::Invalid { path: path.into(), issues }
     }
 }
 
@@ -241,6 +254,7 @@ impl Scenario {
             }
         };
         let mut scenario = validate::validate(file, path).map_err(locate)?;
+        origin.annotate(&mut scenario.notes);
         scenario.origin = origin;
         Ok(scenario)
     }

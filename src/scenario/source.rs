@@ -152,16 +152,48 @@ pub(crate) fn apply_override(table: &mut toml::Table, arg: &str) -> Result<Strin
         Err(_) => toml::Value::String(raw.to_string()),
     };
     let (last, parents) = parts.split_last().ok_or_else(|| bad("the key is empty"))?;
+    if last.parse::<usize>().is_ok() {
+        return Err(bad("set a key inside an array's entry, e.g. sensor.0.latency=0.05"));
+    }
+    // The key as the loader names it: `sensor.0.latency` is `sensor[0].latency`.
+    let mut canonical = String::new();
     let mut cursor = table;
-    for (i, p) in parents.iter().enumerate() {
+    let mut i = 0;
+    while i < parents.len() {
+        let p = parents[i];
+        if !canonical.is_empty() {
+            canonical.push('.');
+        }
+        canonical.push_str(p);
         let entry = cursor.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        cursor = match entry {
-            toml::Value::Table(t) => t,
-            _ => return Err(bad(&format!("{} is not a table", parts[..=i].join(".")))),
+        let index = parents.get(i + 1).and_then(|n| n.parse::<usize>().ok());
+        cursor = match (entry, index) {
+            (toml::Value::Table(t), _) => {
+                i += 1;
+                t
+            }
+            // An array of tables, entry `index`: `sensor.0.latency`.
+            (toml::Value::Array(a), Some(index)) => {
+                let len = a.len();
+                let Some(element) = a.get_mut(index) else {
+                    return Err(bad(&format!("{canonical} has {len} entries (0 to {})", len.saturating_sub(1))));
+                };
+                canonical.push_str(&format!("[{index}]"));
+                i += 2;
+                match element {
+                    toml::Value::Table(t) => t,
+                    _ => return Err(bad(&format!("{canonical} is not a table"))),
+                }
+            }
+            _ => return Err(bad(&format!("{canonical} is not a table"))),
         };
     }
     cursor.insert(last.to_string(), value);
-    Ok(key.to_string())
+    if !canonical.is_empty() {
+        canonical.push('.');
+    }
+    canonical.push_str(last);
+    Ok(canonical)
 }
 
 #[cfg(test)]
@@ -187,5 +219,18 @@ mod tests {
         assert_eq!(t["controller"]["kp"].as_array().map(Vec::len), Some(3));
         assert!(apply_override(&mut t, "sim.dt").is_err());
         assert!(apply_override(&mut t, "sim.dt.x=1").is_err());
+    }
+
+    #[test]
+    fn overrides_reach_into_arrays_of_tables() {
+        let mut t: toml::Table = toml::from_str("[[sensor]]\nrate = 30\n[[sensor]]\nrate = 15\n").unwrap();
+        assert_eq!(apply_override(&mut t, "sensor.1.latency=0.05").unwrap(), "sensor[1].latency");
+        assert_eq!(t["sensor"][1]["latency"].as_float(), Some(0.05));
+        assert_eq!(t["sensor"][0].get("latency"), None);
+        let e = apply_override(&mut t, "sensor.2.rate=1").unwrap_err().to_string();
+        assert_eq!(e, "--set sensor.2.rate=1: sensor has 2 entries (0 to 1)");
+        let e = apply_override(&mut t, "sensor.1=1").unwrap_err().to_string();
+        assert!(e.contains("set a key inside an array's entry"), "{e}");
+        assert!(apply_override(&mut t, "sensor.x.rate=1").is_err(), "an array is not a table");
     }
 }

@@ -123,3 +123,41 @@ impl TaskSpec {
         }
     }
 }
+
+/// A sensor as the scenario gives it (`[[sensor]]`); its mount is resolved
+/// against the robot when the cell model is built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorSpec {
+    /// Name (unique; a folder name).
+    pub name: String,
+    /// What it measures, with its errors.
+    pub kind: crate::perception::SensorKind,
+    /// Position (m): in the world, or in `link`'s frame.
+    pub position: DVec3,
+    /// The point it looks at, in the same frame (m).
+    pub look_at: DVec3,
+    /// The robot link it is mounted on (`None`: fixed in the cell).
+    pub link: Option<String>,
+    /// Captures per second (Hz, > 0).
+    pub rate: f64,
+    /// Capture to delivery (s, ≥ 0).
+    pub latency: f64,
+    /// Seed of its noise and dropout.
+    pub seed: u64,
+}
+
+/// `[perception]`: the pipeline's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PerceptionSpec {
+    /// The fixed-cell and self-filters' margin (m).
+    pub margin: f64,
+    /// The margins widen by this many σ(z) of a camera's depth noise.
+    pub noise_sigmas: f64,
+    /// A depth point needs this many others within `neighbor_radius` to
+    /// be kept (0: keep all).
+    pub min_neighbors: usize,
+    /// See `min_neighbors` (m).
+    pub neighbor_radius: f64,
+    /// What the controller is given while nothing is seen.
+    pub unseen: crate::perception::Unseen,
+}

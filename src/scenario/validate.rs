@@ -4,6 +4,7 @@
 //! `[render]` and the cameras are in `render_spec.rs`.
 
 mod human;
+mod sensor;
 mod task;
 
 use std::path::{Path, PathBuf};
@@ -18,6 +19,8 @@ use crate::robot::{PackageMap, RobotSource};
 
 pub(crate) struct Checker {
     pub issues: Vec<Issue>,
+    /// What the loader adjusted and says so (not errors).
+    pub notes: Vec<Issue>,
 }
 
 pub(crate) fn fmt_value(v: f64) -> String {
@@ -26,7 +29,13 @@ pub(crate) fn fmt_value(v: f64) -> String {
 
 impl Checker {
     pub fn new() -> Self {
-        Self { issues: Vec::new() }
+        Self { issues: Vec::new(), notes: Vec::new() }
+    }
+
+    /// Say something about a key that is not an error (e.g. a value
+    /// rounded to the step).
+    pub fn note(&mut self, key: &str, value: Option<String>, reason: impl Into<String>) {
+        self.notes.push(Issue { key: key.to_string(), value, reason: reason.into(), line: None, set_by: None });
     }
 
     pub fn issue(&mut self, key: &str, value: Option<String>, reason: impl Into<String>) {
@@ -104,6 +113,7 @@ impl Checker {
 /// Validate a parsed file. `path` is the scenario file (names it in
 /// messages and anchors relative paths).
 pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<Issue>> {
+    // (`Scenario::notes` are kept only when the scenario loads.)
     let mut c = Checker::new();
     let (dt, duration, steps) = time_base(&mut c, &file);
     let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -115,6 +125,8 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
     if file.output.trace_every == 0 {
         c.issue("output.trace_every", Some("0".into()), "must be >= 1");
     }
+    let sensors = sensor::sensors(&mut c, &file.sensor, dt);
+    let perception = sensor::perception(&mut c, &file.perception);
     let render = super::render_spec::render(&mut c, &file);
     let tables = super::render_spec::tables(&mut c, &file);
     if file.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
@@ -150,6 +162,9 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         trace_every: file.output.trace_every,
         render,
         tables,
+        sensors,
+        perception,
+        notes: c.notes,
         origin: Default::default(),
     })
 }

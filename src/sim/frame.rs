@@ -2,11 +2,46 @@
 //! trace writer, the summary, later the renderer). Sinks never feed back
 //! into the simulation.
 
+use std::sync::Arc;
+
 use crate::control::{FieldTerms, Object, TaskState};
 use crate::geometry::Proximity;
 use crate::human::{Body, MotionSample};
 use crate::math::{DAffine3, DVec3};
+use crate::perception::PerceivedCoworker;
 use crate::safety::SsmState;
+
+/// The robot–co-worker separation on the co-worker's **true** body, at
+/// the step's start: what safety is judged on (the summary's distances
+/// and ISO/TS 15066 figures). Without sensors the controller acts on
+/// the same numbers; with sensors it acts on [`Frame::proximity`], the
+/// perceived ones, and never sees these.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundTruth {
+    /// The closest pair between the robot and the true body.
+    pub proximity: Proximity,
+    /// SSM judged on the true distance (`scale` is 1: the gate acts on
+    /// what is perceived).
+    pub ssm: SsmState,
+}
+
+/// What perception gave a step (cells with sensors only).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerceptionFrame {
+    /// The co-worker as the controller saw it: the newest observations
+    /// fused, or under the `unseen` policy the last that saw it.
+    pub coworker: Arc<PerceivedCoworker>,
+    /// Growth of every point and part under the `grow` policy (m).
+    pub grown: f64,
+    /// Whether the newest fusion saw the co-worker.
+    pub seen: bool,
+    /// Whether the `stop` policy held the robot.
+    pub stop: bool,
+    /// Time since the newest capture fused (s); `None` before any.
+    pub age: Option<f64>,
+    /// Points in the newest fusion.
+    pub points: usize,
+}
 
 /// The state at step `k` (time `t = k · dt`) and the command applied from
 /// `t` to `t + dt`. All positions in the world (robot base) frame, m; joint
@@ -33,8 +68,14 @@ pub struct Frame<'a> {
     pub body: &'a Body,
     /// The co-worker's motion sample.
     pub motion: MotionSample,
-    /// Closest robot–co-worker pair.
+    /// The closest robot–co-worker pair the controller acted on: on the
+    /// perceived co-worker in a cell with sensors, else on the true body.
     pub proximity: Proximity,
+    /// The separation on the true body (equal to `proximity` and `ssm`
+    /// without sensors).
+    pub truth: GroundTruth,
+    /// What perception gave the step (`None` without sensors).
+    pub perception: Option<&'a PerceptionFrame>,
     /// Controller terms.
     pub terms: FieldTerms,
     /// Task state reported for this step.
@@ -47,7 +88,8 @@ pub struct Frame<'a> {
     pub speed_scale: f64,
     /// The repulsion activation distance d0 in effect (m).
     pub d0: f64,
-    /// ISO/TS 15066 speed and separation monitoring of this step.
+    /// ISO/TS 15066 speed and separation monitoring of this step, on the
+    /// distance the controller acted on (see `truth` for the true one).
     pub ssm: SsmState,
 }
 
@@ -66,6 +108,8 @@ impl Frame<'_> {
             body: *self.body,
             motion: self.motion,
             proximity: self.proximity,
+            truth: self.truth,
+            perception: self.perception.cloned(),
             terms: self.terms,
             state: self.state,
             cycles: self.cycles,
@@ -92,6 +136,8 @@ pub struct OwnedFrame {
     body: Body,
     motion: MotionSample,
     proximity: Proximity,
+    truth: GroundTruth,
+    perception: Option<PerceptionFrame>,
     terms: FieldTerms,
     state: TaskState,
     cycles: u32,
@@ -116,6 +162,8 @@ impl OwnedFrame {
             body: &self.body,
             motion: self.motion,
             proximity: self.proximity,
+            truth: self.truth,
+            perception: self.perception.as_ref(),
             terms: self.terms,
             state: self.state,
             cycles: self.cycles,

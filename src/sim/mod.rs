@@ -11,6 +11,7 @@
 
 pub mod frame;
 pub mod model;
+mod sensors;
 pub mod state;
 pub mod step;
 pub mod summary;
@@ -18,7 +19,7 @@ pub mod world;
 
 use std::path::PathBuf;
 
-pub use frame::{Frame, FrameSink, OwnedFrame};
+pub use frame::{Frame, FrameSink, GroundTruth, OwnedFrame, PerceptionFrame};
 pub use model::{CellModel, Settings};
 pub use state::CellState;
 pub use step::{CommandSource, Scratch, Sensed, sense, step};

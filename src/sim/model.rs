@@ -11,6 +11,7 @@ use crate::control::{FieldParams, Goal, PickPlaceConfig, Strategy, StrategyParam
 use crate::geometry::{GeometryLevel, RobotGeometry};
 use crate::human::{Human, MotionSpec, Trajectory};
 use crate::math::{DVec3, quat_of};
+use crate::perception::Perception;
 use crate::robot::{JointKind, KinematicState, LinkId, RobotModel, forward_kinematics};
 use crate::safety::SsmParams;
 use crate::scenario::{HomePose, HumanSpec, Scenario, TaskSpec};
@@ -52,6 +53,9 @@ pub struct CellModel {
     task: Task,
     strategies: StrategyParams,
     initial: Settings,
+    /// The sensors' pipeline (`None`: the controller knows the co-worker
+    /// exactly).
+    perception: Option<Arc<Perception>>,
 }
 
 fn invalid(scenario: &Scenario, key: &str, value: Option<String>, reason: String) -> SimError {
@@ -124,6 +128,7 @@ impl CellModel {
         forward_kinematics(&robot, &home_q, &mut kin);
         let tip = *kin.link_pose(tool_link);
         let home_tcp = tip.transform_point3(tcp_offset);
+        let perception = super::sensors::perception(scenario, &robot, &geometry, kin.link_poses())?.map(Arc::new);
         let home_rot = quat_of(&tip);
         let task = match &scenario.task {
             TaskSpec::Hold { switch, .. } => Task::Hold {
@@ -157,6 +162,7 @@ impl CellModel {
                 strategy: scenario.strategy(),
                 geometry: scenario.geometry,
             },
+            perception,
         })
     }
 
@@ -246,6 +252,12 @@ impl CellModel {
     /// The settings a run starts with: the scenario's.
     pub fn initial_settings(&self) -> Settings {
         self.initial
+    }
+
+    /// The sensors' pipeline; `None` when the cell has no sensors (the
+    /// controller then acts on the true body).
+    pub fn perception(&self) -> Option<&Perception> {
+        self.perception.as_deref()
     }
 }
 

@@ -9,7 +9,7 @@ use crate::control::{FieldTerms, SsmGate, TaskProgress, TaskState};
 use crate::human::Detour;
 use crate::math::DVec3;
 
-use super::frame::Frame;
+use super::frame::{Frame, PerceptionFrame};
 use super::model::{CellModel, Settings};
 use super::step::Sensed;
 
@@ -28,6 +28,8 @@ pub struct CellState {
     pub(super) gate: SsmGate,
     pub(super) detour: Option<Detour>,
     pub(super) settings: Settings,
+    /// Perception's queues and newest observations (cells with sensors).
+    pub(super) perception: Option<crate::perception::PerceptionState>,
     /// The last step's observation (step 0's initial state before any).
     pub(super) last: Observation,
 }
@@ -45,6 +47,8 @@ pub(super) struct Observation {
     pub state: TaskState,
     pub speed_scale: f64,
     pub d0: f64,
+    /// What perception gave the step (cells with sensors).
+    pub perception: Option<PerceptionFrame>,
 }
 
 impl CellState {
@@ -67,6 +71,14 @@ impl CellState {
             state: task.state(),
             speed_scale: 1.0,
             d0: settings.gains.d0,
+            perception: model.perception().map(|_| PerceptionFrame {
+                coworker: Default::default(),
+                grown: 0.0,
+                seen: false,
+                stop: false,
+                age: None,
+                points: 0,
+            }),
             sensed,
         };
         Self {
@@ -78,6 +90,7 @@ impl CellState {
             gate: SsmGate::default(),
             detour: None,
             settings,
+            perception: model.perception().map(crate::perception::PerceptionState::new),
             last,
         }
     }
@@ -98,6 +111,8 @@ impl CellState {
             body: &s.body,
             motion: s.motion,
             proximity: s.proximity,
+            truth: s.truth,
+            perception: o.perception.as_ref(),
             terms: o.terms,
             state: o.state,
             cycles: self.task.cycles(),

@@ -8,12 +8,19 @@
 //! 2. forward kinematics at q_k, the TCP and the tool's 6×n Jacobian;
 //! 3. d_min: the closest robot–co-worker pair at the settings' geometry;
 //! 4. ISO/TS 15066 SSM: S_p from q̇_{k−1} at P_r (or every link's closest
-//!    point), then the `ssm_scaling` gate's speed scale s;
-//! 5. the task's goal, its clock scaled by s (paused in Avoid);
-//! 6. the controller's command q̇_cmd ([`Controller::command`]);
-//! 7. the drive lag, then the joint limits (position, speed, acceleration)
+//!    point); 3 and 4 are the ground truth ([`GroundTruth`]);
+//! 5. in a cell with sensors, perception: captures due at k, deliveries,
+//!    fusion, the `unseen` policy; d_min, P_r/P_o and SSM again on the
+//!    perceived co-worker (on the robot's capsules), which is what the
+//!    controller, the task and the gate act on from here. Without sensors
+//!    they act on the truth, unchanged;
+//! 6. the `ssm_scaling` gate's speed scale s;
+//! 7. the task's goal, its clock scaled by s (paused in Avoid);
+//! 8. the controller's command q̇_cmd ([`Controller::command`]), zero
+//!    while the `stop` policy holds;
+//! 9. the drive lag, then the joint limits (position, speed, acceleration)
 //!    — after any controller;
-//! 8. integration: q_{k+1} = clamp(q_k + q̇ dt) within the position limits.
+//! 10. integration: q_{k+1} = clamp(q_k + q̇ dt) within the position limits.
 
 use crate::control::{
     Controller, FieldController, FieldTerms, Limits, PotentialField, StepInputs, Strategy, TaskInput, Tool,
@@ -22,9 +29,11 @@ use crate::control::{
 use crate::geometry::{DistanceQuery, GeometryLevel, Proximity};
 use crate::human::{Body, Detour, MotionSample};
 use crate::math::{DAffine3, DVec3, quat_of};
+use crate::perception::{PerceivedQuery, PerceptionScratch};
 use crate::robot::{KinematicState, RobotModel, frame_jacobian, point_jacobian};
 use crate::safety::{SsmParams, SsmState, protective_distance};
 
+use super::frame::{GroundTruth, PerceptionFrame};
 use super::model::CellModel;
 use super::state::CellState;
 
@@ -81,6 +90,9 @@ pub struct Sensed {
     /// ISO/TS 15066 monitoring from q̇_{k−1} (`scale` is 1: the gate is
     /// the step's).
     pub ssm: SsmState,
+    /// The separation on the true body. Equal to `proximity` and `ssm`
+    /// unless the step replaced those by the perceived ones.
+    pub truth: GroundTruth,
 }
 
 impl Sensed {
@@ -104,10 +116,22 @@ impl Sensed {
                 human_point: DVec3::ZERO,
                 direction: DVec3::X,
                 link: robot.base(),
-                part: crate::human::BodyPart::ALL[0],
+                part: Some(crate::human::BodyPart::ALL[0]),
                 element: 0,
             },
             ssm: SsmState { s_p: 0.0, margin: f64::INFINITY, robot_speed: 0.0, stop_time: 0.0, scale: 1.0 },
+            truth: GroundTruth {
+                proximity: Proximity {
+                    distance: f64::INFINITY,
+                    robot_point: DVec3::ZERO,
+                    human_point: DVec3::ZERO,
+                    direction: DVec3::X,
+                    link: robot.base(),
+                    part: Some(crate::human::BodyPart::ALL[0]),
+                    element: 0,
+                },
+                ssm: SsmState { s_p: 0.0, margin: f64::INFINITY, robot_speed: 0.0, stop_time: 0.0, scale: 1.0 },
+            },
         };
         let rest = vec![0.0; n];
         let inputs = SenseInputs {
@@ -170,6 +194,7 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
             }
         }
     }
+    out.truth = GroundTruth { proximity: out.proximity, ssm: out.ssm };
 }
 
 /// Buffers a step reuses, so that it allocates nothing. Holds no state:
@@ -184,9 +209,19 @@ pub struct Scratch {
     /// The closest pair of every link within the controller's cutoff.
     per_link: Vec<Proximity>,
     repulsors: Vec<Proximity>,
+    /// The robot's distance to the perceived co-worker.
+    perceived: PerceivedQuery,
+    /// Perception's images and casters.
+    perception: PerceptionScratch,
 }
 
 impl Scratch {
+    /// The depth images the last step captured: (sensor index, capture
+    /// index, image); for the `frames/SENSOR/` sink.
+    pub fn captures(&self) -> impl Iterator<Item = (usize, u64, &crate::perception::DepthImage)> {
+        self.perception.captures()
+    }
+
     /// Buffers for `model`.
     pub fn new(model: &CellModel) -> Self {
         let n = model.robot().dof();
@@ -197,6 +232,8 @@ impl Scratch {
             monitored: Vec::new(),
             per_link: Vec::new(),
             repulsors: Vec::new(),
+            perceived: PerceivedQuery::new(model.geometry()),
+            perception: PerceptionScratch::default(),
         }
     }
 }
@@ -222,6 +259,38 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
     };
     sense_into(model, &inputs, scratch, &mut obs.sensed);
     let sensed = &mut obs.sensed;
+    // Perception: from here on the step acts on the co-worker as seen.
+    let mut coworker_velocity = sensed.motion.velocity.extend(0.0);
+    let mut percept = None;
+    if let (Some(p), Some(ps)) = (model.perception(), state.perception.as_mut()) {
+        let poses = sensed.kin.link_poses();
+        let robot_now = scratch.perceived.place(geometry, poses);
+        let seen = crate::perception::update(p, ps, &mut scratch.perception, k, poses, robot_now, &sensed.body);
+        sensed.proximity = scratch.perceived.min_distance(geometry, poses, &seen.coworker, seen.grown);
+        let ssm = model.ssm_params();
+        sensed.ssm = monitor(robot, ssm, &state.qd_prev, &mut scratch.pr_jacobian, &sensed.kin, &sensed.proximity);
+        if ssm.every_link {
+            scratch.monitored.clear();
+            let (coworker, grown) = (&seen.coworker, seen.grown);
+            scratch.perceived.per_link(geometry, poses, coworker, grown, f64::INFINITY, &mut scratch.monitored);
+            for pl in &scratch.monitored {
+                let m = monitor(robot, ssm, &state.qd_prev, &mut scratch.pr_jacobian, &sensed.kin, pl);
+                if m.margin < sensed.ssm.margin {
+                    sensed.ssm = m;
+                }
+            }
+        }
+        coworker_velocity = seen.velocity;
+        obs.perception = Some(PerceptionFrame {
+            coworker: std::sync::Arc::clone(&seen.coworker),
+            grown: seen.grown,
+            seen: seen.seen,
+            stop: seen.stop,
+            age: seen.age,
+            points: seen.points,
+        });
+        percept = Some(seen);
+    }
     let (tool_link, _) = model.tool();
     let (tip, tcp) = (sensed.tool_pose, sensed.tcp);
     let scale = match &settings.strategy {
@@ -263,7 +332,23 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
     };
     scratch.per_link.clear();
     if let Some(cutoff) = controller.per_link_cutoff(&settings.gains) {
-        scratch.distance.per_link(geometry, sensed.kin.link_poses(), &sensed.body, cutoff, &mut scratch.per_link);
+        match &percept {
+            None => scratch.distance.per_link(
+                geometry,
+                sensed.kin.link_poses(),
+                &sensed.body,
+                cutoff,
+                &mut scratch.per_link,
+            ),
+            Some(seen) => scratch.perceived.per_link(
+                geometry,
+                sensed.kin.link_poses(),
+                &seen.coworker,
+                seen.grown,
+                cutoff,
+                &mut scratch.per_link,
+            ),
+        }
     }
     let inputs = StepInputs {
         time: t,
@@ -278,11 +363,16 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
         goal,
         proximity: sensed.proximity,
         per_link: &scratch.per_link,
-        coworker_velocity: sensed.motion.velocity.extend(0.0),
+        coworker_velocity,
         ssm: sensed.ssm,
         gains: &settings.gains,
     };
     obs.terms = controller.command(&inputs, &mut obs.qd);
+    if percept.as_ref().is_some_and(|p| p.stop) {
+        // The `stop` policy: nothing seen, so come to rest (the limits
+        // below brake within the joints' deceleration).
+        obs.qd.fill(0.0);
+    }
     if !obs.qd.iter().all(|v| v.is_finite()) {
         // A controller's NaN or infinity must not reach the state: hold.
         obs.qd.fill(0.0);

@@ -48,7 +48,7 @@ pub struct Summary {
     pub duration_s: f64,
     /// Control steps.
     pub steps: u64,
-    /// Smallest signed robot–co-worker distance (m).
+    /// Smallest signed robot–co-worker distance (m), on the true body.
     pub min_distance_m: f64,
     /// When it happened (s).
     pub min_distance_time_s: f64,
@@ -99,6 +99,36 @@ pub struct Summary {
     pub joint_speed_limits: Vec<f64>,
     /// Conveyor outlines (pick-and-place cells), for the top-view plot.
     pub conveyors: Vec<ConveyorOutline>,
+    /// How perception erred (cells with sensors only; the figures above are
+    /// judged on the true body either way).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perception: Option<PerceptionSummary>,
+}
+
+/// What the sensors made of the co-worker, over every step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PerceptionSummary {
+    /// The smallest perceived d_min (m).
+    pub min_perceived_distance_m: f64,
+    /// The largest perceived − true d_min (m) over the steps where
+    /// something was perceived: how much farther the co-worker seemed
+    /// than it was (positive: the dangerous side).
+    pub worst_overestimate_m: f64,
+    /// When it happened (s).
+    pub worst_overestimate_time_s: f64,
+    /// The largest true − perceived d_min (m): how much nearer it seemed.
+    pub worst_underestimate_m: f64,
+    /// Time the newest observations saw nothing of the co-worker (s).
+    pub unseen_time_s: f64,
+    /// Time the `stop` policy held the robot (s).
+    pub stopped_time_s: f64,
+    /// The oldest the newest observation got (s).
+    pub max_observation_age_s: f64,
+    /// The mean number of points in the newest fusion.
+    pub mean_points: f64,
+    /// The worst SSM margin the controller saw, on the perceived distance
+    /// (m; the summary's `worst_ssm_margin_m` is on the true one).
+    pub worst_perceived_ssm_margin_m: f64,
 }
 
 /// Static facts the summary reports alongside the accumulated figures.
@@ -158,6 +188,18 @@ impl std::fmt::Display for Summary {
             s.worst_ssm_margin_m, s.worst_ssm_margin_time_s, s.time_below_sp_s
         )?;
         writeln!(f, "  max TCP speed    {:.3} m/s, accel {:.2} m/s^2", s.max_tcp_speed_mps, s.max_tcp_accel_mps2)?;
+        if let Some(p) = &s.perception {
+            writeln!(
+                f,
+                "  perceived        min d_min {:.3} m; up to {:.3} m farther than true (t = {:.2} s), {:.3} m nearer; {:.2} s unseen, oldest {:.0} ms",
+                p.min_perceived_distance_m,
+                p.worst_overestimate_m,
+                p.worst_overestimate_time_s,
+                p.worst_underestimate_m,
+                p.unseen_time_s,
+                p.max_observation_age_s * 1e3
+            )?;
+        }
         let in_avoid = s.time_in_state_s.get(TaskState::Avoid.name()).copied().unwrap_or(0.0);
         writeln!(f, "  repulsion on     {:.2} s (f_rep > 0), {in_avoid:.2} s in Avoid", s.avoidance_time_s)?;
         // The task's own result: how well a held pose was held, or how
@@ -194,6 +236,20 @@ pub struct SummaryBuilder {
     state_steps: [u64; TaskState::ALL.len()],
     last_velocity: Option<DVec3>,
     last_tcp: DVec3,
+    perception: Option<PerceptionAcc>,
+}
+
+#[derive(Debug, Clone)]
+struct PerceptionAcc {
+    min_perceived: f64,
+    over: f64,
+    over_time: f64,
+    under: f64,
+    unseen_steps: u64,
+    stopped_steps: u64,
+    max_age: f64,
+    points: u64,
+    worst_margin: f64,
 }
 
 impl SummaryBuilder {
@@ -222,6 +278,7 @@ impl SummaryBuilder {
             state_steps: [0; TaskState::ALL.len()],
             last_velocity: None,
             last_tcp: DVec3::ZERO,
+            perception: None,
         }
     }
 
@@ -269,6 +326,17 @@ impl SummaryBuilder {
             joint_names: self.ctx.joint_names.clone(),
             joint_speed_limits: self.ctx.velocity_limits.clone(),
             conveyors: self.ctx.conveyors.clone(),
+            perception: self.perception.as_ref().map(|p| PerceptionSummary {
+                min_perceived_distance_m: p.min_perceived,
+                worst_overestimate_m: p.over,
+                worst_overestimate_time_s: p.over_time,
+                worst_underestimate_m: p.under,
+                unseen_time_s: p.unseen_steps as f64 * dt,
+                stopped_time_s: p.stopped_steps as f64 * dt,
+                max_observation_age_s: p.max_age,
+                mean_points: if self.steps > 0 { p.points as f64 / self.steps as f64 } else { 0.0 },
+                worst_perceived_ssm_margin_m: p.worst_margin,
+            }),
         }
     }
 }
@@ -279,17 +347,18 @@ impl FrameSink for SummaryBuilder {
     fn record(&mut self, f: &Frame<'_>) -> Result<(), Self::Error> {
         let dt = self.ctx.dt;
         self.steps += 1;
-        let d = f.proximity.distance;
+        // Safety is judged on the true body.
+        let d = f.truth.proximity.distance;
         if d < self.min_distance {
             self.min_distance = d;
             self.min_time = f.time;
-            self.min_link = f.proximity.link.0;
-            self.min_part = f.proximity.part.name();
+            self.min_link = f.truth.proximity.link.0;
+            self.min_part = f.truth.proximity.part.map_or("", |p| p.name());
         }
         if d <= 0.0 {
             self.collisions += 1;
         }
-        let m = f.ssm.margin;
+        let m = f.truth.ssm.margin;
         if m < 0.0 {
             self.ssm_violations += 1;
         }
@@ -320,6 +389,33 @@ impl FrameSink for SummaryBuilder {
         self.state_steps[f.state.index()] += 1;
         self.cycles = f.cycles;
         self.last_tcp = f.tcp;
+        if let Some(pf) = f.perception {
+            let p = self.perception.get_or_insert(PerceptionAcc {
+                min_perceived: f64::INFINITY,
+                over: f64::NEG_INFINITY,
+                over_time: 0.0,
+                under: f64::NEG_INFINITY,
+                unseen_steps: 0,
+                stopped_steps: 0,
+                max_age: 0.0,
+                points: 0,
+                worst_margin: f64::INFINITY,
+            });
+            let seen = f.proximity.distance;
+            p.min_perceived = p.min_perceived.min(seen);
+            if seen.is_finite() {
+                if seen - d > p.over {
+                    p.over = seen - d;
+                    p.over_time = f.time;
+                }
+                p.under = p.under.max(d - seen);
+            }
+            p.unseen_steps += u64::from(!pf.seen);
+            p.stopped_steps += u64::from(pf.stop);
+            p.max_age = p.max_age.max(pf.age.unwrap_or(0.0));
+            p.points += pf.points as u64;
+            p.worst_margin = p.worst_margin.min(f.ssm.margin);
+        }
         Ok(())
     }
 }

@@ -42,6 +42,7 @@ fn summary() -> Summary {
         joint_names: vec![],
         joint_speed_limits: vec![],
         conveyors: vec![],
+        perception: None,
     }
 }
 

@@ -210,7 +210,10 @@ fn check_scene(scene: &mut Scene, q: &[f64], body: &Body, label: &str) -> f64 {
         // Witness points: |P_r − P_o| = d, S is unit and points from P_o to P_r.
         assert!(((pe.robot_point - pe.human_point).length() - pe.distance).abs() < 1e-9, "{label}: witnesses");
         assert!((pe.direction.length() - 1.0).abs() < 1e-9);
-        assert!(on_part(pe.human_point, body, pe.part) < GJK_TOL, "{label}: P_o off its body part");
+        assert!(
+            on_part(pe.human_point, body, pe.part.expect("a body part")) < GJK_TOL,
+            "{label}: P_o off its body part"
+        );
         assert!((to_body(pe.robot_point, body) - pe.distance).abs() < GJK_TOL, "{label}: P_r not at d");
     }
     if pc.distance > 0.0 {
@@ -221,7 +224,7 @@ fn check_scene(scene: &mut Scene, q: &[f64], body: &Body, label: &str) -> f64 {
             pc.distance
         );
         assert!(((pc.robot_point - pc.human_point).length() - pc.distance).abs() < 1e-9, "{label}: witnesses");
-        assert!(on_part(pc.human_point, body, pc.part) < 1e-9, "{label}: P_o off its body part");
+        assert!(on_part(pc.human_point, body, pc.part.expect("a body part")) < 1e-9, "{label}: P_o off its body part");
     }
     pe.distance
 }

@@ -158,10 +158,12 @@ def test_bad_input_is_explained():
     assert cell.steps == 0, "nothing was stepped"
     with pytest.raises(ValueError, match=r"unknown camera \"drone\" \(known: iso, front, side, top\)"):
         cell.render("drone")
-    with pytest.raises(safecell.ScenarioError, match=r"controller\.d0 = -1: must be > 0") as e:
+    with pytest.raises(safecell.ScenarioError, match=r"controller\.d0 = -1: must be > 0 \(set by the set argument\)") as e:
         safecell.Cell.from_scenario("scenarios/test1.toml", set={"controller.d0": -1})
     assert e.value.issues[0][0] == "controller.d0"
     assert isinstance(e.value, ValueError)
+    with pytest.raises(safecell.ScenarioError, match=r"^set: controller\.\.d0=1: "):
+        safecell.Cell.from_scenario("scenarios/test1.toml", set={"controller..d0": 1})
     with pytest.raises(safecell.ScenarioError, match=r"cannot read scenario"):
         safecell.Cell.from_scenario("scenarios/none.toml")
     with pytest.raises(ValueError, match=r"unknown link 'wrist'"):

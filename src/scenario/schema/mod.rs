@@ -12,7 +12,9 @@ use crate::control::StrategyKind;
 use crate::geometry::GeometryLevel;
 
 mod render;
+mod sensor;
 pub use render::{OutputSection, RenderSection};
+pub use sensor::{PerceptionSection, SensorEntry, SensorKindEntry, UnseenEntry};
 
 /// A whole scenario file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -45,6 +47,13 @@ pub struct ScenarioFile {
     /// `[cell]`: furniture drawn in the scene.
     #[serde(default)]
     pub cell: CellSection,
+    /// `[[sensor]]`: the cell's simulated sensors (none: the controller
+    /// knows the co-worker exactly).
+    #[serde(default)]
+    pub sensor: Vec<SensorEntry>,
+    /// `[perception]`: what is done with the sensors' observations.
+    #[serde(default)]
+    pub perception: PerceptionSection,
     /// `[render]`.
     #[serde(default)]
     pub render: RenderSection,
@@ -467,8 +476,8 @@ impl Default for TaskSection {
     }
 }
 
-/// `[cell]`: static furniture. It is drawn, but it is not an obstacle:
-/// distances are between the robot and the co-worker only.
+/// `[cell]`: static furniture. It is drawn and sensors see it, but it is
+/// not an obstacle: distances are between the robot and the co-worker only.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct CellSection {

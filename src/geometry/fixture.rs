@@ -1,0 +1,115 @@
+//! The fixed cell as boxes: conveyors and tables, in the world frame.
+//!
+//! Sensors see them and are occluded by them (`perception`). The boxes
+//! follow the shapes the renderer draws (`render::props`): a conveyor is
+//! its belt-and-rails slab and four legs, a table its top and four legs.
+
+use crate::math::{DVec2, DVec3};
+
+/// An upright box: `center` ± `half` in a frame turned by `yaw` about Z
+/// (world frame, m, rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Obb {
+    /// Centre (world, m).
+    pub center: DVec3,
+    /// Half extents along the box's own x, y, z (m).
+    pub half: DVec3,
+    /// cos(yaw), sin(yaw): the box's x axis in the world is (cos, sin, 0).
+    pub axis: DVec2,
+}
+
+impl Obb {
+    /// A box from its centre, full size and yaw (rad).
+    pub fn new(center: DVec3, size: DVec3, yaw: f64) -> Self {
+        Self { center, half: size * 0.5, axis: DVec2::new(yaw.cos(), yaw.sin()) }
+    }
+
+    /// `p` (world) in the box's frame, relative to its centre.
+    #[inline]
+    pub fn to_local(&self, p: DVec3) -> DVec3 {
+        let d = p - self.center;
+        self.rotate_in(d)
+    }
+
+    /// A world direction in the box's frame.
+    #[inline]
+    pub fn rotate_in(&self, d: DVec3) -> DVec3 {
+        let (c, s) = (self.axis.x, self.axis.y);
+        DVec3::new(c * d.x + s * d.y, -s * d.x + c * d.y, d.z)
+    }
+
+    /// Distance from `p` (world) to the box (0 inside).
+    pub fn distance_to(&self, p: DVec3) -> f64 {
+        let q = self.to_local(p).abs() - self.half;
+        q.max(DVec3::ZERO).length()
+    }
+
+    /// Radius of the sphere about the centre that holds the box.
+    pub fn bounding_radius(&self) -> f64 {
+        self.half.length()
+    }
+}
+
+/// The boxes of a conveyor whose belt runs from `start` to `end` (floor,
+/// m) at `height` (its top), `width` wide.
+pub fn conveyor_boxes(start: DVec2, end: DVec2, height: f64, width: f64, out: &mut Vec<Obb>) {
+    let along = end - start;
+    let len = along.length();
+    if len <= 0.0 {
+        return;
+    }
+    let dir = along / len;
+    let yaw = dir.y.atan2(dir.x);
+    let at = |x: f64, y: f64, z: f64| {
+        let p = start + dir * x + DVec2::new(-dir.y, dir.x) * y;
+        DVec3::new(p.x, p.y, z)
+    };
+    // Belt and rails: one slab 0.13 m deep under the belt's top.
+    out.push(Obb::new(at(len * 0.5, 0.0, height - 0.065), DVec3::new(len + 0.1, width + 0.1, 0.13), yaw));
+    let leg = height - 0.1;
+    if leg > 0.0 {
+        for side in [-1.0, 1.0] {
+            for x in [0.12, len - 0.12] {
+                out.push(Obb::new(at(x, side * (width * 0.5 - 0.02), leg * 0.5), DVec3::new(0.06, 0.06, leg), yaw));
+            }
+        }
+    }
+}
+
+/// The boxes of a table of `size` (length, width, height; m) centred over
+/// `position` (floor, m) and turned by `yaw` (rad).
+pub fn table_boxes(position: DVec2, size: DVec3, yaw: f64, out: &mut Vec<Obb>) {
+    let (l, w, h) = (size.x, size.y, size.z);
+    let top = 0.04f64.min(h * 0.5);
+    out.push(Obb::new(DVec3::new(position.x, position.y, h - top * 0.5), DVec3::new(l, w, top), yaw));
+    let leg = 0.05f64.min(l * 0.25).min(w * 0.25);
+    let (c, s) = (yaw.cos(), yaw.sin());
+    for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+        let (x, y) = (sx * (l * 0.5 - leg), sy * (w * 0.5 - leg));
+        let centre = DVec3::new(position.x + c * x - s * y, position.y + s * x + c * y, (h - top) * 0.5);
+        out.push(Obb::new(centre, DVec3::new(leg, leg, h - top), yaw));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_box_measures_distance_in_its_own_frame() {
+        let b = Obb::new(DVec3::new(1.0, 0.0, 0.5), DVec3::new(2.0, 1.0, 1.0), std::f64::consts::FRAC_PI_2);
+        // Turned a quarter: its 2 m length now runs along world Y.
+        assert!(b.distance_to(DVec3::new(1.0, 0.99, 0.5)) == 0.0);
+        assert!((b.distance_to(DVec3::new(1.6, 0.0, 0.5)) - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_conveyor_is_a_slab_on_four_legs() {
+        let mut boxes = Vec::new();
+        conveyor_boxes(DVec2::new(2.4, 1.0), DVec2::new(0.9, 1.0), 0.75, 0.5, &mut boxes);
+        assert_eq!(boxes.len(), 5);
+        let slab = boxes[0];
+        assert!((slab.center.z + slab.half.z - 0.75).abs() < 1e-12, "the top is the belt");
+        assert!(boxes[1..].iter().all(|l| (l.center.z - l.half.z).abs() < 1e-12), "legs stand on the floor");
+    }
+}

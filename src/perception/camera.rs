@@ -1,0 +1,352 @@
+//! Pinhole cameras and depth images cast on the CPU.
+//!
+//! Frames: a camera's pose maps its **optical frame** (x right, y down, z
+//! forward, as ROS's `*_optical_frame`) into the world. A depth image holds
+//! for each pixel the z coordinate (m, along the optical axis, as RealSense
+//! and Kinect report depth) of the first surface its centre ray meets, or 0
+//! for no return.
+//!
+//! The cast is a pure function of the poses: rows are cast in parallel,
+//! each pixel on its own, so the image is the same bit for bit with any
+//! number of threads.
+
+use rayon::prelude::*;
+
+use super::ray;
+use crate::geometry::{Capsule, Obb};
+use crate::math::{DAffine3, DMat3, DVec3};
+
+/// Pinhole intrinsics: focal lengths and principal point in pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Intrinsics {
+    /// Image width (pixels).
+    pub width: u32,
+    /// Image height (pixels).
+    pub height: u32,
+    /// Focal length along x (pixels).
+    pub fx: f64,
+    /// Focal length along y (pixels).
+    pub fy: f64,
+    /// Principal point x (pixels, from the left edge).
+    pub cx: f64,
+    /// Principal point y (pixels, from the top edge).
+    pub cy: f64,
+}
+
+impl Intrinsics {
+    /// Square pixels, the principal point at the centre, `hfov_deg` the
+    /// horizontal field of view.
+    pub fn from_fov(width: u32, height: u32, hfov_deg: f64) -> Self {
+        let fx = width as f64 * 0.5 / (hfov_deg.to_radians() * 0.5).tan();
+        Self { width, height, fx, fy: fx, cx: width as f64 * 0.5, cy: height as f64 * 0.5 }
+    }
+
+    /// The direction through the centre of pixel (u, v) in the optical
+    /// frame, scaled to z = 1.
+    #[inline]
+    pub fn ray(&self, u: u32, v: u32) -> DVec3 {
+        DVec3::new((u as f64 + 0.5 - self.cx) / self.fx, (v as f64 + 0.5 - self.cy) / self.fy, 1.0)
+    }
+
+    /// The angle one pixel spans at the image centre (rad), the larger of
+    /// the two axes'.
+    pub fn pixel_angle(&self) -> f64 {
+        (1.0 / self.fx.min(self.fy)).atan()
+    }
+
+    /// Horizontal and vertical fields of view (rad) of a centred camera.
+    pub fn fov(&self) -> (f64, f64) {
+        (2.0 * (self.width as f64 * 0.5 / self.fx).atan(), 2.0 * (self.height as f64 * 0.5 / self.fy).atan())
+    }
+}
+
+/// The optical frame of a camera at `position` looking at `target` (both
+/// in the same frame), with image up towards +Z of that frame (+X when
+/// looking straight up or down). `None` when the two points coincide.
+pub fn look_at(position: DVec3, target: DVec3) -> Option<DAffine3> {
+    let z = (target - position).try_normalize()?;
+    let up = if z.z.abs() > 0.999 { DVec3::X } else { DVec3::Z };
+    let x = z.cross(up).normalize();
+    let y = z.cross(x);
+    Some(DAffine3::from_mat3_translation(DMat3::from_cols(x, y, z), position))
+}
+
+/// A depth image: z (m) per pixel, row-major from the top-left, 0 where
+/// nothing was returned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepthImage {
+    /// Width (pixels).
+    pub width: u32,
+    /// Height (pixels).
+    pub height: u32,
+    /// z per pixel (m).
+    pub depth: Vec<f32>,
+}
+
+impl DepthImage {
+    /// An image with no returns.
+    pub fn new(width: u32, height: u32) -> Self {
+        Self { width, height, depth: vec![0.0; width as usize * height as usize] }
+    }
+
+    /// Depth in millimetres as 16-bit values (0: no return; 65535 at and
+    /// beyond 65.535 m), as RealSense tools write depth PNGs.
+    pub fn millimetres(&self) -> Vec<u16> {
+        self.depth.iter().map(|z| (f64::from(*z) * 1000.0).round().clamp(0.0, 65535.0) as u16).collect()
+    }
+}
+
+/// One primitive the camera may see.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Primitive {
+    /// A capsule (robot element, co-worker part).
+    Capsule(Capsule),
+    /// An upright box (the fixed cell).
+    Box(Obb),
+}
+
+impl Primitive {
+    fn bounding_sphere(&self) -> (DVec3, f64) {
+        match self {
+            Primitive::Capsule(c) => (c.center(), c.bounding_radius()),
+            Primitive::Box(b) => (b.center, b.bounding_radius()),
+        }
+    }
+
+    #[inline]
+    fn hit(&self, origin: DVec3, dir: DVec3) -> Option<f64> {
+        match self {
+            Primitive::Capsule(c) => ray::capsule(origin, dir, c),
+            Primitive::Box(b) => ray::obb(origin, dir, b),
+        }
+    }
+}
+
+/// Side of the square tiles primitives are binned into (pixels).
+const TILE: u32 = 16;
+
+/// A ray caster's reusable buffers: the primitives of one capture binned
+/// into image tiles by their projected bounding spheres, so that a pixel
+/// tests only the primitives that can cover it.
+#[derive(Debug, Clone, Default)]
+pub struct Caster {
+    /// Per tile, its range in `items`.
+    starts: Vec<u32>,
+    items: Vec<u32>,
+    rects: Vec<[u32; 4]>,
+}
+
+impl Caster {
+    /// Cast `primitives` (world frame) and, unless `background` holds each
+    /// pixel's ray length to the fixed scene already, the floor; into
+    /// `out` (resized to the camera's image).
+    ///
+    /// `background[i]` is the distance (m, along the unit ray) from the
+    /// camera to the static scene at pixel i, `f32::INFINITY` where it sees
+    /// nothing: [`Caster::background`] makes it once for a fixed camera.
+    pub fn cast(
+        &mut self,
+        intrinsics: &Intrinsics,
+        pose: &DAffine3,
+        primitives: &[Primitive],
+        background: Option<&[f32]>,
+        out: &mut DepthImage,
+    ) {
+        let (w, h) = (intrinsics.width, intrinsics.height);
+        self.bin(intrinsics, pose, primitives);
+        out.width = w;
+        out.height = h;
+        out.depth.resize(w as usize * h as usize, 0.0);
+        let tiles_x = w.div_ceil(TILE);
+        let (starts, items) = (&self.starts, &self.items);
+        out.depth.par_chunks_mut(w as usize).enumerate().for_each(|(v, row)| {
+            let v = v as u32;
+            for (u, z) in row.iter_mut().enumerate() {
+                let u = u as u32;
+                let d_cam = intrinsics.ray(u, v);
+                let norm = d_cam.length();
+                let dir = pose.matrix3 * (d_cam / norm);
+                let i = (v * w + u) as usize;
+                let mut best = match background {
+                    Some(bg) => f64::from(bg[i]),
+                    None => ray::floor(pose.translation, dir).unwrap_or(f64::INFINITY),
+                };
+                let tile = ((v / TILE) * tiles_x + u / TILE) as usize;
+                for &k in &items[starts[tile] as usize..starts[tile + 1] as usize] {
+                    if let Some(t) = primitives[k as usize].hit(pose.translation, dir)
+                        && t < best
+                    {
+                        best = t;
+                    }
+                }
+                *z = if best.is_finite() { (best / norm) as f32 } else { 0.0 };
+            }
+        });
+    }
+
+    /// The ray length (m) from a camera to the static scene (`statics`
+    /// and the floor) at each pixel, `f32::INFINITY` where it sees
+    /// nothing: the background of a camera that never moves.
+    pub fn background(&mut self, intrinsics: &Intrinsics, pose: &DAffine3, statics: &[Primitive]) -> Vec<f32> {
+        let mut image = DepthImage::new(intrinsics.width, intrinsics.height);
+        self.cast(intrinsics, pose, statics, None, &mut image);
+        let w = intrinsics.width;
+        image
+            .depth
+            .iter()
+            .enumerate()
+            .map(|(i, z)| {
+                if *z > 0.0 {
+                    (f64::from(*z) * intrinsics.ray(i as u32 % w, i as u32 / w).length()) as f32
+                } else {
+                    f32::INFINITY
+                }
+            })
+            .collect()
+    }
+
+    /// Bin the primitives into tiles by the image rectangle that holds the
+    /// projection of each one's bounding sphere (the whole image when the
+    /// sphere reaches behind the camera's plane).
+    fn bin(&mut self, k: &Intrinsics, pose: &DAffine3, primitives: &[Primitive]) {
+        let (tiles_x, tiles_y) = (k.width.div_ceil(TILE), k.height.div_ceil(TILE));
+        let inverse = pose.inverse();
+        self.rects.clear();
+        for p in primitives {
+            let (c, r) = p.bounding_sphere();
+            let c = inverse.transform_point3(c);
+            let rect = if c.z - r <= 1e-3 {
+                Some([0, 0, tiles_x - 1, tiles_y - 1])
+            } else {
+                // x/z over the sphere's bounding box (z > 0 throughout) is
+                // extreme at the box's corners.
+                let span = |lo: f64, hi: f64, f: f64, c0: f64, size: u32, tiles: u32| {
+                    let q = [lo / (c.z - r), lo / (c.z + r), hi / (c.z - r), hi / (c.z + r)];
+                    let (a, b) = q.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+                    let (pa, pb) = (f * a + c0, f * b + c0);
+                    if pb < 0.0 || pa >= size as f64 {
+                        return None;
+                    }
+                    let first = (pa.max(0.0) as u32 / TILE).min(tiles - 1);
+                    let last = ((pb.min(size as f64 - 1.0)) as u32 / TILE).min(tiles - 1);
+                    Some((first, last))
+                };
+                match (
+                    span(c.x - r, c.x + r, k.fx, k.cx, k.width, tiles_x),
+                    span(c.y - r, c.y + r, k.fy, k.cy, k.height, tiles_y),
+                ) {
+                    (Some((x0, x1)), Some((y0, y1))) => Some([x0, y0, x1, y1]),
+                    _ => None,
+                }
+            };
+            self.rects.push(rect.unwrap_or([1, 1, 0, 0]));
+        }
+        let tiles = (tiles_x * tiles_y) as usize;
+        self.starts.clear();
+        self.starts.resize(tiles + 1, 0);
+        for [x0, y0, x1, y1] in &self.rects {
+            for ty in *y0..=*y1 {
+                for tx in *x0..=*x1 {
+                    self.starts[(ty * tiles_x + tx) as usize + 1] += 1;
+                }
+            }
+        }
+        for t in 0..tiles {
+            self.starts[t + 1] += self.starts[t];
+        }
+        self.items.clear();
+        self.items.resize(self.starts[tiles] as usize, 0);
+        let mut fill = self.starts.clone();
+        for (k, [x0, y0, x1, y1]) in self.rects.iter().enumerate() {
+            for ty in *y0..=*y1 {
+                for tx in *x0..=*x1 {
+                    let slot = &mut fill[(ty * tiles_x + tx) as usize];
+                    self.items[*slot as usize] = k as u32;
+                    *slot += 1;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_optical_frame_looks_at_its_target_with_the_image_upright() {
+        let pose = look_at(DVec3::new(0.0, 0.0, 1.0), DVec3::new(2.0, 0.0, 1.0)).unwrap();
+        assert!((pose.matrix3.z_axis - DVec3::X).length() < 1e-12, "z forward");
+        assert!((pose.matrix3.y_axis + DVec3::Z).length() < 1e-12, "y down");
+        assert!((pose.matrix3.x_axis + DVec3::Y).length() < 1e-12, "x right (−Y when looking along +X)");
+        assert!(look_at(DVec3::ONE, DVec3::ONE).is_none());
+        let down = look_at(DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO).unwrap();
+        assert!((down.matrix3.z_axis + DVec3::Z).length() < 1e-12);
+    }
+
+    /// Every pixel against every primitive, no tiles.
+    fn brute(k: &Intrinsics, pose: &DAffine3, prims: &[Primitive]) -> Vec<f32> {
+        let mut out = Vec::new();
+        for v in 0..k.height {
+            for u in 0..k.width {
+                let d = k.ray(u, v);
+                let dir = pose.matrix3 * (d / d.length());
+                let mut best = ray::floor(pose.translation, dir).unwrap_or(f64::INFINITY);
+                for p in prims {
+                    if let Some(t) = p.hit(pose.translation, dir) {
+                        best = best.min(t);
+                    }
+                }
+                out.push(if best.is_finite() { (best / d.length()) as f32 } else { 0.0 });
+            }
+        }
+        out
+    }
+
+    fn cell() -> (Intrinsics, DAffine3, Vec<Primitive>) {
+        let k = Intrinsics::from_fov(96, 64, 87.0);
+        let pose = look_at(DVec3::new(3.0, 2.0, 2.2), DVec3::new(0.5, 0.0, 0.8)).unwrap();
+        let prims = vec![
+            Primitive::Capsule(Capsule::new(DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 1.2), 0.25)),
+            Primitive::Capsule(Capsule::new(DVec3::new(0.0, 0.0, 1.2), DVec3::new(1.0, 0.2, 1.3), 0.12)),
+            Primitive::Capsule(Capsule::sphere(DVec3::new(1.5, 0.5, 1.6), 0.11)),
+            Primitive::Box(Obb::new(DVec3::new(1.5, 1.0, 0.35), DVec3::new(1.5, 0.6, 0.7), 0.3)),
+            // Behind the camera: never seen.
+            Primitive::Capsule(Capsule::sphere(DVec3::new(5.0, 4.0, 3.0), 0.3)),
+        ];
+        (k, pose, prims)
+    }
+
+    #[test]
+    fn tiles_change_nothing_against_brute_force() {
+        let (k, pose, prims) = cell();
+        let mut image = DepthImage::new(1, 1);
+        Caster::default().cast(&k, &pose, &prims, None, &mut image);
+        assert_eq!(image.depth, brute(&k, &pose, &prims));
+        let returns = image.depth.iter().filter(|z| **z > 0.0).count();
+        assert!(returns > image.depth.len() / 2 && returns < image.depth.len(), "floor below, sky above");
+    }
+
+    #[test]
+    fn a_background_gives_the_image_of_the_whole_scene() {
+        let (k, pose, prims) = cell();
+        let mut caster = Caster::default();
+        let background = caster.background(&k, &pose, &prims[3..4]);
+        let mut with_bg = DepthImage::new(1, 1);
+        caster.cast(&k, &pose, &[prims[0], prims[1], prims[2], prims[4]], Some(&background), &mut with_bg);
+        let whole = brute(&k, &pose, &prims);
+        for (a, b) in with_bg.depth.iter().zip(&whole) {
+            assert!((a - b).abs() <= 1e-6 * b.max(1.0), "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn a_pixel_spans_the_angle_its_focal_length_says() {
+        let k = Intrinsics::from_fov(320, 240, 90.0);
+        assert!((k.fx - 160.0).abs() < 1e-9);
+        assert!((k.fov().0 - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!((k.pixel_angle() - (1.0f64 / 160.0).atan()).abs() < 1e-15);
+        let image = DepthImage { width: 2, height: 1, depth: vec![1.2345, 70.0] };
+        assert_eq!(image.millimetres(), vec![1235, 65535]);
+    }
+}

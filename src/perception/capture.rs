@@ -1,0 +1,238 @@
+//! One capture of one sensor: from the cell's true poses at the capture's
+//! instant to an observation of the co-worker.
+//!
+//! * Depth: cast the image (robot capsules, the co-worker's parts, the
+//!   fixed cell, the floor), add noise and dropouts, drop returns out of
+//!   range, back-project to world points, drop the points on the fixed cell
+//!   (within the margin of its background, or of its boxes and the floor
+//!   for a moving camera), then the points within the margin of the robot
+//!   at its pose of capture (the self-filter), then isolated points (fewer
+//!   than `min_neighbors` within `neighbor_radius`). Both margins widen
+//!   with the camera's noise: `margin + sigmas·σ(z)`. What remains is the
+//!   co-worker as seen — and anything else unexpected in the cell.
+//! * Skeleton: each keypoint whose line of sight is clear (no robot
+//!   capsule, box or other body part in between), within range and field
+//!   of view, not dropped, with Gaussian noise; a body part is seen when
+//!   both its keypoints are.
+//!
+//! Randomness comes from the sensor's seed, the capture's index and the
+//! image row (or keypoint), so a capture is the same whatever the threads.
+
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+
+use super::camera::{Caster, DepthImage, Primitive};
+use super::cloud::{CELL, Cloud};
+use super::ray;
+use super::sensor::{BodyTracker, DepthCamera};
+use crate::geometry::{Capsule, Obb};
+use crate::human::{BODY_PARTS, Body, BodyPart};
+use crate::math::{DAffine3, DVec3};
+
+/// The generator of one sensor's capture `m`, stream `k` (an image row, or
+/// 0 for a tracker).
+fn rng(seed: u64, m: u64, k: u64) -> Pcg64Mcg {
+    // SplitMix64 finaliser over the three, so neighbouring streams differ.
+    let mut z = seed ^ m.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ k.wrapping_mul(0xc2b2_ae3d_27d4_eb4f);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    Pcg64Mcg::seed_from_u64(z ^ (z >> 31))
+}
+
+/// The truth a capture sees: the robot's capsules and the co-worker's
+/// body at the instant of capture, and the fixed cell.
+#[derive(Debug, Clone, Copy)]
+pub struct Truth<'a> {
+    /// The robot's enclosing capsules at its pose of capture (world).
+    pub robot: &'a [Capsule],
+    /// The co-worker's true body.
+    pub body: &'a Body,
+    /// The fixed cell's boxes.
+    pub fixtures: &'a [Obb],
+}
+
+/// How a depth capture's points are filtered.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Filters {
+    /// Points this close to the robot or the fixed cell are theirs (m).
+    pub margin: f64,
+    /// The margin grows by this many σ(z) of the camera's noise.
+    pub sigmas: f64,
+    /// A point needs this many others within `neighbor_radius` (0: keep
+    /// every point).
+    pub min_neighbors: usize,
+    /// See `min_neighbors` (m).
+    pub neighbor_radius: f64,
+}
+
+/// Buffers of depth captures.
+#[derive(Debug, Clone, Default)]
+pub struct DepthScratch {
+    caster: Caster,
+    primitives: Vec<Primitive>,
+}
+
+/// Capture `m` of a depth camera at `pose`: its (noisy) image and the
+/// co-worker's points as seen. `background` is the camera's ray length to
+/// the fixed cell per pixel when it is fixed ([`Caster::background`]).
+#[allow(clippy::too_many_arguments)]
+pub fn depth(
+    camera: &DepthCamera,
+    pose: &DAffine3,
+    background: Option<&[f32]>,
+    truth: &Truth<'_>,
+    filters: &Filters,
+    seed: u64,
+    m: u64,
+    scratch: &mut DepthScratch,
+    image: &mut DepthImage,
+) -> Cloud {
+    let k = &camera.intrinsics;
+    scratch.primitives.clear();
+    scratch.primitives.extend(truth.robot.iter().map(|c| Primitive::Capsule(*c)));
+    scratch.primitives.extend(truth.body.parts.iter().map(|c| Primitive::Capsule(*c)));
+    if background.is_none() {
+        scratch.primitives.extend(truth.fixtures.iter().map(|b| Primitive::Box(*b)));
+    }
+    scratch.caster.cast(k, pose, &scratch.primitives, background, image);
+    let w = k.width as usize;
+    let noisy = camera.noise_a > 0.0 || camera.noise_b > 0.0 || camera.dropout > 0.0;
+    let sigma = |z: f64| camera.noise_a + camera.noise_b * z * z;
+    let margin_at = |z: f64| filters.margin + filters.sigmas * sigma(z);
+    let rows: Vec<Vec<DVec3>> = image
+        .depth
+        .par_chunks_mut(w)
+        .enumerate()
+        .map(|(v, row)| {
+            let mut rng = noisy.then(|| rng(seed, m, v as u64));
+            let mut points = Vec::new();
+            for (u, z) in row.iter_mut().enumerate() {
+                if *z <= 0.0 {
+                    continue;
+                }
+                let mut zf = f64::from(*z);
+                if let Some(rng) = rng.as_mut() {
+                    // Both draws every pixel, so that one pixel's dropout
+                    // does not shift its neighbours' noise.
+                    let drop: f64 = rng.random();
+                    let n: f64 = rng.sample(StandardNormal);
+                    if drop < camera.dropout {
+                        *z = 0.0;
+                        continue;
+                    }
+                    zf += (camera.noise_a + camera.noise_b * zf * zf) * n;
+                }
+                if zf < camera.range_min || zf > camera.range_max {
+                    *z = 0.0;
+                    continue;
+                }
+                *z = zf as f32;
+                let d_cam = k.ray(u as u32, v as u32);
+                let p = pose.transform_point3(d_cam * zf);
+                let margin = margin_at(zf);
+                let fixed = match background {
+                    Some(bg) => zf * d_cam.length() >= f64::from(bg[v * w + u]) - margin * d_cam.length(),
+                    None => p.z <= margin || truth.fixtures.iter().any(|b| b.distance_to(p) <= margin),
+                };
+                if !fixed {
+                    points.push(p);
+                }
+            }
+            points
+        })
+        .collect();
+    let mut cloud = Cloud::new(rows.concat(), CELL);
+    let (origin, axis) = (pose.translation, pose.matrix3.z_axis);
+    let widest = margin_at(camera.range_max);
+    cloud.remove_near_each(truth.robot, widest, |p| margin_at((p - origin).dot(axis)));
+    cloud.remove_isolated(filters.neighbor_radius, filters.min_neighbors);
+    cloud
+}
+
+/// The keypoints of a body: each part's axis endpoints, a joint two parts
+/// share counted once. `index[part]` gives the keypoints of its `a` and
+/// `b` ends.
+pub fn keypoints(body: &Body, points: &mut Vec<DVec3>, index: &mut [[usize; 2]; BODY_PARTS]) {
+    points.clear();
+    for (j, part) in body.parts.iter().enumerate() {
+        for (e, p) in [part.a, part.b].into_iter().enumerate() {
+            let k = match points.iter().position(|q| *q == p) {
+                Some(k) => k,
+                None => {
+                    points.push(p);
+                    points.len() - 1
+                }
+            };
+            index[j][e] = k;
+        }
+    }
+}
+
+/// Capture `m` of a body tracker at `pose`: the body parts it sees, as
+/// capsules between the measured keypoints with the parts' radii.
+pub fn skeleton(
+    tracker: &BodyTracker,
+    pose: &DAffine3,
+    truth: &Truth<'_>,
+    seed: u64,
+    m: u64,
+    parts: &mut Vec<(BodyPart, Capsule)>,
+) {
+    let mut points = Vec::with_capacity(2 * BODY_PARTS);
+    let mut index = [[0; 2]; BODY_PARTS];
+    keypoints(truth.body, &mut points, &mut index);
+    let mut rng = rng(seed, m, 0);
+    let origin = pose.translation;
+    let inverse = pose.inverse();
+    let measured: Vec<Option<DVec3>> = points
+        .iter()
+        .map(|p| {
+            let drop: f64 = rng.random();
+            let n = DVec3::new(rng.sample(StandardNormal), rng.sample(StandardNormal), rng.sample(StandardNormal));
+            let local = inverse.transform_point3(*p);
+            let (h, v) = (local.x.atan2(local.z).abs(), local.y.atan2(local.z).abs());
+            let length = (*p - origin).length();
+            let seen = local.z > 0.0
+                && h <= tracker.fov.0 * 0.5
+                && v <= tracker.fov.1 * 0.5
+                && length <= tracker.range_max
+                && drop >= tracker.dropout
+                && clear(origin, *p, truth);
+            seen.then(|| *p + n * tracker.noise)
+        })
+        .collect();
+    parts.clear();
+    for (j, [ka, kb]) in index.iter().enumerate() {
+        if let (Some(a), Some(b)) = (measured[*ka], measured[*kb]) {
+            parts.push((BodyPart::ALL[j], Capsule::new(a, b, truth.body.parts[j].radius)));
+        }
+    }
+}
+
+/// Whether the segment from `origin` to `target` is clear of the robot,
+/// the fixed cell, the floor and every body part that does not hold
+/// `target`.
+fn clear(origin: DVec3, target: DVec3, truth: &Truth<'_>) -> bool {
+    let along = target - origin;
+    let length = along.length();
+    if length <= 0.0 {
+        return true;
+    }
+    let dir = along / length;
+    let before = |t: Option<f64>| t.is_some_and(|t| t < length * (1.0 - 1e-9));
+    let holds = |c: &Capsule| {
+        let ab = c.b - c.a;
+        let s = if ab.length_squared() > 0.0 {
+            ((target - c.a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (target - (c.a + ab * s)).length() <= c.radius
+    };
+    !(before(ray::floor(origin, dir))
+        || truth.robot.iter().any(|c| before(ray::capsule(origin, dir, c)))
+        || truth.fixtures.iter().any(|b| before(ray::obb(origin, dir, b)))
+        || truth.body.parts.iter().any(|c| !holds(c) && before(ray::capsule(origin, dir, c))))
+}

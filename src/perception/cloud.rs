@@ -1,0 +1,384 @@
+//! Point clouds in the world frame, binned into a uniform grid, and the
+//! robot's distance to them.
+//!
+//! A [`Cloud`] keeps its points sorted by grid cell. Each non-empty cell is
+//! bounded by the sphere about its cube's centre, so a query prunes whole
+//! cells by bounds: for a robot capsule at distance `dc` from a cell's
+//! centre, every point of the cell lies between `dc − ρ − r` and
+//! `dc + ρ − r` of the capsule's surface (ρ the cell's half-diagonal, r the
+//! capsule's radius). The nearest point is searched only in cells whose
+//! lower bound is below the best upper bound, and the result is the exact
+//! minimum over the points (tested against brute force).
+
+use crate::geometry::Capsule;
+use crate::math::DVec3;
+
+/// Default grid cell (m): about the size of a forearm's cross-section.
+pub const CELL: f64 = 0.1;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cell {
+    key: (i64, i64, i64),
+    center: DVec3,
+    start: u32,
+    end: u32,
+}
+
+/// Scratch space of the nearest-point queries (no allocation per query
+/// once grown).
+#[derive(Debug, Clone, Default)]
+pub struct NearScratch {
+    bounds: Vec<f64>,
+    upper: Vec<f64>,
+    found: Vec<f64>,
+}
+
+/// Points (world frame, m) sorted into a uniform grid of cubes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cloud {
+    size: f64,
+    points: Vec<DVec3>,
+    cells: Vec<Cell>,
+}
+
+impl Default for Cloud {
+    fn default() -> Self {
+        Self { size: CELL, points: Vec::new(), cells: Vec::new() }
+    }
+}
+
+/// The nearest cloud point to one of a set of capsules.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearestPoint {
+    /// Signed distance from the capsule's surface to the point (m;
+    /// negative inside).
+    pub distance: f64,
+    /// Index of the capsule.
+    pub capsule: usize,
+    /// The point.
+    pub point: DVec3,
+    /// The capsule axis' point nearest it.
+    pub axis: DVec3,
+}
+
+#[inline]
+fn segment_point(a: DVec3, b: DVec3, p: DVec3) -> DVec3 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    if l2 <= 0.0 {
+        return a;
+    }
+    a + ab * ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+}
+
+impl Cloud {
+    /// The cloud of `points` in cubes of `size` (m, > 0).
+    pub fn new(points: Vec<DVec3>, size: f64) -> Self {
+        let mut cloud = Self { size, points, cells: Vec::new() };
+        cloud.index();
+        cloud
+    }
+
+    /// The points, grouped by cell.
+    pub fn points(&self) -> &[DVec3] {
+        &self.points
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether the cloud has no point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Non-empty cells.
+    pub fn cells(&self) -> usize {
+        self.cells.len()
+    }
+
+    fn key(&self, p: DVec3) -> (i64, i64, i64) {
+        let k = |v: f64| (v / self.size).floor() as i64;
+        (k(p.x), k(p.y), k(p.z))
+    }
+
+    /// Sort the points by cell (a stable sort: equal cells keep their
+    /// order) and find the cells.
+    fn index(&mut self) {
+        let mut keyed: Vec<((i64, i64, i64), DVec3)> = self.points.iter().map(|p| (self.key(*p), *p)).collect();
+        keyed.sort_by_key(|(k, _)| *k);
+        self.points.clear();
+        self.cells.clear();
+        for (i, (k, p)) in keyed.iter().enumerate() {
+            if i == 0 || keyed[i - 1].0 != *k {
+                let c = DVec3::new(k.0 as f64 + 0.5, k.1 as f64 + 0.5, k.2 as f64 + 0.5) * self.size;
+                self.cells.push(Cell { key: *k, center: c, start: i as u32, end: i as u32 });
+            }
+            self.points.push(*p);
+            if let Some(last) = self.cells.last_mut() {
+                last.end = i as u32 + 1;
+            }
+        }
+    }
+
+    fn half_diagonal(&self) -> f64 {
+        self.size * 3f64.sqrt() * 0.5
+    }
+
+    /// Remove every point within `margin` (m) of any of `capsules` (the
+    /// robot's self-filter): returns how many were removed.
+    pub fn remove_near(&mut self, capsules: &[Capsule], margin: f64) -> usize {
+        self.remove_near_each(capsules, margin, |_| margin)
+    }
+
+    /// [`Cloud::remove_near`] with a margin per point, `margin_of(p)`, at
+    /// most `max_margin` (m): e.g. wider where a camera's depth noise is.
+    pub fn remove_near_each(
+        &mut self,
+        capsules: &[Capsule],
+        max_margin: f64,
+        margin_of: impl Fn(DVec3) -> f64,
+    ) -> usize {
+        let rho = self.half_diagonal();
+        let mut keep = vec![true; self.points.len()];
+        let mut removed = 0;
+        for c in capsules {
+            for cell in &self.cells {
+                let dc = (cell.center - segment_point(c.a, c.b, cell.center)).length();
+                if dc - rho > c.radius + max_margin {
+                    continue;
+                }
+                let range = cell.start as usize..cell.end as usize;
+                for (p, k) in self.points[range.clone()].iter().zip(&mut keep[range]) {
+                    let reach = c.radius + margin_of(*p);
+                    if *k && (*p - segment_point(c.a, c.b, *p)).length_squared() <= reach * reach {
+                        *k = false;
+                        removed += 1;
+                    }
+                }
+            }
+        }
+        self.retain(&keep, removed)
+    }
+
+    /// Remove every point with fewer than `min_neighbors` other points
+    /// within `radius` (m, at most the cell size): isolated returns, as
+    /// depth noise leaves them, are not a body. Returns how many were
+    /// removed.
+    pub fn remove_isolated(&mut self, radius: f64, min_neighbors: usize) -> usize {
+        if min_neighbors == 0 || self.points.is_empty() {
+            return 0;
+        }
+        let radius = radius.min(self.size);
+        let r2 = radius * radius;
+        let mut keep = vec![true; self.points.len()];
+        let mut removed = 0;
+        let mut near: Vec<usize> = Vec::with_capacity(27);
+        for cell in &self.cells {
+            near.clear();
+            let (x, y, z) = cell.key;
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        if let Ok(j) = self.cells.binary_search_by_key(&(x + dx, y + dy, z + dz), |c| c.key) {
+                            near.push(j);
+                        }
+                    }
+                }
+            }
+            let range = cell.start as usize..cell.end as usize;
+            for (i, (p, kept)) in self.points[range.clone()].iter().zip(&mut keep[range]).enumerate() {
+                let (i, p) = (cell.start as usize + i, *p);
+                let mut count = 0;
+                'cells: for &j in &near {
+                    let c = &self.cells[j];
+                    for (k, q) in self.points[c.start as usize..c.end as usize].iter().enumerate() {
+                        if c.start as usize + k != i && (*q - p).length_squared() <= r2 {
+                            count += 1;
+                            if count >= min_neighbors {
+                                break 'cells;
+                            }
+                        }
+                    }
+                }
+                if count < min_neighbors {
+                    *kept = false;
+                    removed += 1;
+                }
+            }
+        }
+        self.retain(&keep, removed)
+    }
+
+    fn retain(&mut self, keep: &[bool], removed: usize) -> usize {
+        if removed > 0 {
+            let mut i = 0;
+            self.points.retain(|_| {
+                i += 1;
+                keep[i - 1]
+            });
+            self.index();
+        }
+        removed
+    }
+
+    /// Remove every point for which `drop` says so.
+    pub fn remove_where(&mut self, drop: impl Fn(DVec3) -> bool) -> usize {
+        let before = self.points.len();
+        self.points.retain(|p| !drop(*p));
+        let removed = before - self.points.len();
+        if removed > 0 {
+            self.index();
+        }
+        removed
+    }
+
+    /// Add the points of `other` (same cell size).
+    pub fn extend(&mut self, other: &Cloud) {
+        self.points.extend_from_slice(&other.points);
+        self.index();
+    }
+
+    /// The nearest point to any of `capsules`, each capsule's surface
+    /// measured; `None` for an empty cloud or no capsules. The result is a
+    /// pure function of the points and capsules: ties keep the first
+    /// capsule, then the first point in cell order.
+    pub fn nearest(&self, capsules: &[Capsule], scratch: &mut NearScratch) -> Option<NearestPoint> {
+        let mut best = [None];
+        self.nearest_each(capsules, |_| 0, f64::INFINITY, scratch, &mut best);
+        best[0]
+    }
+
+    /// The nearest point to each group of `capsules` (capsule i in group
+    /// `group(i)`, which must be below `best.len()`), only where nearer
+    /// than `cutoff` (m): `best[g]` is `None` when nothing is.
+    pub fn nearest_each(
+        &self,
+        capsules: &[Capsule],
+        group: impl Fn(usize) -> usize,
+        cutoff: f64,
+        scratch: &mut NearScratch,
+        best: &mut [Option<NearestPoint>],
+    ) {
+        let NearScratch { bounds, upper, found } = scratch;
+        best.iter_mut().for_each(|b| *b = None);
+        if self.cells.is_empty() {
+            return;
+        }
+        let rho = self.half_diagonal();
+        let n = self.cells.len();
+        bounds.clear();
+        bounds.resize(capsules.len() * n, 0.0);
+        // Per group, the best upper bound (a distance some point is within).
+        upper.clear();
+        upper.resize(best.len(), cutoff);
+        for (i, c) in capsules.iter().enumerate() {
+            let g = group(i);
+            for (j, cell) in self.cells.iter().enumerate() {
+                let dc = (cell.center - segment_point(c.a, c.b, cell.center)).length();
+                bounds[i * n + j] = dc - rho - c.radius;
+                upper[g] = upper[g].min(dc + rho - c.radius);
+            }
+        }
+        found.clear();
+        found.resize(best.len(), f64::INFINITY);
+        for (i, c) in capsules.iter().enumerate() {
+            let g = group(i);
+            for (j, cell) in self.cells.iter().enumerate() {
+                let lb = bounds[i * n + j];
+                if lb > upper[g] || lb >= found[g] {
+                    continue;
+                }
+                for p in &self.points[cell.start as usize..cell.end as usize] {
+                    let axis = segment_point(c.a, c.b, *p);
+                    let d = (*p - axis).length() - c.radius;
+                    if d < found[g] && d < cutoff {
+                        found[g] = d;
+                        best[g] = Some(NearestPoint { distance: d, capsule: i, point: *p, axis });
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cloud_and_capsules() -> (Vec<DVec3>, Vec<Capsule>) {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let points: Vec<DVec3> =
+            (0..3000).map(|_| DVec3::new(1.5 + next() * 0.6, -0.3 + next() * 0.6, next() * 1.8)).collect();
+        let capsules = vec![
+            Capsule::new(DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 0.8), 0.3),
+            Capsule::new(DVec3::new(0.0, 0.0, 0.8), DVec3::new(1.1, 0.1, 1.4), 0.15),
+            Capsule::new(DVec3::new(1.1, 0.1, 1.4), DVec3::new(1.4, 0.0, 1.2), 0.08),
+        ];
+        (points, capsules)
+    }
+
+    #[test]
+    fn the_nearest_point_is_the_brute_force_minimum() {
+        let (points, capsules) = cloud_and_capsules();
+        let brute = points
+            .iter()
+            .flat_map(|p| capsules.iter().map(move |c| (*p - segment_point(c.a, c.b, *p)).length() - c.radius))
+            .fold(f64::INFINITY, f64::min);
+        for size in [0.05, 0.1, 0.4] {
+            let cloud = Cloud::new(points.clone(), size);
+            let near = cloud.nearest(&capsules, &mut NearScratch::default()).unwrap();
+            assert_eq!(near.distance, brute, "cell {size}");
+            assert_eq!(near.capsule, 2);
+        }
+        assert!(Cloud::default().nearest(&capsules, &mut NearScratch::default()).is_none());
+    }
+
+    #[test]
+    fn each_group_gets_its_own_nearest_within_the_cutoff() {
+        let (points, capsules) = cloud_and_capsules();
+        let cloud = Cloud::new(points.clone(), CELL);
+        let mut best = [None; 2];
+        // Group 0: the column; group 1: the arm and the tool.
+        cloud.nearest_each(&capsules, |i| usize::from(i > 0), 10.0, &mut NearScratch::default(), &mut best);
+        let column = points.iter().map(|p| (*p - segment_point(capsules[0].a, capsules[0].b, *p)).length() - 0.3);
+        assert_eq!(best[0].unwrap().distance, column.fold(f64::INFINITY, f64::min));
+        assert_eq!(best[1].unwrap().capsule, 2);
+        cloud.nearest_each(&capsules, |i| usize::from(i > 0), 0.5, &mut NearScratch::default(), &mut best);
+        assert!(best[0].is_none(), "the column is farther than 0.5 m");
+    }
+
+    #[test]
+    fn isolated_points_go_and_clusters_stay() {
+        // A 5 cm grid of 2 cm spacing (every point has neighbours) and three
+        // lone points.
+        let mut points: Vec<DVec3> =
+            (0..3).flat_map(|i| (0..3).map(move |j| DVec3::new(1.0 + 0.02 * i as f64, 0.02 * j as f64, 1.0))).collect();
+        points.extend([DVec3::new(3.0, 0.0, 0.0), DVec3::new(3.0, 0.04, 0.0), DVec3::new(-1.0, 2.0, 0.5)]);
+        let mut cloud = Cloud::new(points, CELL);
+        assert_eq!(cloud.remove_isolated(0.03, 2), 3, "the pair 4 cm apart has one neighbour each");
+        assert_eq!(cloud.len(), 9);
+        assert!(cloud.points().iter().all(|p| p.x < 2.0 && p.x > 0.0));
+        assert_eq!(cloud.remove_isolated(0.03, 0), 0, "0 disables it");
+    }
+
+    #[test]
+    fn the_self_filter_removes_exactly_the_points_within_the_margin() {
+        let (points, capsules) = cloud_and_capsules();
+        let mut cloud = Cloud::new(points.clone(), CELL);
+        let removed = cloud.remove_near(&capsules[2..], 0.2);
+        let near = |p: &DVec3| (*p - segment_point(capsules[2].a, capsules[2].b, *p)).length() <= 0.28;
+        assert_eq!(removed, points.iter().filter(|p| near(p)).count());
+        assert!(removed > 0);
+        assert!(cloud.points().iter().all(|p| !near(p)));
+        assert_eq!(cloud.len(), points.len() - removed);
+    }
+}
