@@ -102,6 +102,10 @@ pub struct RunOptions {
     pub render: Option<RecordingOptions>,
     /// Draw the plots into `DIR/plots/` after the run.
     pub plots: bool,
+    /// Write every depth image captured to `DIR/frames/SENSOR/NNNNNN.png`
+    /// (16-bit, mm; NNNNNN the capture index m, taken at step
+    /// round(m / (rate·dt))).
+    pub depth_images: bool,
 }
 
 /// How often the progress callback is called (steps).
@@ -149,21 +153,41 @@ pub fn run_to_dir(
     };
     let total_frames = recording.as_ref().map_or(0, |r| r.frames_for(scenario.steps));
     let mut files = RunFiles::create(out_dir, world.model(), scenario.trace_every)?;
+    // Only depth cameras have images.
+    let depth_dirs = match (options.depth_images, world.model().perception()) {
+        (true, Some(p)) => {
+            let dirs: Vec<PathBuf> = p.sensors().iter().map(|s| out_dir.join("frames").join(&s.name)).collect();
+            for (dir, s) in dirs.iter().zip(p.sensors()) {
+                if matches!(s.kind, crate::perception::SensorKind::Depth(_)) {
+                    crate::output::create_dir(dir)?;
+                }
+            }
+            Some(dirs)
+        }
+        _ => None,
+    };
     let start = Instant::now();
     let total = scenario.steps;
     let mut done = 0;
     let mut render_time = std::time::Duration::ZERO;
     while done < total {
         let chunk = PROGRESS_EVERY.min(total - done);
-        sim::run(&mut world, chunk, |frame| -> Result<(), RunError> {
-            files.record(frame)?;
+        for _ in 0..chunk {
+            world.step();
+            let frame = world.frame();
+            files.record(&frame)?;
             if let Some(r) = recording.as_mut() {
                 let t = Instant::now();
-                r.record(frame)?;
+                r.record(&frame)?;
                 render_time += t.elapsed();
             }
-            Ok(())
-        })?;
+            if let Some(dirs) = &depth_dirs {
+                for (i, m, image) in world.captures() {
+                    let path = dirs[i].join(format!("{m:06}.png"));
+                    crate::output::frames::write_png_l16(&path, image.width, image.height, &image.millimetres())?;
+                }
+            }
+        }
         done += chunk;
         let frames = recording.as_ref().map_or(0, Recording::frames);
         progress(Progress { steps: done, total_steps: total, frames, total_frames });

@@ -139,11 +139,15 @@ pub struct Overrides {
 }
 
 /// Load a scenario with the command line's overrides and package paths,
-/// or print every problem (each after `prefix`) and fail with the
-/// problem's kind.
+/// printing its notes (values it accepts but changes, e.g. a latency
+/// rounded to whole steps) to stderr; or print every problem (each after
+/// `prefix`) and fail with the problem's kind.
 pub fn load(path: &Path, overrides: &Overrides, prefix: &str) -> Result<Scenario, Failure> {
     match Scenario::load(path, &overrides.set) {
         Ok(mut scenario) => {
+            for note in &scenario.notes {
+                eprintln!("note: {note}");
+            }
             for (name, dir) in &overrides.package_path {
                 scenario.robot.source.packages.insert(name.clone(), dir.clone());
             }

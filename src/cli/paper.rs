@@ -55,6 +55,13 @@ pub fn cmd_paper(args: PaperArgs) -> Outcome {
     progress.finish();
     let report = result?;
     print!("{}", safecell::report::doc::markdown(&[safecell::report::table_block(&report.rows)]));
+    let sensed = &report.sensed_rows;
+    println!(
+        "seen through test3_sensed's cameras (30 Hz, 50 ms; findings, not counted): {} of {} pass, {} fail (report.md)",
+        sensed.iter().filter(|r| r.pass == Some(true)).count(),
+        sensed.len(),
+        sensed.iter().filter(|r| r.pass == Some(false)).count()
+    );
     println!(
         "wrote {} and {} in {:.0} s",
         report.markdown.display(),

@@ -29,12 +29,16 @@ pub struct RunArgs {
     /// Also encode DIR/CAMERA.mp4 with ffmpeg (same as output.video = true).
     #[arg(long)]
     video: bool,
+    /// Write each depth camera's images to DIR/frames/SENSOR/NNNNNN.png: 16-bit
+    /// grey in millimetres (0 = no return), NNNNNN the capture index.
+    #[arg(long)]
+    depth_images: bool,
     /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
     #[arg(long, value_enum)]
     backend: Option<BackendArg>,
     #[command(flatten)]
     overrides: Overrides,
-    /// Print nothing but errors.
+    /// Print nothing but errors and the scenario's notes.
     #[arg(long, short)]
     quiet: bool,
 }
@@ -98,7 +102,7 @@ pub fn cmd_run(args: RunArgs) -> Outcome {
     let outcome = runner::run_to_dir(
         &scenario,
         &out,
-        runner::RunOptions { plots: !args.no_plots, render: plan.options },
+        runner::RunOptions { plots: !args.no_plots, render: plan.options, depth_images: args.depth_images },
         &mut |note| {
             if !quiet {
                 eprintln!("{note}");

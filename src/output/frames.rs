@@ -63,6 +63,14 @@ pub fn write_png_rgb(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result
     write_png_of(path, width, height, rgb, image::ExtendedColorType::Rgb8)
 }
 
+/// Write one PNG of 16-bit grey values atomically: a depth image in
+/// millimetres (0: no return), as RealSense tools write them.
+pub fn write_png_l16(path: &Path, width: u32, height: u32, values: &[u16]) -> Result<(), OutputError> {
+    // The encoder takes native-endian samples and writes PNG's big-endian.
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
+    write_png_of(path, width, height, &bytes, image::ExtendedColorType::L16)
+}
+
 fn write_png_of(
     path: &Path,
     width: u32,

@@ -106,10 +106,13 @@ pub enum Primitive {
 }
 
 impl Primitive {
-    fn bounding_sphere(&self) -> (DVec3, f64) {
+    /// Spheres whose union holds the primitive: a capsule's two end
+    /// spheres (it is their convex hull, and so is its image the hull of
+    /// theirs), a box's bounding sphere.
+    fn spheres(&self) -> [(DVec3, f64); 2] {
         match self {
-            Primitive::Capsule(c) => (c.center(), c.bounding_radius()),
-            Primitive::Box(b) => (b.center, b.bounding_radius()),
+            Primitive::Capsule(c) => [(c.a, c.radius), (c.b, c.radius)],
+            Primitive::Box(b) => [(b.center, b.bounding_radius()); 2],
         }
     }
 
@@ -134,6 +137,11 @@ pub struct Caster {
     starts: Vec<u32>,
     items: Vec<u32>,
     rects: Vec<[u32; 4]>,
+    fill: Vec<u32>,
+    /// Per pixel, the unit direction of its centre ray in the optical
+    /// frame and the length of [`Intrinsics::ray`], for `rays_for`.
+    rays: Vec<(DVec3, f64)>,
+    rays_for: Option<Intrinsics>,
 }
 
 impl Caster {
@@ -153,26 +161,42 @@ impl Caster {
         out: &mut DepthImage,
     ) {
         let (w, h) = (intrinsics.width, intrinsics.height);
+        if self.rays_for != Some(*intrinsics) {
+            self.rays = (0..h)
+                .flat_map(|v| (0..w).map(move |u| (u, v)))
+                .map(|(u, v)| {
+                    let d = intrinsics.ray(u, v);
+                    let n = d.length();
+                    (d / n, n)
+                })
+                .collect();
+            self.rays_for = Some(*intrinsics);
+        }
         self.bin(intrinsics, pose, primitives);
         out.width = w;
         out.height = h;
         out.depth.resize(w as usize * h as usize, 0.0);
         let tiles_x = w.div_ceil(TILE);
-        let (starts, items) = (&self.starts, &self.items);
+        let (starts, items, rays) = (&self.starts, &self.items, &self.rays);
         out.depth.par_chunks_mut(w as usize).enumerate().for_each(|(v, row)| {
             let v = v as u32;
             for (u, z) in row.iter_mut().enumerate() {
                 let u = u as u32;
-                let d_cam = intrinsics.ray(u, v);
-                let norm = d_cam.length();
-                let dir = pose.matrix3 * (d_cam / norm);
                 let i = (v * w + u) as usize;
+                let (unit, norm) = rays[i];
+                let tile = ((v / TILE) * tiles_x + u / TILE) as usize;
+                let candidates = &items[starts[tile] as usize..starts[tile + 1] as usize];
+                if let (Some(bg), true) = (background, candidates.is_empty()) {
+                    // Nothing that moves can cover this pixel.
+                    *z = if bg[i].is_finite() { (f64::from(bg[i]) / norm) as f32 } else { 0.0 };
+                    continue;
+                }
+                let dir = pose.matrix3 * unit;
                 let mut best = match background {
                     Some(bg) => f64::from(bg[i]),
                     None => ray::floor(pose.translation, dir).unwrap_or(f64::INFINITY),
                 };
-                let tile = ((v / TILE) * tiles_x + u / TILE) as usize;
-                for &k in &items[starts[tile] as usize..starts[tile + 1] as usize] {
+                for &k in candidates {
                     if let Some(t) = primitives[k as usize].hit(pose.translation, dir)
                         && t < best
                     {
@@ -213,33 +237,12 @@ impl Caster {
         let inverse = pose.inverse();
         self.rects.clear();
         for p in primitives {
-            let (c, r) = p.bounding_sphere();
-            let c = inverse.transform_point3(c);
-            let rect = if c.z - r <= 1e-3 {
-                Some([0, 0, tiles_x - 1, tiles_y - 1])
-            } else {
-                // x/z over the sphere's bounding box (z > 0 throughout) is
-                // extreme at the box's corners.
-                let span = |lo: f64, hi: f64, f: f64, c0: f64, size: u32, tiles: u32| {
-                    let q = [lo / (c.z - r), lo / (c.z + r), hi / (c.z - r), hi / (c.z + r)];
-                    let (a, b) = q.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
-                    let (pa, pb) = (f * a + c0, f * b + c0);
-                    if pb < 0.0 || pa >= size as f64 {
-                        return None;
-                    }
-                    let first = (pa.max(0.0) as u32 / TILE).min(tiles - 1);
-                    let last = ((pb.min(size as f64 - 1.0)) as u32 / TILE).min(tiles - 1);
-                    Some((first, last))
-                };
-                match (
-                    span(c.x - r, c.x + r, k.fx, k.cx, k.width, tiles_x),
-                    span(c.y - r, c.y + r, k.fy, k.cy, k.height, tiles_y),
-                ) {
-                    (Some((x0, x1)), Some((y0, y1))) => Some([x0, y0, x1, y1]),
-                    _ => None,
-                }
+            let [first, second] = p.spheres().map(|(c, r)| sphere_bounds(k, &inverse, c, r));
+            let bounds = match (first, second) {
+                (Some(a), Some(b)) => Some([a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])]),
+                _ => None,
             };
-            self.rects.push(rect.unwrap_or([1, 1, 0, 0]));
+            self.rects.push(tiles_of(k, bounds, tiles_x, tiles_y).unwrap_or([1, 1, 0, 0]));
         }
         let tiles = (tiles_x * tiles_y) as usize;
         self.starts.clear();
@@ -256,7 +259,9 @@ impl Caster {
         }
         self.items.clear();
         self.items.resize(self.starts[tiles] as usize, 0);
-        let mut fill = self.starts.clone();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.starts);
+        let fill = &mut self.fill;
         for (k, [x0, y0, x1, y1]) in self.rects.iter().enumerate() {
             for ty in *y0..=*y1 {
                 for tx in *x0..=*x1 {
@@ -267,6 +272,39 @@ impl Caster {
             }
         }
     }
+}
+
+/// The pixel rectangle (x0, y0, x1, y1, unclipped) that holds the image of
+/// the sphere of `center` (world) and `r`; `None` when the sphere reaches
+/// behind the camera's plane (its image is unbounded).
+fn sphere_bounds(k: &Intrinsics, inverse: &DAffine3, center: DVec3, r: f64) -> Option<[f64; 4]> {
+    let c = inverse.transform_point3(center);
+    if c.z - r <= 1e-3 {
+        return None;
+    }
+    // x/z over the sphere's bounding box (z > 0 throughout) is extreme at
+    // the box's corners.
+    let span = |lo: f64, hi: f64, f: f64, c0: f64| {
+        let q = [lo / (c.z - r), lo / (c.z + r), hi / (c.z - r), hi / (c.z + r)];
+        let (a, b) = q.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+        (f * a + c0, f * b + c0)
+    };
+    let (x0, x1) = span(c.x - r, c.x + r, k.fx, k.cx);
+    let (y0, y1) = span(c.y - r, c.y + r, k.fy, k.cy);
+    Some([x0, y0, x1, y1])
+}
+
+/// The tiles (first x, first y, last x, last y) that hold the pixel
+/// rectangle `b` (the whole image for `None`), or `None` when it is off
+/// the image.
+fn tiles_of(k: &Intrinsics, b: Option<[f64; 4]>, tiles_x: u32, tiles_y: u32) -> Option<[u32; 4]> {
+    let Some([x0, y0, x1, y1]) = b else { return Some([0, 0, tiles_x - 1, tiles_y - 1]) };
+    let (w, h) = (k.width as f64, k.height as f64);
+    if x1 < 0.0 || y1 < 0.0 || x0 >= w || y0 >= h {
+        return None;
+    }
+    let tile = |v: f64, size: f64, tiles: u32| ((v.clamp(0.0, size - 1.0) as u32) / TILE).min(tiles - 1);
+    Some([tile(x0, w, tiles_x), tile(y0, h, tiles_y), tile(x1, w, tiles_x), tile(y1, h, tiles_y)])
 }
 
 #[cfg(test)]
@@ -333,8 +371,10 @@ mod tests {
         let mut caster = Caster::default();
         let background = caster.background(&k, &pose, &prims[3..4]);
         let mut with_bg = DepthImage::new(1, 1);
-        caster.cast(&k, &pose, &[prims[0], prims[1], prims[2], prims[4]], Some(&background), &mut with_bg);
-        let whole = brute(&k, &pose, &prims);
+        // (Without the sphere behind the camera, whose image is unbounded,
+        // most tiles hold nothing that moves: they take the background.)
+        caster.cast(&k, &pose, &prims[..3], Some(&background), &mut with_bg);
+        let whole = brute(&k, &pose, &prims[..4]);
         for (a, b) in with_bg.depth.iter().zip(&whole) {
             assert!((a - b).abs() <= 1e-6 * b.max(1.0), "{a} vs {b}");
         }

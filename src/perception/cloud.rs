@@ -31,6 +31,9 @@ pub struct NearScratch {
     bounds: Vec<f64>,
     upper: Vec<f64>,
     found: Vec<f64>,
+    /// Capsules by their nearest chunk, and candidate cells by bound.
+    order: Vec<(f64, usize)>,
+    cells: Vec<(f64, u32)>,
 }
 
 /// Points (world frame, m) sorted into a uniform grid of cubes.
@@ -39,11 +42,33 @@ pub struct Cloud {
     size: f64,
     points: Vec<DVec3>,
     cells: Vec<Cell>,
+    /// The cells of each block of 2^[`BLOCK`] cells a side (contiguous in
+    /// the cells' order), bounded by spheres: the first level of the
+    /// nearest-point search.
+    chunks: Vec<Chunk>,
+}
+
+/// Blocks are 2^BLOCK cells a side.
+const BLOCK: u32 = 2;
+
+/// The order cells are kept in: by block, then by cell, so that a block's
+/// cells are one run.
+fn order((x, y, z): (i64, i64, i64)) -> [i64; 6] {
+    [x >> BLOCK, y >> BLOCK, z >> BLOCK, x, y, z]
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Chunk {
+    center: DVec3,
+    /// Holds every point of its cells.
+    radius: f64,
+    first: u32,
+    end: u32,
 }
 
 impl Default for Cloud {
     fn default() -> Self {
-        Self { size: CELL, points: Vec::new(), cells: Vec::new() }
+        Self { size: CELL, points: Vec::new(), cells: Vec::new(), chunks: Vec::new() }
     }
 }
 
@@ -74,12 +99,12 @@ fn segment_point(a: DVec3, b: DVec3, p: DVec3) -> DVec3 {
 impl Cloud {
     /// The cloud of `points` in cubes of `size` (m, > 0).
     pub fn new(points: Vec<DVec3>, size: f64) -> Self {
-        let mut cloud = Self { size, points, cells: Vec::new() };
+        let mut cloud = Self { size, points, cells: Vec::new(), chunks: Vec::new() };
         cloud.index();
         cloud
     }
 
-    /// The points, grouped by cell.
+    /// The points, grouped by cell (cells by block of cells).
     pub fn points(&self) -> &[DVec3] {
         &self.points
     }
@@ -108,18 +133,38 @@ impl Cloud {
     /// order) and find the cells.
     fn index(&mut self) {
         let mut keyed: Vec<((i64, i64, i64), DVec3)> = self.points.iter().map(|p| (self.key(*p), *p)).collect();
-        keyed.sort_by_key(|(k, _)| *k);
+        keyed.sort_by_key(|(k, _)| order(*k));
         self.points.clear();
+        self.points.extend(keyed.iter().map(|(_, p)| *p));
+        self.find_cells();
+    }
+
+    /// The cells of points already sorted by cell.
+    fn find_cells(&mut self) {
         self.cells.clear();
-        for (i, (k, p)) in keyed.iter().enumerate() {
-            if i == 0 || keyed[i - 1].0 != *k {
+        let mut last: Option<(i64, i64, i64)> = None;
+        for (i, p) in self.points.iter().enumerate() {
+            let k = self.key(*p);
+            if last != Some(k) {
                 let c = DVec3::new(k.0 as f64 + 0.5, k.1 as f64 + 0.5, k.2 as f64 + 0.5) * self.size;
-                self.cells.push(Cell { key: *k, center: c, start: i as u32, end: i as u32 });
+                self.cells.push(Cell { key: k, center: c, start: i as u32, end: i as u32 });
+                last = Some(k);
             }
-            self.points.push(*p);
-            if let Some(last) = self.cells.last_mut() {
-                last.end = i as u32 + 1;
+            if let Some(cell) = self.cells.last_mut() {
+                cell.end = i as u32 + 1;
             }
+        }
+        let rho = self.half_diagonal();
+        self.chunks.clear();
+        let mut first = 0;
+        while first < self.cells.len() {
+            let block = &order(self.cells[first].key)[..3];
+            let end = first + self.cells[first..].iter().take_while(|c| &order(c.key)[..3] == block).count();
+            let run = &self.cells[first..end];
+            let center = run.iter().map(|c| c.center).sum::<DVec3>() / run.len() as f64;
+            let radius = run.iter().map(|c| (c.center - center).length()).fold(0.0, f64::max) + rho;
+            self.chunks.push(Chunk { center, radius, first: first as u32, end: end as u32 });
+            first = end;
         }
     }
 
@@ -182,7 +227,9 @@ impl Cloud {
             for dx in -1..=1 {
                 for dy in -1..=1 {
                     for dz in -1..=1 {
-                        if let Ok(j) = self.cells.binary_search_by_key(&(x + dx, y + dy, z + dz), |c| c.key) {
+                        if let Ok(j) =
+                            self.cells.binary_search_by_key(&order((x + dx, y + dy, z + dz)), |c| order(c.key))
+                        {
                             near.push(j);
                         }
                     }
@@ -212,6 +259,7 @@ impl Cloud {
         self.retain(&keep, removed)
     }
 
+    /// Keep the points `keep` says; they stay sorted by cell.
     fn retain(&mut self, keep: &[bool], removed: usize) -> usize {
         if removed > 0 {
             let mut i = 0;
@@ -219,7 +267,7 @@ impl Cloud {
                 i += 1;
                 keep[i - 1]
             });
-            self.index();
+            self.find_cells();
         }
         removed
     }
@@ -230,7 +278,7 @@ impl Cloud {
         self.points.retain(|p| !drop(*p));
         let removed = before - self.points.len();
         if removed > 0 {
-            self.index();
+            self.find_cells();
         }
         removed
     }
@@ -243,8 +291,9 @@ impl Cloud {
 
     /// The nearest point to any of `capsules`, each capsule's surface
     /// measured; `None` for an empty cloud or no capsules. The result is a
-    /// pure function of the points and capsules: ties keep the first
-    /// capsule, then the first point in cell order.
+    /// pure function of the points and capsules: of equal distances, the
+    /// one found first is kept, capsules taken by their lower bound (then
+    /// index), cells by theirs (then order), points in cell order.
     pub fn nearest(&self, capsules: &[Capsule], scratch: &mut NearScratch) -> Option<NearestPoint> {
         let mut best = [None];
         self.nearest_each(capsules, |_| 0, f64::INFINITY, scratch, &mut best);
@@ -262,35 +311,60 @@ impl Cloud {
         scratch: &mut NearScratch,
         best: &mut [Option<NearestPoint>],
     ) {
-        let NearScratch { bounds, upper, found } = scratch;
+        let NearScratch { bounds, upper, found, order, cells } = scratch;
         best.iter_mut().for_each(|b| *b = None);
         if self.cells.is_empty() {
             return;
         }
         let rho = self.half_diagonal();
-        let n = self.cells.len();
+        let n = self.chunks.len();
         bounds.clear();
         bounds.resize(capsules.len() * n, 0.0);
-        // Per group, the best upper bound (a distance some point is within).
+        // Per group, the best upper bound (a distance some point is within):
+        // first from the chunks' spheres.
         upper.clear();
         upper.resize(best.len(), cutoff);
+        order.clear();
         for (i, c) in capsules.iter().enumerate() {
             let g = group(i);
-            for (j, cell) in self.cells.iter().enumerate() {
-                let dc = (cell.center - segment_point(c.a, c.b, cell.center)).length();
-                bounds[i * n + j] = dc - rho - c.radius;
-                upper[g] = upper[g].min(dc + rho - c.radius);
+            let mut nearest = f64::INFINITY;
+            for (q, chunk) in self.chunks.iter().enumerate() {
+                let dc = (chunk.center - segment_point(c.a, c.b, chunk.center)).length();
+                bounds[i * n + q] = dc - chunk.radius - c.radius;
+                nearest = nearest.min(bounds[i * n + q]);
+                upper[g] = upper[g].min(dc + chunk.radius - c.radius);
             }
+            order.push((nearest, i));
         }
+        // Nearest capsules first, and in each the cells by their bound, so
+        // that the best distance found prunes early. (Sorted from index
+        // order every time: the result is a pure function of the input.)
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         found.clear();
         found.resize(best.len(), f64::INFINITY);
-        for (i, c) in capsules.iter().enumerate() {
-            let g = group(i);
-            for (j, cell) in self.cells.iter().enumerate() {
-                let lb = bounds[i * n + j];
-                if lb > upper[g] || lb >= found[g] {
+        for &(_, i) in order.iter() {
+            let (c, g) = (&capsules[i], group(i));
+            cells.clear();
+            for (q, chunk) in self.chunks.iter().enumerate() {
+                if bounds[i * n + q] > upper[g].min(found[g]) {
                     continue;
                 }
+                for j in chunk.first..chunk.end {
+                    let cell = &self.cells[j as usize];
+                    let dc = (cell.center - segment_point(c.a, c.b, cell.center)).length();
+                    let lb = dc - rho - c.radius;
+                    upper[g] = upper[g].min(dc + rho - c.radius);
+                    if lb <= upper[g] && lb < found[g] {
+                        cells.push((lb, j));
+                    }
+                }
+            }
+            cells.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for &(lb, j) in cells.iter() {
+                if lb > upper[g] || lb >= found[g] {
+                    break;
+                }
+                let cell = &self.cells[j as usize];
                 for p in &self.points[cell.start as usize..cell.end as usize] {
                     let axis = segment_point(c.a, c.b, *p);
                     let d = (*p - axis).length() - c.radius;

@@ -14,6 +14,8 @@
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+use rayon::prelude::*;
+
 use super::camera::{Caster, DepthImage};
 use super::capture::{self, DepthScratch, Filters, Truth};
 use super::perceived::{Observation, PerceivedCoworker};
@@ -116,6 +118,9 @@ pub struct PerceptionState {
     pending: VecDeque<(u64, Arc<Observation>)>,
     /// Per sensor, its newest delivered observation.
     latest: Vec<Option<Arc<Observation>>>,
+    /// The same, without the sensors that delivered none yet (shared with
+    /// the frames until the next delivery).
+    delivered: Arc<[Arc<Observation>]>,
     /// The newest observations fused.
     fused: Arc<PerceivedCoworker>,
     /// The newest fusion that saw the co-worker.
@@ -132,6 +137,7 @@ impl PerceptionState {
             next: vec![0; p.sensors.len()],
             pending: VecDeque::new(),
             latest: vec![None; p.sensors.len()],
+            delivered: Arc::new([]),
             fused: Arc::new(PerceivedCoworker::default()),
             last_seen: None,
             centroids: [None; 2],
@@ -139,22 +145,72 @@ impl PerceptionState {
     }
 }
 
-/// Buffers of the pipeline: one depth image per sensor, the casters.
+/// One sensor's buffers: its caster and its last depth image.
+#[derive(Debug, Clone)]
+struct SensorSlot {
+    depth: DepthScratch,
+    image: DepthImage,
+    /// The capture index the image holds when the sensor captured in the
+    /// last step.
+    captured: Option<u64>,
+    /// The capture due at this step, if any.
+    due: Option<u64>,
+}
+
+impl Default for SensorSlot {
+    fn default() -> Self {
+        Self { depth: DepthScratch::default(), image: DepthImage::new(0, 0), captured: None, due: None }
+    }
+}
+
+/// Buffers of the pipeline: per sensor, its caster and depth image.
 #[derive(Debug, Clone, Default)]
 pub struct PerceptionScratch {
-    depth: DepthScratch,
-    images: Vec<DepthImage>,
-    /// Per sensor, the capture index its image holds when it captured in
-    /// the last step.
-    captured: Vec<Option<u64>>,
+    slots: Vec<SensorSlot>,
 }
 
 impl PerceptionScratch {
     /// The depth images the last step captured: (sensor, capture index,
     /// image).
     pub fn captures(&self) -> impl Iterator<Item = (usize, u64, &DepthImage)> {
-        self.captured.iter().zip(&self.images).enumerate().filter_map(|(i, (m, im))| m.map(|m| (i, m, im)))
+        self.slots.iter().enumerate().filter_map(|(i, s)| s.captured.map(|m| (i, m, &s.image)))
     }
+}
+
+/// Capture `m` of sensor `i` at step `k`.
+fn capture_one(
+    p: &Perception,
+    i: usize,
+    m: u64,
+    k: u64,
+    link_poses: &[DAffine3],
+    truth: &Truth<'_>,
+    slot: &mut SensorSlot,
+) -> Observation {
+    let sensor = &p.sensors[i];
+    let pose = sensor.mount.pose(link_poses);
+    let mut observation = Observation { sensor: i, captured: k, pose, cloud: Default::default(), parts: Vec::new() };
+    match &sensor.kind {
+        SensorKind::Depth(camera) => {
+            let background = p.backgrounds[i].as_deref().map(Vec::as_slice);
+            observation.cloud = capture::depth(
+                camera,
+                &pose,
+                background,
+                truth,
+                &p.filters,
+                sensor.seed,
+                m,
+                &mut slot.depth,
+                &mut slot.image,
+            );
+            slot.captured = Some(m);
+        }
+        SensorKind::Skeleton(tracker) => {
+            capture::skeleton(tracker, &pose, truth, sensor.seed, m, &mut observation.parts);
+        }
+    }
+    observation
 }
 
 /// What perception gives the step.
@@ -171,6 +227,9 @@ pub struct Percept {
     pub stop: bool,
     /// Time since the newest capture fused (s); `None` before any.
     pub age: Option<f64>,
+    /// The newest observation of each sensor that delivered one, in sensor
+    /// order: what was fused, sensor by sensor.
+    pub observations: Arc<[Arc<Observation>]>,
     /// Points in the newest fusion.
     pub points: usize,
     /// The co-worker's floor velocity from the centroids of the last two
@@ -191,44 +250,34 @@ pub fn update(
     body: &Body,
 ) -> Percept {
     let n = p.sensors.len();
-    scratch.images.resize_with(n, || DepthImage::new(0, 0));
-    scratch.captured.clear();
-    scratch.captured.resize(n, None);
+    scratch.slots.resize_with(n, Default::default);
     let truth = Truth { robot, body, fixtures: &p.fixtures };
-    for (i, sensor) in p.sensors.iter().enumerate() {
-        let schedule = &p.schedules[i];
+    // The sensors due now capture in parallel (each into its own buffers),
+    // and queue in sensor order: the same whatever the threads.
+    let mut captures = 0;
+    for (i, slot) in scratch.slots.iter_mut().enumerate() {
         let m = state.next[i];
-        if schedule.capture_step(m) != k {
-            continue;
+        slot.captured = None;
+        slot.due = (p.schedules[i].capture_step(m) == k).then_some(m);
+        if slot.due.is_some() {
+            state.next[i] = m + 1;
+            captures += 1;
         }
-        state.next[i] = m + 1;
-        let pose = sensor.mount.pose(link_poses);
-        let mut observation =
-            Observation { sensor: i, captured: k, pose, cloud: Default::default(), parts: Vec::new() };
-        match &sensor.kind {
-            SensorKind::Depth(camera) => {
-                let background = p.backgrounds[i].as_deref().map(Vec::as_slice);
-                observation.cloud = capture::depth(
-                    camera,
-                    &pose,
-                    background,
-                    &truth,
-                    &p.filters,
-                    sensor.seed,
-                    m,
-                    &mut scratch.depth,
-                    &mut scratch.images[i],
-                );
-                scratch.captured[i] = Some(m);
-            }
-            SensorKind::Skeleton(tracker) => {
-                capture::skeleton(tracker, &pose, &truth, sensor.seed, m, &mut observation.parts);
-            }
-        }
-        let due = k + schedule.latency;
+    }
+    let capture =
+        |(i, slot): (usize, &mut SensorSlot)| slot.due.map(|m| capture_one(p, i, m, k, link_poses, &truth, slot));
+    let observations: Vec<Observation> = match captures {
+        0 => Vec::new(),
+        // (One capture: no pool to wake.)
+        1 => scratch.slots.iter_mut().enumerate().filter_map(capture).collect(),
+        _ => scratch.slots.par_iter_mut().enumerate().filter_map(capture).collect(),
+    };
+    for observation in observations {
+        let i = observation.sensor;
+        let at_step = k + p.schedules[i].latency;
         // Keep the queue ordered by delivery, then sensor.
-        let at = state.pending.partition_point(|(d, o)| (*d, o.sensor) <= (due, i));
-        state.pending.insert(at, (due, Arc::new(observation)));
+        let at = state.pending.partition_point(|(d, o)| (*d, o.sensor) <= (at_step, i));
+        state.pending.insert(at, (at_step, Arc::new(observation)));
     }
     let mut delivered = false;
     while state.pending.front().is_some_and(|(d, _)| *d <= k) {
@@ -239,6 +288,7 @@ pub fn update(
         }
     }
     if delivered {
+        state.delivered = state.latest.iter().flatten().cloned().collect();
         let fused = PerceivedCoworker::fuse(state.latest.iter().flatten());
         if let (Some(c), Some(step)) = (fused.centroid(), fused.captured)
             && state.centroids[1].is_none_or(|(s, _)| s != step)
@@ -276,6 +326,7 @@ pub fn update(
         seen,
         stop: !seen && p.unseen == Unseen::Stop,
         age,
+        observations: Arc::clone(&state.delivered),
         points: state.fused.cloud.len(),
         velocity,
     }

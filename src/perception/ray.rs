@@ -33,8 +33,15 @@ pub fn sphere(origin: DVec3, dir: DVec3, center: DVec3, radius: f64) -> Option<f
 pub fn capsule(origin: DVec3, dir: DVec3, c: &Capsule) -> Option<f64> {
     let r2 = c.radius * c.radius;
     let ba = c.b - c.a;
-    let oa = origin - c.a;
     let baba = ba.length_squared();
+    // Most rays miss the capsule's bounding sphere: reject them first.
+    let half = 0.5 * baba.sqrt() + c.radius;
+    let oc = origin - (c.a + c.b) * 0.5;
+    let (b, cc) = (oc.dot(dir), oc.length_squared() - half * half);
+    if cc > 0.0 && (b > 0.0 || b * b < cc) {
+        return None;
+    }
+    let oa = origin - c.a;
     let baoa = ba.dot(oa);
     // Inside: the origin's distance to the axis segment below the radius.
     let s = if baba > 0.0 { (baoa / baba).clamp(0.0, 1.0) } else { 0.0 };

@@ -15,8 +15,16 @@ use super::{DrawResult, Figure, PlotContext};
 use crate::output::columns as col;
 
 /// The file stems of every figure, for clearing stale ones.
-pub const NAMES: [&str; 7] =
-    ["tcp_human_x", "tcp_human_y", "min_distance", "tcp_velocity", "top_view", "states", "joint_speeds"];
+pub const NAMES: [&str; 8] = [
+    "tcp_human_x",
+    "tcp_human_y",
+    "min_distance",
+    "tcp_velocity",
+    "top_view",
+    "states",
+    "joint_speeds",
+    super::perceived::NAME,
+];
 
 /// At most about this many points per series (the figures are for
 /// reading, not for every 1 ms sample).
@@ -29,7 +37,7 @@ fn bucket(n: usize) -> usize {
 /// The points of one curve, thinned without aliasing: each bucket of
 /// samples contributes its minimum and its maximum, in time order, so a
 /// chattering signal keeps its envelope instead of turning into a comb.
-fn series(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+pub(super) fn series(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
     let k = bucket(t.len());
     if k == 1 {
         return t.iter().zip(y).filter(|(_, y)| y.is_finite()).map(|(a, b)| (*a, *b)).collect();
@@ -53,11 +61,11 @@ fn series(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
 
 /// Line width for a curve of `n` samples: thin when dense, so envelopes
 /// do not blot.
-fn width(n: usize) -> u32 {
+pub(super) fn width(n: usize) -> u32 {
     if n > MAX_POINTS { 1 } else { 2 }
 }
 
-fn time_chart<'a, DB: DrawingBackend>(
+pub(super) fn time_chart<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     title: &str,
     t: &[f64],

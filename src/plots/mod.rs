@@ -16,6 +16,7 @@
 //! along that axis; the others always.
 
 pub mod figures;
+pub mod perceived;
 pub(crate) mod style;
 pub mod table;
 pub mod text;
@@ -210,6 +211,9 @@ pub fn write_plots(table: &TraceTable, ctx: &PlotContext, dir: &Path) -> Result<
     out.extend(save(&figures::TopView { table, ctx }, dir)?);
     out.extend(save(&figures::StateTimeline { table, ctx }, dir)?);
     out.extend(save(&figures::JointSpeeds { table, ctx }, dir)?);
+    if table.column(col::D_MIN_TRUE).is_some() {
+        out.extend(save(&perceived::Perception { table, ctx }, dir)?);
+    }
     Ok(out)
 }
 

@@ -29,8 +29,8 @@ pub fn camera(spec: &CameraSpec) -> Camera {
 
 /// The renderer's overlays.
 pub fn overlays(spec: &OverlaySpec) -> Overlays {
-    let OverlaySpec { distance, envelope, trail, trajectory, hud, proxies, trail_seconds } = *spec;
-    Overlays { distance, envelope, trail, trajectory, hud, proxies, trail_seconds }
+    let OverlaySpec { distance, envelope, trail, trajectory, hud, proxies, perception, trail_seconds } = *spec;
+    Overlays { distance, envelope, trail, trajectory, hud, proxies, perception, trail_seconds }
 }
 
 /// The renderer's settings: size, samples, shadows, overlays.

@@ -10,6 +10,8 @@
 //! * [`background`]: each fixed camera's background, drawn once and reused.
 //! * [`props`]: the co-worker, conveyors and furniture as instances.
 //! * [`shell`]: the d0 envelope as one convex mesh.
+//! * [`sensed`]: the perception overlay (frusta, points by sensor, the
+//!   perceived co-worker).
 //! * [`resolve`]: the MSAA resolve as a draw, limited to what changed; the
 //!   envelope drawn after it, single-sample.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
@@ -32,6 +34,7 @@ pub mod primitives;
 pub mod props;
 pub mod resolve;
 pub mod scene;
+pub mod sensed;
 pub mod shell;
 pub mod target;
 

@@ -1,6 +1,7 @@
 //! The overlays drawn over the cell, each switchable in `[render.overlays]`:
 //! the minimum-distance segment, the nominal trajectory and current goal,
-//! the TCP trail, the d0 envelope and the robot's capsule proxies. Frames:
+//! the TCP trail, the d0 envelope, the robot's capsule proxies and what
+//! the sensors perceive (render/sensed.rs). Frames:
 //! world (m), Z up.
 
 use glam::{Mat4, Quat, Vec3};
@@ -29,6 +30,10 @@ pub struct Overlays {
     /// to at `distance.geometry = "capsules"` (the default), so P_r lies on
     /// one of them. Off by default.
     pub proxies: bool,
+    /// In a cell with sensors: each sensor's frustum, the points its newest
+    /// observation kept (coloured by sensor) and the perceived co-worker
+    /// (render/sensed.rs). On by default.
+    pub perception: bool,
     /// Length of the TCP trail (s).
     pub trail_seconds: f64,
 }
@@ -42,6 +47,7 @@ impl Default for Overlays {
             trajectory: true,
             hud: true,
             proxies: false,
+            perception: true,
             trail_seconds: 6.0,
         }
     }
@@ -123,6 +129,9 @@ pub(super) fn draw(
             cage(list, p, a, b, c.radius as f32, color);
         }
     }
+    if overlays.perception {
+        super::sensed::draw(p, &scene.sensors, frame, list);
+    }
     if overlays.envelope {
         let color = if d < d0 { [1.0, 0.45, 0.08, 0.22] } else { [0.30, 0.60, 1.0, 0.16] };
         // The convex hull of the enclosing capsules grown by d0: it contains
@@ -151,7 +160,7 @@ const CAGE_SEGMENTS: usize = 16;
 
 /// The capsule with axis `a`–`b` and radius `r` as a wire cage of thin
 /// lines, so that the link it encloses stays visible.
-fn cage(list: &mut DrawList, p: &Primitives, a: Vec3, b: Vec3, r: f32, color: [f32; 4]) {
+pub(super) fn cage(list: &mut DrawList, p: &Primitives, a: Vec3, b: Vec3, r: f32, color: [f32; 4]) {
     let axis = (b - a).try_normalize().unwrap_or(Vec3::Z);
     let (u, v) = axis.any_orthonormal_pair();
     let step = std::f32::consts::TAU / CAGE_SEGMENTS as f32;

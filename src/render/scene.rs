@@ -228,11 +228,15 @@ pub struct SceneStatic {
     pub(super) shell: ShellMesh,
     /// Each collision element's capsule proxy, in its link's frame.
     pub(super) proxies: Vec<(LinkId, Capsule)>,
+    /// The cell's sensors (the perception overlay).
+    pub(super) sensors: Vec<super::sensed::SensorView>,
 }
 
 fn to_mat4(p: &DAffine3) -> Mat4 {
     Mat4::from(p.as_affine3a())
 }
+
+use super::sensed::SensorView;
 
 pub(super) fn v3(p: DVec3) -> Vec3 {
     p.as_vec3()
@@ -350,6 +354,7 @@ impl SceneStatic {
                 d0: d0 as f32,
                 shell: ShellMesh::new(3),
                 proxies: geometry.elements().iter().map(|e| (e.link, e.proxy)).collect(),
+                sensors: Vec::new(),
             },
             meshes,
         )
@@ -359,7 +364,9 @@ impl SceneStatic {
     /// capsules), its task's conveyors and path, the activation distance
     /// `d0` (m) the envelope shows, and `tables`.
     pub fn for_cell(cell: &CellModel, d0: f64, tables: &[Table]) -> (Self, Vec<MeshData>) {
-        Self::new(cell.robot(), cell.geometry(), cell.task().pick_place_config(), tables, d0)
+        let (mut scene, meshes) = Self::new(cell.robot(), cell.geometry(), cell.task().pick_place_config(), tables, d0);
+        scene.sensors = cell.perception().map_or_else(Vec::new, |p| p.sensors().iter().map(SensorView::new).collect());
+        (scene, meshes)
     }
 
     /// The primitive meshes, with the levels of detail of the round ones.

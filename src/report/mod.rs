@@ -9,6 +9,7 @@
 pub mod checks;
 pub mod doc;
 pub mod figures;
+mod sensed;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -316,6 +317,7 @@ pub fn run_paper(
                 backend: crate::recording::spec::backend(opts.backend, scenario.render.backend),
             }),
             plots: true,
+            depth_images: false,
         };
         let phase = format!("{} ({})", def.key, scenario.name);
         let outcome = runner::run_to_dir(
@@ -343,6 +345,9 @@ pub fn run_paper(
         frames += outcome.recording.as_ref().map_or(0, |r| r.frames);
         outcomes.push((outcome, run_start.elapsed().as_secs_f64()));
     }
+    let sensed = sensed::run(opts, &scenarios, &mut |phase| {
+        progress(&PaperProgress { phase: phase.into(), steps: total_steps, total_steps, frames })
+    })?;
     progress(&PaperProgress { phase: "report".into(), steps: total_steps, total_steps, frames });
     let report_start = Instant::now();
     let mut results = Vec::new();
@@ -386,14 +391,15 @@ pub fn run_paper(
     )?;
     let results: [TestResult; 3] = [results[0].clone(), results[1].clone(), results[2].clone()];
     let table = rows(&results);
-    let blocks = document(opts, &scenarios, &outcomes, &table, &sheets, &adapter, report_start, start);
+    let beyond = sensed::blocks(&sensed, &table, &opts.out);
+    let blocks = document(opts, &scenarios, &outcomes, (&table, beyond), &sheets, &adapter, report_start, start);
     let md = doc::markdown(&blocks);
     let md_path = opts.out.join("report.md");
     write_atomic(&md_path, md.as_bytes())?;
     let html = doc::html("safecell — Safeea & Neto reproduced", &blocks, &opts.out);
     let html_path = opts.out.join("report.html");
     write_atomic(&html_path, html.as_bytes())?;
-    Ok(PaperReport { html: html_path, markdown: md_path, rows: table })
+    Ok(PaperReport { html: html_path, markdown: md_path, rows: table, sensed_rows: sensed.rows })
 }
 
 /// The comparison table as a document block.
@@ -425,6 +431,9 @@ pub struct PaperReport {
     pub markdown: PathBuf,
     /// The comparison table.
     pub rows: Vec<Row>,
+    /// The same checks with the co-worker seen through `test3_sensed`'s
+    /// cameras: findings, never counted by [`PaperReport::failed`].
+    pub sensed_rows: Vec<Row>,
 }
 
 impl PaperReport {
@@ -439,7 +448,7 @@ fn document(
     opts: &PaperOptions,
     scenarios: &[Scenario],
     outcomes: &[(RunOutcome, f64)],
-    table: &[Row],
+    (table, beyond): (&[Row], Vec<Block>),
     sheets: &[bool],
     adapter: &str,
     report_start: Instant,
@@ -514,6 +523,7 @@ fn document(
     b.extend(ssm_blocks(scenarios, outcomes));
     b.push(Block::Heading(2, "Fig. 7: the state machine of Test 3".into()));
     b.push(Block::Image("state_machine.png".into(), "states 1–6 of the paper and Avoid (7) from any state".into()));
+    b.extend(beyond);
     b.push(Block::Heading(2, "Where the time went".into()));
     let mut timing: Vec<Vec<String>> = TESTS
         .iter()

@@ -53,6 +53,9 @@ pub struct OverlaySpec {
     pub hud: bool,
     /// The robot's capsule proxies as wire cages. Default false.
     pub proxies: bool,
+    /// With sensors: their frusta, the points each kept and the perceived
+    /// co-worker. Default true.
+    pub perception: bool,
     /// Length of the TCP trail (s, 0–600). Default 6.
     pub trail_seconds: f64,
 }
@@ -66,6 +69,7 @@ impl Default for OverlaySpec {
             trajectory: true,
             hud: true,
             proxies: false,
+            perception: true,
             trail_seconds: 6.0,
         }
     }

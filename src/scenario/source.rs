@@ -79,8 +79,27 @@ pub(crate) fn value_at(table: &toml::Table, key: &str) -> Option<String> {
     }
 }
 
-/// Whether an issue at `issue_key` concerns the overridden `set_key`.
+/// An override's key as the loader names it: `sensor.0.latency` is
+/// `sensor[0].latency`.
+fn canonical_key(key: &str) -> String {
+    let mut out = String::new();
+    for part in key.split('.') {
+        if part.parse::<usize>().is_ok() && !out.is_empty() {
+            out.push_str(&format!("[{part}]"));
+        } else {
+            if !out.is_empty() {
+                out.push('.');
+            }
+            out.push_str(part);
+        }
+    }
+    out
+}
+
+/// Whether an issue at `issue_key` concerns the overridden `set_key`
+/// (either spelling of an array entry).
 pub(crate) fn same_or_inside(issue_key: &str, set_key: &str) -> bool {
+    let set_key = &canonical_key(set_key);
     let within = |a: &str, b: &str| a == b || a.starts_with(&format!("{b}.")) || a.starts_with(&format!("{b}["));
     within(issue_key, set_key) || within(set_key, issue_key)
 }
@@ -219,6 +238,14 @@ mod tests {
         assert_eq!(t["controller"]["kp"].as_array().map(Vec::len), Some(3));
         assert!(apply_override(&mut t, "sim.dt").is_err());
         assert!(apply_override(&mut t, "sim.dt.x=1").is_err());
+    }
+
+    #[test]
+    fn an_entry_s_key_is_inside_its_override_either_way() {
+        assert!(same_or_inside("sensor[0].latency", "sensor.0.latency"));
+        assert!(same_or_inside("sensor[0].latency", "sensor"));
+        assert!(!same_or_inside("sensor[1].latency", "sensor.0.latency"));
+        assert_eq!(canonical_key("a.0.b.12"), "a[0].b[12]");
     }
 
     #[test]

@@ -8,7 +8,7 @@ use crate::control::{FieldTerms, Object, TaskState};
 use crate::geometry::Proximity;
 use crate::human::{Body, MotionSample};
 use crate::math::{DAffine3, DVec3};
-use crate::perception::PerceivedCoworker;
+use crate::perception::{Observation, PerceivedCoworker};
 use crate::safety::SsmState;
 
 /// The robot–co-worker separation on the co-worker's **true** body, at
@@ -41,6 +41,9 @@ pub struct PerceptionFrame {
     pub age: Option<f64>,
     /// Points in the newest fusion.
     pub points: usize,
+    /// The newest observation of each sensor that delivered one, in sensor
+    /// order (what the renderer colours by sensor).
+    pub observations: Arc<[Arc<Observation>]>,
 }
 
 /// The state at step `k` (time `t = k · dt`) and the command applied from

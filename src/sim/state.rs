@@ -78,6 +78,7 @@ impl CellState {
                 stop: false,
                 age: None,
                 points: 0,
+                observations: std::sync::Arc::new([]),
             }),
             sensed,
         };

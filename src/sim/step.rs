@@ -288,6 +288,7 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
             stop: seen.stop,
             age: seen.age,
             points: seen.points,
+            observations: std::sync::Arc::clone(&seen.observations),
         });
         percept = Some(seen);
     }

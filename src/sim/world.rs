@@ -61,6 +61,12 @@ impl World {
         Ok(())
     }
 
+    /// The depth images the last step captured: (sensor index, capture
+    /// index, image).
+    pub fn captures(&self) -> impl Iterator<Item = (usize, u64, &crate::perception::DepthImage)> {
+        self.scratch.captures()
+    }
+
     /// The last step's frame (step 0 before any step: the initial state).
     pub fn frame(&self) -> Frame<'_> {
         self.state.frame(&self.model)

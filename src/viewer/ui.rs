@@ -316,6 +316,7 @@ fn side_panel(ui: &mut egui::Ui, session: &Session, state: &mut UiState, a: &mut
         ui.checkbox(&mut o.trajectory, "trajectory");
         ui.checkbox(&mut o.hud, "HUD");
         ui.checkbox(&mut o.proxies, "collision capsules");
+        ui.checkbox(&mut o.perception, "perception (sensors, points)");
     });
 
     heading(ui, "Camera");

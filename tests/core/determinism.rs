@@ -67,6 +67,7 @@ fn rendering_does_not_change_the_trace() {
     let options = RunOptions {
         render: Some(RecordingOptions { frames: true, video: false, backend: safecell::render::BackendChoice::Auto }),
         plots: false,
+        depth_images: false,
     };
     let outcome = run_to_dir(&scenario, rendered.path(), options, &mut |_| {}, &mut |_| {}).unwrap();
     assert_eq!(outcome.recording.as_ref().map(|r| r.frames), Some(30));

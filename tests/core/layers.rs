@@ -26,7 +26,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("render", &["math", "error", "robot", "human", "geometry", "control", "perception", "sim"]),
     ("plots", &["math", "error", "control", "output", "sim"]),
     ("recording", &["math", "error", "control", "output", "render", "scenario", "sim"]),
-    ("runner", &["math", "error", "output", "plots", "recording", "render", "scenario", "sim"]),
+    ("runner", &["math", "error", "output", "perception", "plots", "recording", "render", "scenario", "sim"]),
     ("session", &["math", "error", "control", "geometry", "scenario", "sim"]),
     ("remote", &["math", "error", "control", "geometry", "human", "output", "robot", "runner", "scenario", "sim"]),
     (

@@ -1,5 +1,5 @@
 //! The library without a GPU or the binary: kinematics and Jacobians,
-//! distances, SSM, scenarios and robots, determinism and the stored trace
+//! distances, SSM, scenarios and robots, perception, determinism and the stored trace
 //! digests, the controller seam and the layers of `src/`.
 //!
 //! One test binary per family: each links the whole library (wgpu and
@@ -14,6 +14,7 @@ mod digests;
 mod distance;
 mod kinematics;
 mod layers;
+mod perception;
 mod safety;
 mod scenario_errors;
 mod urdf;
