@@ -53,6 +53,7 @@ fn bench_frames(c: &mut Criterion) {
             f_rep: frame.terms.f_rep,
             ssm: Some((frame.ssm.s_p, frame.ssm.margin)),
             cycles: Some(frame.cycles),
+            sensed: None,
             camera: "iso".into(),
         };
         let mut pixels = Vec::new();

@@ -54,6 +54,12 @@
 //!   a closed mesh is not detected as penetrating.
 //! * Movable joints off the controlled chain are held at 0; mimic joints on
 //!   the chain are rejected.
+//! * Perception: the robot is cast, self-filtered and measured against
+//!   the perceived co-worker with its enclosing capsules, whatever
+//!   `controller.geometry` says; the remote API's and Python's reads
+//!   between steps (`sim::sense`) give the true distance, not the
+//!   perceived one the controller acts on; a sweep's runs share each
+//!   sensor's noise seed (they differ by the co-worker's walk).
 
 #![warn(missing_docs)]
 

@@ -208,6 +208,13 @@ impl Caster {
         });
     }
 
+    /// Per pixel (row-major), the unit direction of its centre ray in the
+    /// optical frame and the length of [`Intrinsics::ray`], for the
+    /// intrinsics of the last [`Caster::cast`].
+    pub fn rays(&self) -> &[(DVec3, f64)] {
+        &self.rays
+    }
+
     /// The ray length (m) from a camera to the static scene (`statics`
     /// and the floor) at each pixel, `f32::INFINITY` where it sees
     /// nothing: the background of a camera that never moves.

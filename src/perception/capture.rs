@@ -101,6 +101,7 @@ pub fn depth(
     let noisy = camera.noise_a > 0.0 || camera.noise_b > 0.0 || camera.dropout > 0.0;
     let sigma = |z: f64| camera.noise_a + camera.noise_b * z * z;
     let margin_at = |z: f64| filters.margin + filters.sigmas * sigma(z);
+    let rays = scratch.caster.rays();
     let rows: Vec<Vec<DVec3>> = image
         .depth
         .par_chunks_mut(w)
@@ -129,16 +130,20 @@ pub fn depth(
                     continue;
                 }
                 *z = zf as f32;
-                let d_cam = k.ray(u as u32, v as u32);
-                let p = pose.transform_point3(d_cam * zf);
+                // Along the ray: `norm` m per metre of depth.
+                let (unit, norm) = rays[v * w + u];
                 let margin = margin_at(zf);
-                let fixed = match background {
-                    Some(bg) => zf * d_cam.length() >= f64::from(bg[v * w + u]) - margin * d_cam.length(),
-                    None => p.z <= margin || truth.fixtures.iter().any(|b| b.distance_to(p) <= margin),
-                };
-                if !fixed {
-                    points.push(p);
+                // Within the margin of the fixed cell's background: tested
+                // before the point is placed, as most pixels are.
+                if background.is_some_and(|bg| (zf + margin) * norm >= f64::from(bg[v * w + u])) {
+                    continue;
                 }
+                let p = pose.transform_point3(unit * (norm * zf));
+                if background.is_none() && (p.z <= margin || truth.fixtures.iter().any(|b| b.distance_to(p) <= margin))
+                {
+                    continue;
+                }
+                points.push(p);
             }
             points
         })

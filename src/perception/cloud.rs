@@ -125,7 +125,13 @@ impl Cloud {
     }
 
     fn key(&self, p: DVec3) -> (i64, i64, i64) {
-        let k = |v: f64| (v / self.size).floor() as i64;
+        // floor(v / size) without libm's `floor` (a call on baseline
+        // x86-64): truncate, then step down for negative fractions.
+        let k = |v: f64| {
+            let q = v / self.size;
+            let t = q as i64;
+            if (t as f64) > q { t - 1 } else { t }
+        };
         (k(p.x), k(p.y), k(p.z))
     }
 
@@ -142,6 +148,7 @@ impl Cloud {
     /// The cells of points already sorted by cell.
     fn find_cells(&mut self) {
         self.cells.clear();
+        self.chunks.clear();
         let mut last: Option<(i64, i64, i64)> = None;
         for (i, p) in self.points.iter().enumerate() {
             let k = self.key(*p);
@@ -154,6 +161,11 @@ impl Cloud {
                 cell.end = i as u32 + 1;
             }
         }
+        self.find_chunks();
+    }
+
+    /// The blocks of the cells.
+    fn find_chunks(&mut self) {
         let rho = self.half_diagonal();
         self.chunks.clear();
         let mut first = 0;
@@ -178,8 +190,8 @@ impl Cloud {
         self.remove_near_each(capsules, margin, |_| margin)
     }
 
-    /// [`Cloud::remove_near`] with a margin per point, `margin_of(p)`, at
-    /// most `max_margin` (m): e.g. wider where a camera's depth noise is.
+    /// [`Cloud::remove_near`] with a margin per point, `margin_of(p)`, from
+    /// 0 to `max_margin` (m): e.g. wider where a camera's depth noise is.
     pub fn remove_near_each(
         &mut self,
         capsules: &[Capsule],
@@ -190,17 +202,31 @@ impl Cloud {
         let mut keep = vec![true; self.points.len()];
         let mut removed = 0;
         for c in capsules {
-            for cell in &self.cells {
-                let dc = (cell.center - segment_point(c.a, c.b, cell.center)).length();
-                if dc - rho > c.radius + max_margin {
+            let reach = c.radius + max_margin;
+            for chunk in &self.chunks {
+                if (chunk.center - segment_point(c.a, c.b, chunk.center)).length() - chunk.radius > reach {
                     continue;
                 }
-                let range = cell.start as usize..cell.end as usize;
-                for (p, k) in self.points[range.clone()].iter().zip(&mut keep[range]) {
-                    let reach = c.radius + margin_of(*p);
-                    if *k && (*p - segment_point(c.a, c.b, *p)).length_squared() <= reach * reach {
-                        *k = false;
-                        removed += 1;
+                for cell in &self.cells[chunk.first as usize..chunk.end as usize] {
+                    let dc = (cell.center - segment_point(c.a, c.b, cell.center)).length();
+                    if dc - rho > reach {
+                        continue;
+                    }
+                    let range = cell.start as usize..cell.end as usize;
+                    if dc + rho <= c.radius {
+                        // The whole cell is inside the capsule.
+                        for k in &mut keep[range] {
+                            removed += usize::from(*k);
+                            *k = false;
+                        }
+                        continue;
+                    }
+                    for (p, k) in self.points[range.clone()].iter().zip(&mut keep[range]) {
+                        let reach = c.radius + margin_of(*p);
+                        if *k && (*p - segment_point(c.a, c.b, *p)).length_squared() <= reach * reach {
+                            *k = false;
+                            removed += 1;
+                        }
                     }
                 }
             }
@@ -259,28 +285,33 @@ impl Cloud {
         self.retain(&keep, removed)
     }
 
-    /// Keep the points `keep` says; they stay sorted by cell.
+    /// Keep the points `keep` says; they stay sorted by cell, and the
+    /// cells are recounted without recomputing a key.
     fn retain(&mut self, keep: &[bool], removed: usize) -> usize {
-        if removed > 0 {
-            let mut i = 0;
-            self.points.retain(|_| {
-                i += 1;
-                keep[i - 1]
-            });
-            self.find_cells();
+        if removed == 0 {
+            return 0;
         }
+        let mut i = 0;
+        self.points.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
+        let mut start = 0u32;
+        self.cells.retain_mut(|cell| {
+            let kept = keep[cell.start as usize..cell.end as usize].iter().filter(|k| **k).count() as u32;
+            (cell.start, cell.end) = (start, start + kept);
+            start += kept;
+            kept > 0
+        });
+        self.find_chunks();
         removed
     }
 
     /// Remove every point for which `drop` says so.
     pub fn remove_where(&mut self, drop: impl Fn(DVec3) -> bool) -> usize {
-        let before = self.points.len();
-        self.points.retain(|p| !drop(*p));
-        let removed = before - self.points.len();
-        if removed > 0 {
-            self.find_cells();
-        }
-        removed
+        let keep: Vec<bool> = self.points.iter().map(|p| !drop(*p)).collect();
+        let removed = keep.iter().filter(|k| !**k).count();
+        self.retain(&keep, removed)
     }
 
     /// Add the points of `other` (same cell size).

@@ -53,7 +53,7 @@ impl Figure for Perception<'_> {
         let (_, hi) = range(ms.iter().copied().filter(|v| v.is_finite()).chain([0.0, 1.0]));
         let mut chart = time_chart(&bottom, "age of the newest observation", t, (0.0, hi), "age (ms)")?;
         e(chart.draw_series(LineSeries::new(series(t, &ms), GREY_.stroke_width(1))))?
-            .label("now − capture time of the newest observation fused")
+            .label("now − capture of the newest observation fused (saws from the latency to latency + 1/rate)")
             .legend(legend_line(GREY_));
         legend(&mut chart)
     }

@@ -183,6 +183,7 @@ fn hud_text(title: &str, camera: &str, frame: &Frame<'_>, d0: f64, pick_and_plac
         f_rep: frame.terms.f_rep,
         ssm: Some((frame.ssm.s_p, frame.ssm.margin)),
         cycles: pick_and_place.then_some(frame.cycles),
+        sensed: crate::render::hud::HudSensed::of(frame),
         camera: camera.to_string(),
     }
 }

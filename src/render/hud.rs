@@ -51,8 +51,36 @@ pub struct HudText {
     pub ssm: Option<(f64, f64)>,
     /// Completed cycles, for pick and place.
     pub cycles: Option<u32>,
+    /// In a cell with sensors: what perception gave (`d_min` above is
+    /// then the perceived distance).
+    pub sensed: Option<HudSensed>,
     /// Camera name.
     pub camera: String,
+}
+
+/// The HUD's perception line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HudSensed {
+    /// d_min on the true body (m).
+    pub true_d_min: f64,
+    /// Whether the newest fusion saw the co-worker.
+    pub seen: bool,
+    /// Points in the newest fusion.
+    pub points: usize,
+    /// Age of the newest observation (s), if any.
+    pub age: Option<f64>,
+}
+
+impl HudSensed {
+    /// The line for `frame`; `None` without sensors.
+    pub fn of(frame: &crate::sim::Frame<'_>) -> Option<Self> {
+        frame.perception.map(|p| Self {
+            true_d_min: frame.truth.proximity.distance,
+            seen: p.seen,
+            points: p.points,
+            age: p.age,
+        })
+    }
 }
 
 /// egui context and renderers for offscreen HUDs.
@@ -167,6 +195,7 @@ impl Hud {
             f_rep: 0.0,
             ssm: None,
             cycles: None,
+            sensed: None,
             camera: String::new(),
         };
         let prepared = hud.prepare(device, queue, size, &warm_up)?;
@@ -419,6 +448,21 @@ fn panel(ctx: &egui::Context, t: &HudText, compact: bool) {
                 });
                 let d0 = if compact { format!("(d0 {:.2})", t.d0) } else { format!("  (d0 = {:.2} m)", t.d0) };
                 ui.label(mono(format!("d_min = {:6.3} m {d0}", t.d_min), dist_color));
+                if let Some(s) = &t.sensed {
+                    let age = s.age.map_or("-".to_string(), |a| format!("{:.0} ms", a * 1e3));
+                    let seen = if s.seen { format!("{} pts", s.points) } else { "UNSEEN".to_string() };
+                    let line = if compact {
+                        format!("true  = {:6.3} m {seen}", s.true_d_min)
+                    } else {
+                        format!("true  = {:6.3} m   (seen: {seen}, {age} old)", s.true_d_min)
+                    };
+                    let color = if s.seen {
+                        egui::Color32::from_rgb(120, 220, 240)
+                    } else {
+                        egui::Color32::from_rgb(255, 170, 60)
+                    };
+                    ui.label(mono(line, color));
+                }
                 if let Some((s_p, margin)) = t.ssm {
                     let color = if margin < 0.0 {
                         egui::Color32::from_rgb(255, 70, 60)

@@ -220,7 +220,18 @@ impl ScenarioError {
 /// key's syntax, and a VALUE that starts like an array, table or quoted
 /// string must parse as TOML); whether the key exists is checked on load.
 pub fn check_override(arg: &str) -> Result<(), ScenarioError> {
-    source::apply_override(&mut toml::Table::new(), arg).map(|_| ())
+    // `KEY.*.REST` needs the scenario's array: check its form as entry 0's.
+    let form = match arg.split_once('=') {
+        Some((key, value)) if key.split('.').any(|p| p.trim() == "*") => {
+            let mut parts: Vec<&str> = key.split('.').collect();
+            if parts.len() > 1 && parts[..parts.len() - 1].iter().filter(|p| p.trim() == "*").count() == 1 {
+                parts.iter_mut().filter(|p| p.trim() == "*").for_each(|p| *p = "0");
+            }
+            format!("{}={value}", parts.join("."))
+        }
+        _ => arg.to_string(),
+    };
+    source::apply_override(&mut toml::Table::new(), &form).map(|_| ())
 }
 
 impl Scenario {

@@ -84,7 +84,7 @@ pub(crate) fn value_at(table: &toml::Table, key: &str) -> Option<String> {
 fn canonical_key(key: &str) -> String {
     let mut out = String::new();
     for part in key.split('.') {
-        if part.parse::<usize>().is_ok() && !out.is_empty() {
+        if (part.parse::<usize>().is_ok() || part == "*") && !out.is_empty() {
             out.push_str(&format!("[{part}]"));
         } else {
             if !out.is_empty() {
@@ -101,7 +101,28 @@ fn canonical_key(key: &str) -> String {
 pub(crate) fn same_or_inside(issue_key: &str, set_key: &str) -> bool {
     let set_key = &canonical_key(set_key);
     let within = |a: &str, b: &str| a == b || a.starts_with(&format!("{b}.")) || a.starts_with(&format!("{b}["));
-    within(issue_key, set_key) || within(set_key, issue_key)
+    // `sensor[*].latency` (every entry's) concerns `sensor[1].latency`.
+    let starred = |key: &str| {
+        let mut out = String::with_capacity(key.len());
+        let mut rest = key;
+        while let Some(open) = rest.find('[') {
+            out.push_str(&rest[..open]);
+            match rest[open..].find(']') {
+                Some(close) if rest[open + 1..open + close].bytes().all(|b| b.is_ascii_digit()) => {
+                    out.push_str("[*]");
+                    rest = &rest[open + close + 1..];
+                }
+                _ => {
+                    out.push('[');
+                    rest = &rest[open + 1..];
+                }
+            }
+        }
+        out.push_str(rest);
+        out
+    };
+    let issue = starred(issue_key);
+    within(issue_key, set_key) || within(set_key, issue_key) || within(&issue, set_key) || within(set_key, &issue)
 }
 
 /// Rewrite serde's messages where they are cryptic.
@@ -171,7 +192,10 @@ pub(crate) fn apply_override(table: &mut toml::Table, arg: &str) -> Result<Strin
         Err(_) => toml::Value::String(raw.to_string()),
     };
     let (last, parents) = parts.split_last().ok_or_else(|| bad("the key is empty"))?;
-    if last.parse::<usize>().is_ok() {
+    if let Some(star) = parents.iter().position(|p| *p == "*") {
+        return apply_to_every_entry(table, arg, &parts, star, raw);
+    }
+    if last.parse::<usize>().is_ok() || *last == "*" {
         return Err(bad("set a key inside an array's entry, e.g. sensor.0.latency=0.05"));
     }
     // The key as the loader names it: `sensor.0.latency` is `sensor[0].latency`.
@@ -215,6 +239,41 @@ pub(crate) fn apply_override(table: &mut toml::Table, arg: &str) -> Result<Strin
     Ok(canonical)
 }
 
+/// `KEY.*.REST=VALUE`: `KEY.i.REST=VALUE` for every entry i of the array
+/// of tables at `KEY` (e.g. `sensor.*.latency=0.1`, every sensor's).
+fn apply_to_every_entry(
+    table: &mut toml::Table,
+    arg: &str,
+    parts: &[&str],
+    star: usize,
+    raw: &str,
+) -> Result<String, ScenarioError> {
+    let bad = |reason: String| ScenarioError::Override { arg: arg.to_string(), reason };
+    let (prefix, rest) = (parts[..star].join("."), parts[star + 1..].join("."));
+    if star == 0 || rest.split('.').any(|p| p == "*") {
+        return Err(bad("`*` stands for every entry of one array, e.g. sensor.*.latency=0.1".into()));
+    }
+    let mut cursor = Some(&*table);
+    let mut found = None;
+    for (k, p) in parts[..star].iter().enumerate() {
+        let value = cursor.and_then(|t| t.get(*p));
+        if k + 1 == star {
+            found = value;
+        } else {
+            cursor = value.and_then(toml::Value::as_table);
+        }
+    }
+    let len = match found {
+        Some(toml::Value::Array(a)) if !a.is_empty() => a.len(),
+        Some(toml::Value::Array(_)) | None => return Err(bad(format!("{prefix} has no entries"))),
+        Some(_) => return Err(bad(format!("{prefix} is not an array of tables"))),
+    };
+    for i in 0..len {
+        apply_override(table, &format!("{prefix}.{i}.{rest}={raw}"))?;
+    }
+    Ok(canonical_key(&format!("{prefix}.*.{rest}")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -238,6 +297,20 @@ mod tests {
         assert_eq!(t["controller"]["kp"].as_array().map(Vec::len), Some(3));
         assert!(apply_override(&mut t, "sim.dt").is_err());
         assert!(apply_override(&mut t, "sim.dt.x=1").is_err());
+    }
+
+    #[test]
+    fn a_star_sets_every_entry() {
+        let mut t: toml::Table = toml::from_str("[[sensor]]\nrate = 30\n[[sensor]]\nrate = 15\n").unwrap();
+        assert_eq!(apply_override(&mut t, "sensor.*.latency=0.1").unwrap(), "sensor[*].latency");
+        let entries = t["sensor"].as_array().unwrap();
+        assert!(entries.iter().all(|e| e["latency"].as_float() == Some(0.1)));
+        let err = |t: &mut toml::Table, arg: &str| apply_override(t, arg).unwrap_err().to_string();
+        assert!(err(&mut toml::Table::new(), "sensor.*.latency=0.1").ends_with("sensor has no entries"));
+        assert!(err(&mut t, "sensor.*=1").contains("set a key inside an array's entry"));
+        assert!(err(&mut t, "*.rate=1").contains("`*` stands for every entry of one array"));
+        assert!(same_or_inside("sensor[1].latency", "sensor.*.latency"));
+        assert!(!same_or_inside("sensor[1].rate", "sensor.*.latency"));
     }
 
     #[test]

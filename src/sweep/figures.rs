@@ -55,10 +55,18 @@ fn remove_stale_versus(dir: &Path, summary: &SweepSummary) -> Result<(), PlotErr
     Ok(())
 }
 
-/// `vs_controller_d0` for `controller.d0`.
+/// `vs_KEY` with each run of other characters as one `_`:
+/// `sensor.*.latency` is `vs_sensor_latency`.
 fn file_name(key: &str) -> String {
-    let name: String = key.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
-    format!("vs_{name}")
+    let mut name = String::from("vs_");
+    for c in key.chars() {
+        if c.is_ascii_alphanumeric() {
+            name.push(c);
+        } else if !name.ends_with('_') {
+            name.push('_');
+        }
+    }
+    name.trim_end_matches('_').to_string()
 }
 
 /// The scenario's name up to its first " - " (titles must fit).
@@ -442,5 +450,15 @@ impl Figure for Tradeoff<'_> {
             )
         })))?;
         legend(&mut chart)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_key_s_file_name_has_one_underscore_per_gap() {
+        assert_eq!(super::file_name("controller.d0"), "vs_controller_d0");
+        assert_eq!(super::file_name("sensor.*.latency"), "vs_sensor_latency");
+        assert_eq!(super::file_name("sensor.0.rate"), "vs_sensor_0_rate");
     }
 }

@@ -376,6 +376,7 @@ fn hud_text(session: &Session, ui: &UiState) -> HudText {
         f_rep: f.terms.f_rep,
         ssm: Some((f.ssm.s_p, f.ssm.margin)),
         cycles: session.world().model().task().pick_place_config().map(|_| f.cycles),
+        sensed: crate::render::hud::HudSensed::of(&f),
         camera: ui.camera.and_then(|i| ui.cameras.get(i).cloned()).unwrap_or_else(|| "orbit".into()),
     }
 }

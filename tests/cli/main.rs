@@ -10,5 +10,6 @@ mod exit_status;
 mod paper;
 mod plots;
 mod report;
+mod sensed;
 mod serve;
 mod sweep;

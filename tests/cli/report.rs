@@ -190,9 +190,13 @@ fn paper_quick_writes_a_self_contained_report() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("| Test 1 | minimum robot–co-worker distance | 0.75 m |"), "{stdout}");
+    assert!(stdout.contains("seen through test3_sensed's cameras (30 Hz, 50 ms; findings, not counted): "), "{stdout}");
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     for needle in [
         "## Results against the paper",
+        "## Beyond the paper: Tests 1–3 seen through depth cameras",
+        "`corner_left` at (0, 2.4, 2.8) m, 30 Hz, 50 ms",
+        "test1_sensed/plots/perception.png",
         "test1/plots/min_distance.png",
         "test3/contact_sheet.png",
         "state_machine.png",
@@ -206,6 +210,8 @@ fn paper_quick_writes_a_self_contained_report() {
         "test3/contact_sheet.png",
         "state_machine.png",
         "state_machine.svg",
+        "test3_sensed/summary.json",
+        "test3_sensed/plots/perception.png",
     ] {
         assert!(dir.path().join(f).is_file(), "{f} missing");
     }

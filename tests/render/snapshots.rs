@@ -112,6 +112,7 @@ fn render(shot: &Shot, change: Change) -> Vec<u8> {
         f_rep: frame.terms.f_rep,
         ssm: Some((frame.ssm.s_p, frame.ssm.margin)),
         cycles: world.model().task().pick_place_config().map(|_| frame.cycles),
+        sensed: None,
         camera: shot.camera.to_string(),
     };
     let mut pixels = Vec::new();
@@ -132,6 +133,7 @@ fn hud_text(scenario: &Scenario, t: f64, state: &'static str, d: f64, camera: &s
         f_rep: if d < 1.0 { 0.25 } else { 0.0 },
         ssm: Some((0.4, d - 0.4)),
         cycles: Some(1),
+        sensed: None,
         camera: camera.into(),
     }
 }

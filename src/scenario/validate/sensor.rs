@@ -67,7 +67,8 @@ pub(super) fn sensors(c: &mut Checker, entries: &[SensorEntry], dt: f64) -> Vec<
                 c.note(
                     &key("latency"),
                     Some(fmt_value(latency)),
-                    format!("{what}: rounded to {steps} steps ({} s)", fmt_value(steps * dt)),
+                    // (To the nanosecond: 51 steps of 1 ms are 0.051 s, not 0.051000000000000004.)
+                    format!("{what}: rounded to {steps} steps ({} s)", fmt_value((steps * dt * 1e9).round() / 1e9)),
                 );
             }
         }
