@@ -222,6 +222,14 @@ impl ScenarioError {
 pub fn check_override(arg: &str) -> Result<(), ScenarioError> {
     // `KEY.*.REST` needs the scenario's array: check its form as entry 0's.
     let form = match arg.split_once('=') {
+        // `KEY.N` (an array's entry N) needs the scenario's array: check
+        // the form as KEY's.
+        Some((key, value))
+            if key.rsplit_once('.').is_some_and(|(head, n)| !head.is_empty() && n.trim().parse::<usize>().is_ok()) =>
+        {
+            let head = key.rsplit_once('.').map_or(key, |(head, _)| head);
+            return check_override(&format!("{head}={value}"));
+        }
         Some((key, value)) if key.split('.').any(|p| p.trim() == "*") => {
             let mut parts: Vec<&str> = key.split('.').collect();
             if parts.len() > 1 && parts[..parts.len() - 1].iter().filter(|p| p.trim() == "*").count() == 1 {

@@ -195,10 +195,52 @@ pub(crate) fn apply_override(table: &mut toml::Table, arg: &str) -> Result<Strin
     if let Some(star) = parents.iter().position(|p| *p == "*") {
         return apply_to_every_entry(table, arg, &parts, star, raw);
     }
-    if last.parse::<usize>().is_ok() || *last == "*" {
+    if *last == "*" {
         return Err(bad("set a key inside an array's entry, e.g. sensor.0.latency=0.05"));
     }
-    // The key as the loader names it: `sensor.0.latency` is `sensor[0].latency`.
+    if let Ok(index) = last.parse::<usize>() {
+        // `KEY.N`: entry N of the array of values at KEY.
+        let Some((array, path)) = parents.split_last() else {
+            return Err(bad("the key is a number: name the array, e.g. sensor.0.position.2=3.0"));
+        };
+        let (cursor, mut canonical) = walk(table, path, &bad)?;
+        if !canonical.is_empty() {
+            canonical.push('.');
+        }
+        canonical.push_str(array);
+        return match cursor.get_mut(*array) {
+            Some(toml::Value::Array(a)) if a.iter().all(|v| !v.is_table()) => {
+                let len = a.len();
+                let Some(element) = a.get_mut(index) else {
+                    return Err(bad(&format!("{canonical} has {len} entries (0 to {})", len.saturating_sub(1))));
+                };
+                *element = value;
+                Ok(format!("{canonical}[{index}]"))
+            }
+            Some(toml::Value::Array(_)) => Err(bad("set a key inside an array's entry, e.g. sensor.0.latency=0.05")),
+            Some(_) => Err(bad(&format!("{canonical} is not an array"))),
+            None => Err(bad(&format!(
+                "{canonical} is not in the scenario: set the whole array, e.g. {canonical}=[1, 2, 3]"
+            ))),
+        };
+    }
+    let (cursor, mut canonical) = walk(table, parents, &bad)?;
+    cursor.insert(last.to_string(), value);
+    if !canonical.is_empty() {
+        canonical.push('.');
+    }
+    canonical.push_str(last);
+    Ok(canonical)
+}
+
+/// The table at `parents` (created where missing; `NAME.i` is entry i of
+/// an array of tables) and its key as the loader names it:
+/// `sensor.0` is `sensor[0]`.
+fn walk<'t>(
+    table: &'t mut toml::Table,
+    parents: &[&str],
+    bad: &dyn Fn(&str) -> ScenarioError,
+) -> Result<(&'t mut toml::Table, String), ScenarioError> {
     let mut canonical = String::new();
     let mut cursor = table;
     let mut i = 0;
@@ -231,12 +273,7 @@ pub(crate) fn apply_override(table: &mut toml::Table, arg: &str) -> Result<Strin
             _ => return Err(bad(&format!("{canonical} is not a table"))),
         };
     }
-    cursor.insert(last.to_string(), value);
-    if !canonical.is_empty() {
-        canonical.push('.');
-    }
-    canonical.push_str(last);
-    Ok(canonical)
+    Ok((cursor, canonical))
 }
 
 /// `KEY.*.REST=VALUE`: `KEY.i.REST=VALUE` for every entry i of the array
@@ -297,6 +334,23 @@ mod tests {
         assert_eq!(t["controller"]["kp"].as_array().map(Vec::len), Some(3));
         assert!(apply_override(&mut t, "sim.dt").is_err());
         assert!(apply_override(&mut t, "sim.dt.x=1").is_err());
+    }
+
+    #[test]
+    fn an_index_sets_one_entry_of_an_array_of_values() {
+        let mut t: toml::Table = toml::from_str("[[sensor]]\nposition = [1.0, 2.0, 3.0]\n").unwrap();
+        assert_eq!(apply_override(&mut t, "sensor.0.position.2=2.5").unwrap(), "sensor[0].position[2]");
+        assert_eq!(t["sensor"][0]["position"].as_array().unwrap()[2].as_float(), Some(2.5));
+        assert_eq!(apply_override(&mut t, "sensor.*.position.0=0.5").unwrap(), "sensor[*].position[0]");
+        assert_eq!(t["sensor"][0]["position"].as_array().unwrap()[0].as_float(), Some(0.5));
+        let err = |t: &mut toml::Table, arg: &str| apply_override(t, arg).unwrap_err().to_string();
+        assert!(err(&mut t, "sensor.0.position.3=1").ends_with("sensor[0].position has 3 entries (0 to 2)"));
+        assert!(
+            err(&mut t, "sensor.0.look_at.0=1")
+                .contains("sensor[0].look_at is not in the scenario: set the whole array")
+        );
+        assert!(err(&mut t, "sensor.0=1").contains("set a key inside an array's entry"));
+        assert!(same_or_inside("sensor[0].position", "sensor.0.position.2"));
     }
 
     #[test]
