@@ -190,6 +190,24 @@ pub fn cmd_check(args: CheckArgs) -> Outcome {
         count(robot.dof() as u64, "joint"),
         robot.link(robot.tip()).name
     );
+    if let Some(p) = model.perception() {
+        for (sensor, schedule) in p.sensors().iter().zip(p.schedules()) {
+            let what = match &sensor.kind {
+                safecell::perception::SensorKind::Depth(d) => {
+                    format!("depth {}x{}", d.intrinsics.width, d.intrinsics.height)
+                }
+                safecell::perception::SensorKind::Skeleton(_) => "skeleton".to_string(),
+            };
+            let mount = match &sensor.mount {
+                safecell::perception::Mount::Fixed(_) => "fixed".to_string(),
+                safecell::perception::Mount::Link { link, .. } => format!("on {}", robot.link(*link).name),
+            };
+            println!(
+                "sensor {}: {what}, {mount}, {} Hz (a capture every {:.1} steps), {} steps late",
+                sensor.name, sensor.rate, schedule.period, schedule.latency
+            );
+        }
+    }
     if let Some(reason) = scenario.render.rate_problem(scenario.dt) {
         println!(
             "note: {}: {reason} (rendering would stop here; headless runs and sweeps are fine)",

@@ -61,3 +61,14 @@ fn a_star_override_needs_an_array_of_entries() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--set sensor.*.latency=0.1: sensor has no entries"), "{err}");
 }
+
+#[test]
+fn check_lists_the_sensors_with_their_schedules() {
+    let o = safecell().args(["check", "scenarios/test3_sensed.toml"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for camera in ["corner_left", "corner_right"] {
+        let line = format!("sensor {camera}: depth 320x240, fixed, 30 Hz (a capture every 33.3 steps), 50 steps late");
+        assert!(out.contains(&line), "{out}");
+    }
+}

@@ -302,3 +302,54 @@ fn without_sensors_the_trace_has_no_perception_columns() {
     let header = text.lines().next().unwrap();
     assert!(!header.contains("d_min_true") && !header.contains("obs_age"), "{header}");
 }
+
+fn tracker(position: &str, look_at: &str) -> String {
+    format!(
+        "[[sensor]]\nkind = \"skeleton\"\nposition = {position}\nlook_at = {look_at}\nrate = 1000\nlatency = 0\n\
+         fov_deg = 100\nvfov_deg = 100\nrange_max = 8\n"
+    )
+}
+
+/// An ideal body tracker (no noise, no dropout, no latency, every step)
+/// reports the parts it sees exactly as they are, so the perceived
+/// distance is never below the true one and equals it whenever the true
+/// closest part is seen; seen from the side, the co-worker's own body hides
+/// the far limb's keypoints.
+#[test]
+fn an_ideal_tracker_reports_the_true_parts_and_the_body_occludes_itself() {
+    let behind = tracker("[5.5, 0.0, 1.4]", "[3.6, 0.0, 1.0]");
+    let mut world = world_of(&test1_with(&behind), &["sim.duration=3"]);
+    let (mut equal, mut parts) = (0, 0);
+    for _ in 0..3000 {
+        world.step();
+        let frame = world.frame();
+        let p = frame.perception.expect("perception");
+        parts += p.coworker.parts.len();
+        for (part, seen) in &p.coworker.parts {
+            let truth = &frame.body.parts[*part as usize];
+            assert_eq!((seen.a, seen.b, seen.radius), (truth.a, truth.b, truth.radius), "{part:?}");
+        }
+        let (perceived, truth) = (frame.proximity.distance, frame.truth.proximity.distance);
+        assert!(perceived >= truth - 1e-9, "t = {}: perceived {perceived} below the true {truth}", frame.time);
+        let closest = frame.truth.proximity.part.expect("the true body has parts");
+        if p.coworker.parts.iter().any(|(part, _)| *part == closest) {
+            assert!((perceived - truth).abs() < 1e-9, "t = {}: {perceived} against {truth}", frame.time);
+            equal += 1;
+        }
+    }
+    assert!(parts / 3000 >= 10, "about {} of 16 parts seen from behind", parts / 3000);
+    assert!(equal > 1500, "the closest part seen in {equal} of 3000 steps");
+
+    let side = tracker("[3.6, -3.0, 1.2]", "[3.6, 0.0, 1.0]");
+    let mut world = world_of(&test1_with(&side), &["sim.duration=0.01"]);
+    world.step();
+    let p = world.frame().perception.expect("perception");
+    let seen = p.coworker.parts.len();
+    let names: Vec<_> = p.coworker.parts.iter().map(|(q, _)| *q).collect();
+    // Keypoints are the parts' axis ends, inside the body: from its left
+    // the right limbs, and those the left arm hangs in front of, are hidden.
+    use safecell::human::BodyPart;
+    assert!(p.seen && (4..16).contains(&seen), "from the side {seen} of 16 parts are seen: {names:?}");
+    assert!(names.contains(&BodyPart::HandLeft) && names.contains(&BodyPart::Head), "{names:?}");
+    assert!(!names.contains(&BodyPart::HandRight) && !names.contains(&BodyPart::FootRight), "{names:?}");
+}
