@@ -73,18 +73,7 @@ impl DistanceQuery {
     /// Scratch space for `geometry` at `level`.
     pub fn new(geometry: &RobotGeometry, level: GeometryLevel) -> Self {
         let n = geometry.elements().len();
-        let mut links: Vec<LinkId> = Vec::new();
-        let slot_of = geometry
-            .elements()
-            .iter()
-            .map(|e| match links.iter().position(|l| *l == e.link) {
-                Some(k) => k,
-                None => {
-                    links.push(e.link);
-                    links.len() - 1
-                }
-            })
-            .collect();
+        let (links, slot_of) = geometry.link_slots();
         Self {
             level,
             world: vec![Capsule::sphere(DVec3::ZERO, 0.0); n],

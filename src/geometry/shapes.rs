@@ -65,6 +65,24 @@ impl RobotGeometry {
     pub fn elements(&self) -> &[Element] {
         &self.elements
     }
+
+    /// The links that hold elements, in the order they first appear, and
+    /// per element the index of its link among them (its per-link slot).
+    pub fn link_slots(&self) -> (Vec<LinkId>, Vec<usize>) {
+        let mut links: Vec<LinkId> = Vec::new();
+        let slot_of = self
+            .elements
+            .iter()
+            .map(|e| match links.iter().position(|l| *l == e.link) {
+                Some(k) => k,
+                None => {
+                    links.push(e.link);
+                    links.len() - 1
+                }
+            })
+            .collect();
+        (links, slot_of)
+    }
 }
 
 fn fit(origin: &DAffine3, geometry: &Geometry) -> Result<(Capsule, DAffine3, SharedShape), String> {

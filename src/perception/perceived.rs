@@ -106,18 +106,7 @@ fn point_proximity(n: &NearestPoint, grown: f64, world: &[Capsule], link: LinkId
 impl PerceivedQuery {
     /// Buffers for `geometry`.
     pub fn new(geometry: &RobotGeometry) -> Self {
-        let mut links: Vec<LinkId> = Vec::new();
-        let slot_of = geometry
-            .elements()
-            .iter()
-            .map(|e| match links.iter().position(|l| *l == e.link) {
-                Some(k) => k,
-                None => {
-                    links.push(e.link);
-                    links.len() - 1
-                }
-            })
-            .collect();
+        let (links, slot_of) = geometry.link_slots();
         Self { world: Vec::new(), links, slot_of, near: NearScratch::default(), best: Vec::new(), result: Vec::new() }
     }
 

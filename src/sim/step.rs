@@ -100,6 +100,17 @@ impl Sensed {
     pub fn new(model: &CellModel) -> Self {
         let robot = model.robot();
         let n = robot.dof();
+        // Nothing measured yet: no co-worker near, S_p 0.
+        let proximity = Proximity {
+            distance: f64::INFINITY,
+            robot_point: DVec3::ZERO,
+            human_point: DVec3::ZERO,
+            direction: DVec3::X,
+            link: robot.base(),
+            part: Some(crate::human::BodyPart::ALL[0]),
+            element: 0,
+        };
+        let ssm = SsmState { s_p: 0.0, margin: f64::INFINITY, robot_speed: 0.0, stop_time: 0.0, scale: 1.0 };
         let mut out = Self {
             step: 0,
             time: 0.0,
@@ -110,28 +121,9 @@ impl Sensed {
             tcp: DVec3::ZERO,
             tool_linear: vec![DVec3::ZERO; n],
             tool_angular: vec![DVec3::ZERO; n],
-            proximity: Proximity {
-                distance: f64::INFINITY,
-                robot_point: DVec3::ZERO,
-                human_point: DVec3::ZERO,
-                direction: DVec3::X,
-                link: robot.base(),
-                part: Some(crate::human::BodyPart::ALL[0]),
-                element: 0,
-            },
-            ssm: SsmState { s_p: 0.0, margin: f64::INFINITY, robot_speed: 0.0, stop_time: 0.0, scale: 1.0 },
-            truth: GroundTruth {
-                proximity: Proximity {
-                    distance: f64::INFINITY,
-                    robot_point: DVec3::ZERO,
-                    human_point: DVec3::ZERO,
-                    direction: DVec3::X,
-                    link: robot.base(),
-                    part: Some(crate::human::BodyPart::ALL[0]),
-                    element: 0,
-                },
-                ssm: SsmState { s_p: 0.0, margin: f64::INFINITY, robot_speed: 0.0, stop_time: 0.0, scale: 1.0 },
-            },
+            proximity,
+            ssm,
+            truth: GroundTruth { proximity, ssm },
         };
         let rest = vec![0.0; n];
         let inputs = SenseInputs {

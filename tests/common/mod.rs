@@ -31,6 +31,23 @@ pub fn scenario_file(text: &str) -> (tempfile::TempDir, PathBuf) {
     (dir, path)
 }
 
+/// The message `text` (a scenario file) is rejected with on load, the
+/// temporary file's path written as `x.toml`.
+pub fn load_err(text: &str) -> String {
+    let (_dir, path) = scenario_file(text);
+    let err = Scenario::load(&path, &[]).expect_err("scenario must be rejected");
+    err.to_string().replace(&path.display().to_string(), "x.toml")
+}
+
+/// The message a valid scenario file `text` is rejected with when its
+/// world is built, its path written as `x.toml`.
+pub fn world_err(text: &str) -> String {
+    let (_dir, path) = scenario_file(text);
+    let scenario = Scenario::load(&path, &[]).expect("scenario file itself is valid");
+    let err = safecell::sim::World::from_scenario(&scenario).expect_err("world must be rejected");
+    err.to_string().replace(&path.display().to_string(), "x.toml")
+}
+
 /// The built-in FANUC.
 pub fn fanuc() -> RobotModel {
     robot::load(&RobotSource { model: "builtin:fanuc_m710ic50".into(), ..Default::default() }, Path::new(""))

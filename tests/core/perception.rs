@@ -4,7 +4,7 @@
 //! determinism with sensors whatever the threads, and the trace columns
 //! that only sensors add.
 
-use crate::common::{root, scenario_file};
+use crate::common::{load_err, root, scenario_file, world_err};
 use safecell::runner::run_to_dir;
 use safecell::scenario::Scenario;
 use safecell::sim::World;
@@ -13,19 +13,6 @@ use safecell::sim::World;
 /// `extra` keys appended.
 fn depth(extra: &str) -> String {
     format!("[[sensor]]\nkind = \"depth\"\nposition = [1.0, 1.5, 2.5]\nlook_at = [2.6, 0.0, 1.0]\n{extra}")
-}
-
-fn load_err(text: &str) -> String {
-    let (_dir, path) = scenario_file(text);
-    let err = Scenario::load(&path, &[]).expect_err("scenario must be rejected");
-    err.to_string().replace(&path.display().to_string(), "x.toml")
-}
-
-fn world_err(text: &str) -> String {
-    let (_dir, path) = scenario_file(text);
-    let scenario = Scenario::load(&path, &[]).expect("scenario file itself is valid");
-    let err = World::from_scenario(&scenario).expect_err("world must be rejected");
-    err.to_string().replace(&path.display().to_string(), "x.toml")
 }
 
 #[test]

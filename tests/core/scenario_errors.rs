@@ -1,22 +1,9 @@
 //! Every bad-input path: the error names the file, the key or element, and
 //! the reason; nothing panics.
 
-use crate::common::{fixture, root, scenario_file};
+use crate::common::{fixture, load_err, root, scenario_file, world_err};
 use safecell::scenario::Scenario;
 use safecell::sim::World;
-
-fn load_err(text: &str) -> String {
-    let (_dir, path) = scenario_file(text);
-    let err = Scenario::load(&path, &[]).expect_err("scenario must be rejected");
-    err.to_string().replace(&path.display().to_string(), "x.toml")
-}
-
-fn world_err(text: &str) -> String {
-    let (_dir, path) = scenario_file(text);
-    let scenario = Scenario::load(&path, &[]).expect("scenario file itself is valid");
-    let err = World::from_scenario(&scenario).expect_err("world must be rejected");
-    err.to_string().replace(&path.display().to_string(), "x.toml")
-}
 
 #[test]
 fn negative_d0_names_file_key_value_reason_and_line() {
