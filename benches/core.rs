@@ -174,6 +174,67 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
+fn falsify(c: &mut Criterion) {
+    // A search's evaluations against a sweep's episodes, side by side on
+    // the crowded cell, 2 threads, 14 episodes each: one CMA-ES generation
+    // of the default 8-waypoint space (λ = 4 + ⌊3 ln 32⌋ = 14) against 14
+    // random co-workers. The search's journal, files and replay are per
+    // search, not per evaluation, and are left out.
+    let mut group = c.benchmark_group("falsify");
+    group.sample_size(10);
+    let scenario = root().join("scenarios/test3_crowded.toml");
+    let sweep = safecell::sweep::SweepPlan::new(safecell::sweep::SweepConfig {
+        scenario: scenario.clone(),
+        overrides: vec![],
+        packages: vec![],
+        runs: 14,
+        seed: 1,
+        vary: vec![],
+        jobs: 2,
+        shard: safecell::sweep::Shard::ALL,
+    })
+    .unwrap();
+    group.bench_function("crowded_sweep_14_episodes_2_threads", |b| {
+        b.iter(|| black_box(sweep.run(&|| {}).unwrap().len()))
+    });
+    use safecell::falsify::{FalsifyConfig, FalsifyPlan, Method, Objective, search};
+    let plan = FalsifyPlan::new(FalsifyConfig {
+        scenario,
+        overrides: vec![],
+        packages: vec![],
+        budget: 14,
+        objective: Objective::SsmMargin,
+        method: Method::Cmaes,
+        seed: 1,
+        jobs: 2,
+        waypoints: 8,
+        bounds: vec![],
+    })
+    .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    group.bench_function("crowded_cmaes_14_evaluations_2_threads", |b| {
+        b.iter(|| {
+            let evaluate = |u: &[f64]| plan.evaluate(u).0.robustness;
+            let mut n = 0;
+            let mut count = |p: &[search::Point]| {
+                n += p.len();
+                Ok(())
+            };
+            search::run(
+                Method::Cmaes,
+                plan.space().dim(),
+                14,
+                1,
+                &pool,
+                search::Hooks { evaluate: &evaluate, generation: &mut count },
+            )
+            .unwrap();
+            black_box(n)
+        })
+    });
+    group.finish();
+}
+
 /// A sweep episode of a URDF arm with mesh files (STL, OBJ, DAE) and a
 /// random co-worker: its setup from the combination's shared cell model
 /// (what a sweep does), its setup with the model rebuilt from the scenario
@@ -214,5 +275,5 @@ fn sweep_episode(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, distance, step, episode, sweep, sweep_episode);
+criterion_group!(benches, distance, step, episode, sweep, falsify, sweep_episode);
 criterion_main!(benches);

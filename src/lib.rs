@@ -65,6 +65,7 @@
 
 pub mod control;
 pub mod error;
+pub mod falsify;
 pub mod geometry;
 pub mod human;
 pub mod math;

@@ -105,6 +105,28 @@ safecell compare scenarios/test3.toml --strategies paper,ssm_scaling --runs 200\
 safecell compare scenarios/test3.toml --set safety.reaction_time=0.2 --out out/slow-stop"
     )]
     Compare(cli::sweep::CompareArgs),
+    /// Search for the co-worker behaviour that is worst for the cell (CMA-ES, CEM or random).
+    #[command(
+        long_about = "Search the co-worker behaviours a scenario allows for the one that is worst for the cell, \
+with an optimiser instead of random sampling. A behaviour is --waypoints K points walked in a loop from \
+human.from for the whole run, each with the cruise speed of its leg and a pause, plus a start delay; the \
+bounds are the scenario's own (human.area, human.speed_range, human.pause_range), narrowed or widened with \
+--bound. The robot, its controller and everything else stay as the scenario (and --set) give them. Each \
+evaluation is a whole headless run; its robustness is the worst value over the run of the --objective, and \
+the search minimises it. The same --seed gives the same search with any --jobs.\n\n\
+Writes DIR/falsify.json (the worst case: its behaviour, figures and parameters; and every evaluation in \
+order), DIR/worst.toml (a self-contained scenario that replays the worst case with `safecell run`; replayed \
+and checked to the bit before falsify ends), DIR/worst/ (that replay's trace, summary and plots: the top \
+view, d_min against S_p) and DIR/convergence.png (best so far against evaluations). With --compare, each \
+method writes into DIR/METHOD and DIR/compare.md holds the table. Parameterisation and equations: \
+scenarios/README.md, `safecell falsify`.",
+        after_help = "Examples:\n  safecell falsify scenarios/test3_crowded.toml --budget 300\n  \
+safecell falsify scenarios/test3_crowded.toml --budget 300 --compare --seed 2\n  \
+safecell falsify scenarios/test3.toml --bound speed=0.2:1.6 --objective d_min\n  \
+safecell falsify scenarios/test3_crowded.toml --set controller.strategy=ssm_scaling --out out/falsify/ssm\n  \
+safecell run out/falsify/test3_crowded/worst.toml --video   # watch the worst case"
+    )]
+    Falsify(cli::falsify::FalsifyArgs),
     /// Redraw the plots of an existing trace (no simulation).
     #[command(
         long_about = "Draw the plots of a trace.csv into DIR (PNG and SVG): TCP and co-worker along X and Y, \
@@ -213,6 +235,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cli::sweep::cmd_sweep(args),
         Command::Merge(args) => cli::sweep::cmd_merge(args),
         Command::Compare(args) => cli::sweep::cmd_compare(args),
+        Command::Falsify(args) => cli::falsify::cmd_falsify(args),
         Command::Serve(args) => cli::serve::cmd_serve(args),
     };
     match result {
@@ -240,6 +263,7 @@ impl Command {
             Command::Sweep(_) => "sweep",
             Command::Merge(_) => "merge",
             Command::Compare(_) => "compare",
+            Command::Falsify(_) => "falsify",
             Command::Plot(_) => "plot",
             Command::RenderFrame(_) => "render-frame",
             Command::Check(_) => "check",

@@ -15,6 +15,7 @@ use safecell::error::{ErrorKind, Kind, Remedy};
 use safecell::robot::PackageMap;
 use safecell::scenario::{BackendSpec, Scenario, ScenarioError, check_override};
 
+pub mod falsify;
 pub mod kin;
 pub mod paper;
 pub mod run;
@@ -99,7 +100,7 @@ pub fn remedy_text(remedy: Remedy, command: &str) -> Option<&'static str> {
         (Remedy::RunWithoutRendering, "run") => {
             Some("`safecell run --no-render` writes the trace, summary and plots without drawing")
         }
-        (Remedy::ResumeSweep, "sweep" | "compare") => Some("add --resume to continue it"),
+        (Remedy::ResumeSweep, "sweep" | "compare" | "falsify") => Some("add --resume to continue it"),
         _ => None,
     }
 }

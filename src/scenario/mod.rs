@@ -10,6 +10,7 @@
 //! reported together.
 
 pub mod render_spec;
+pub mod replay;
 mod schema;
 mod source;
 pub mod spec;
@@ -242,6 +243,14 @@ pub fn check_override(arg: &str) -> Result<(), ScenarioError> {
     source::apply_override(&mut toml::Table::new(), &form).map(|_| ())
 }
 
+/// The file's text as a TOML table, or its syntax error (line and column).
+fn parse_table(text: &str, path: &Path) -> Result<toml::Table, ScenarioError> {
+    toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((1, 1), |s| source::line_col(text, s.start));
+        ScenarioError::Syntax { path: path.into(), line, column, message: e.message().trim().to_string() }
+    })
+}
+
 impl Scenario {
     /// Load and validate a scenario file, applying `overrides` (each
     /// `KEY=VALUE`, VALUE in TOML syntax; bare words are strings).
@@ -253,10 +262,7 @@ impl Scenario {
     /// [`Scenario::load`] from text; `path` names the file in messages and
     /// anchors relative paths.
     pub fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map_or((1, 1), |s| source::line_col(text, s.start));
-            ScenarioError::Syntax { path: path.into(), line, column, message: e.message().trim().to_string() }
-        })?;
+        let mut table = parse_table(text, path)?;
         let mut overridden = Vec::new();
         for arg in overrides {
             overridden.push(source::apply_override(&mut table, arg)?);

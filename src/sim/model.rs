@@ -172,10 +172,25 @@ impl CellModel {
     /// kept as it is.
     pub fn with_walk_seed(&self, seed: u64) -> Self {
         let MotionSpec::Random(walk) = &self.human_spec.motion else { return self.clone() };
+        self.with_motion(MotionSpec::Random(crate::human::RandomWalk { seed, ..*walk }), self.human_spec.gait)
+    }
+
+    /// The same cell with the co-worker walking `motion` under `gait`
+    /// (its size kept): the robot, its geometry and the rest are shared,
+    /// only the motion is compiled, over the run's duration. A scenario
+    /// whose `[human]` says the same gives the same run, bit for bit
+    /// (`safecell falsify` replays its worst case so).
+    pub fn with_motion(&self, motion: MotionSpec, gait: crate::human::Gait) -> Self {
         let mut spec = self.human_spec.clone();
-        spec.motion = MotionSpec::Random(crate::human::RandomWalk { seed, ..*walk });
+        spec.motion = motion;
+        spec.gait = gait;
         let trajectory = Trajectory::compile(&spec.motion, spec.gait, self.horizon);
         Self { human: Human::new(spec.height, trajectory, spec.gait), human_spec: spec, ..self.clone() }
+    }
+
+    /// The co-worker as the scenario gives it: size, gait and motion.
+    pub fn human_spec(&self) -> &HumanSpec {
+        &self.human_spec
     }
 
     /// Whether the co-worker's motion is a seeded random walk.

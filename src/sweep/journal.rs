@@ -38,9 +38,10 @@ pub const META: &str = "sweep.partial.json";
 /// File name of the lock a sweep holds on its folder.
 pub const LOCK: &str = "sweep.lock";
 
-/// An exclusive hold on a sweep's output folder.
+/// An exclusive hold on an output folder (a sweep's, a merge's, a
+/// search's): one writer at a time.
 #[derive(Debug)]
-pub(super) struct FolderLock {
+pub struct FolderLock {
     path: PathBuf,
     _file: File,
 }
@@ -48,7 +49,7 @@ pub(super) struct FolderLock {
 impl FolderLock {
     /// Lock `dir`, or fail with [`SweepError::Busy`] if another process
     /// holds it.
-    pub(super) fn acquire(dir: &Path) -> Result<Self, SweepError> {
+    pub fn acquire(dir: &Path) -> Result<Self, SweepError> {
         let path = dir.join(LOCK);
         let io = |source| SweepError::Output(OutputError::Io { path: path.clone(), source });
         // A holder that finishes removes the file; one that opened it just
@@ -71,7 +72,7 @@ impl FolderLock {
     }
 
     /// Remove the lock file, then let go of the lock.
-    pub(super) fn release(self) -> Result<(), SweepError> {
+    pub fn release(self) -> Result<(), SweepError> {
         std::fs::remove_file(&self.path)
             .map_err(|source| SweepError::Output(OutputError::Io { path: self.path.clone(), source }))
     }

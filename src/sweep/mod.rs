@@ -140,7 +140,7 @@ pub enum SweepError {
     },
     /// Another sweep or merge is writing to the output folder now.
     #[error(
-        "{dir} is in use by another safecell sweep or merge (it holds {dir}/{lock} locked): wait for that \
+        "{dir} is in use by another safecell sweep, merge or falsify (it holds {dir}/{lock} locked): wait for that \
          one to finish, or give this one another output folder",
         dir = dir.display(),
         lock = journal::LOCK

@@ -212,6 +212,28 @@ fn sweep_compare_and_merge() {
 }
 
 #[test]
+fn falsify() {
+    let p = Places::new();
+    let bad = bad_scenario(p.dir.path());
+    let (file, locked) = (p.path("file"), p.path("locked"));
+    let t3 = "scenarios/test3_crowded.toml";
+    let fast = ["--budget", "2", "--set", "sim.duration=0.2", "-q"];
+    let args = |out: &str| -> Vec<String> {
+        ["falsify", t3, "--out", out].iter().chain(fast.iter()).map(|s| s.to_string()).collect()
+    };
+    check(&[
+        case(Kind::Usage, &["falsify", t3, "--budget", "0"], &[], "must be at least 1"),
+        case(Kind::Usage, &["falsify", t3, "--bound", "speed=1.5:1.9"], &[], "excludes the scenario's own values"),
+        case(Kind::Input, &["falsify", &bad], &[], "controller.d0 = -1"),
+        case(Kind::Input, &["falsify", "scenarios/test1.toml"], &[], "has no area, speeds or pauses to search"),
+    ]);
+    check(&[
+        Case { kind: Kind::Environment, args: args(&locked), env: &[], says: "is in use by another" },
+        Case { kind: Kind::Output, args: args(&file), env: &[], says: "is a file, not a folder" },
+    ]);
+}
+
+#[test]
 fn paper_and_view() {
     let p = Places::new();
     let (file, empty) = (p.path("file"), p.path("empty"));

@@ -7,6 +7,7 @@ mod common;
 
 mod cli;
 mod exit_status;
+mod falsify;
 mod paper;
 mod plots;
 mod report;

@@ -249,7 +249,7 @@ fn a_folder_in_use_by_another_sweep_is_refused() {
     assert!(!ok, "a sweep ran into a folder another one holds");
     assert!(
         err.contains(&format!(
-            "{out} is in use by another safecell sweep or merge (it holds {out}/sweep.lock locked): wait for \
+            "{out} is in use by another safecell sweep, merge or falsify (it holds {out}/sweep.lock locked): wait for \
              that one to finish, or give this one another output folder"
         )),
         "{err}"
@@ -264,7 +264,7 @@ fn a_folder_in_use_by_another_sweep_is_refused() {
     let (ok, _, err) = safecell(&one);
     assert!(ok, "{err}");
     let (ok, _, err) = safecell(&["merge", &shard_out, "--out", &out]);
-    assert!(!ok && err.contains("is in use by another safecell sweep or merge"), "{err}");
+    assert!(!ok && err.contains("is in use by another safecell sweep, merge or falsify"), "{err}");
     drop(held);
     let (ok, _, err) = safecell(&args);
     assert!(ok, "{err}");

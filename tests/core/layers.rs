@@ -33,6 +33,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         "sweep",
         &["math", "error", "control", "geometry", "human", "output", "plots", "robot", "runner", "scenario", "sim"],
     ),
+    ("falsify", &["math", "error", "human", "output", "plots", "runner", "scenario", "sim", "sweep"]),
     ("report", &["math", "error", "control", "output", "plots", "recording", "runner", "scenario", "sim"]),
     (
         "viewer",
