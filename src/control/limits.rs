@@ -1,6 +1,9 @@
 //! Joint limits applied to a commanded joint velocity.
 //!
-//! Order: (1) no joint may cross a position limit within the step; (2) the
+//! Order: (1) no joint may cross a position limit within the step, nor move
+//! towards one faster than it can still brake for at its acceleration limit
+//! a (`braking_speed`: |q̇| ≤ a·(√((1.5 dt)² + 2 d/a) − 1.5 dt) with d the
+//! distance left to the limit, the discrete form of |q̇| ≤ √(2 a d)); (2) the
 //! whole vector is scaled by one factor so that every joint respects its
 //! speed limit (the direction of motion is kept); (3) the change from the
 //! previous step's velocity is scaled as a whole so that every joint
@@ -46,9 +49,10 @@ pub fn limit_joint_velocity(limits: &Limits<'_>, q: &[f64], qd: &mut [f64], qd_p
     let Limits { lower, upper, velocity, acceleration } = *limits;
     let clip_to_positions = |qd: &mut [f64]| {
         for i in 0..qd.len() {
-            let hi = (upper[i] - q[i]) / dt;
-            let lo = (lower[i] - q[i]) / dt;
-            qd[i] = qd[i].min(hi.max(0.0)).max(lo.min(0.0));
+            let (up, down) = ((upper[i] - q[i]).max(0.0), (q[i] - lower[i]).max(0.0));
+            let hi = (up / dt).min(braking_speed(up, acceleration[i], dt));
+            let lo = -(down / dt).min(braking_speed(down, acceleration[i], dt));
+            qd[i] = qd[i].min(hi).max(lo);
         }
     };
     clip_to_positions(qd);
@@ -76,6 +80,20 @@ pub fn limit_joint_velocity(limits: &Limits<'_>, q: &[f64], qd: &mut [f64], qd_p
         clip_to_positions(qd);
     }
     scale
+}
+
+/// The fastest speed (≥ 0) at which a joint `d` (≥ 0) from its limit may
+/// move towards it during the next step of `dt` and still stop before the
+/// limit, braking at `accel` in the steps after: v dt + v²/(2a) + v dt/2 ≤ d,
+/// so v = a (√((1.5 dt)² + 2 d / a) − 1.5 dt). Infinite without an
+/// acceleration limit. A joint that respected this bound at the previous
+/// step can respect it at this one within its acceleration limit.
+pub fn braking_speed(d: f64, accel: f64, dt: f64) -> f64 {
+    if !accel.is_finite() {
+        return f64::INFINITY;
+    }
+    let h = 1.5 * dt;
+    accel * ((h * h + 2.0 * d / accel).sqrt() - h)
 }
 
 #[cfg(test)]
@@ -121,6 +139,46 @@ mod tests {
             0.01,
         );
         assert_eq!(qd[0], 0.0);
+    }
+
+    #[test]
+    fn a_joint_driven_into_its_limit_brakes_within_its_acceleration_limit() {
+        // Commanded at full speed towards the upper limit, from rest and from
+        // full speed, at several steps: the joint brakes in time, never
+        // decelerates faster than its limit and never passes the limit.
+        for dt in [0.001, 0.004, 0.01] {
+            for v0 in [0.0, 1.5] {
+                let (a, limit) = (4.0, 0.5);
+                let (mut q, mut prev) = (0.0f64, [v0]);
+                let mut stopped_at = None;
+                for k in 0..20_000 {
+                    let mut qd = [2.0];
+                    limit_joint_velocity(&lim(&[-1.0], &[limit], &[2.0], &[a]), &[q], &mut qd, &prev, dt);
+                    assert!(
+                        (qd[0] - prev[0]).abs() <= a * dt * (1.0 + 1e-9),
+                        "dt {dt} v0 {v0} step {k}: {} -> {}",
+                        prev[0],
+                        qd[0]
+                    );
+                    q += qd[0] * dt;
+                    assert!(q <= limit + 1e-12, "passed the limit: {q}");
+                    prev = qd;
+                    if qd[0] == 0.0 && stopped_at.is_none() {
+                        stopped_at = Some(q);
+                    }
+                }
+                let at = stopped_at.expect("stops");
+                assert!(limit - at < 0.01, "dt {dt} v0 {v0}: stopped {} short of the limit", limit - at);
+            }
+        }
+    }
+
+    #[test]
+    fn braking_speed_is_the_discrete_sqrt_2ad() {
+        assert_eq!(braking_speed(0.0, 4.0, 0.001), 0.0);
+        assert_eq!(braking_speed(1.0, f64::INFINITY, 0.001), f64::INFINITY);
+        let v = braking_speed(0.5, 4.0, 0.001);
+        assert!((v - (2.0f64 * 4.0 * 0.5).sqrt()).abs() < 0.01, "{v}");
     }
 
     #[test]

@@ -174,3 +174,73 @@ fn the_readme_controller_backs_away() {
     }
     assert!(world.frame().proximity.distance > start, "{start} -> {}", world.frame().proximity.distance);
 }
+
+/// A 3-joint arm made to hit its limits: its base joint may turn only
+/// ±0.25 rad, and a co-worker walks around it, so the repulsion drives the
+/// base joint into both limits. The joints brake in time: no step changes a
+/// joint's speed by more than its acceleration limit allows, no joint
+/// leaves its interval, and the joint does come to its limit.
+#[test]
+fn joints_driven_into_their_limits_brake_within_their_acceleration_limits() {
+    let urdf = r#"<robot name="tight">
+  <link name="base"/><link name="l1"><collision><geometry><cylinder radius="0.06" length="0.4"/></geometry></collision></link>
+  <link name="l2"><collision><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.05" length="0.4"/></geometry></collision></link>
+  <link name="l3"><collision><origin xyz="0.15 0 0"/><geometry><cylinder radius="0.04" length="0.3"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.2"/><axis xyz="0 0 1"/>
+    <limit lower="-0.25" upper="0.25" effort="10" velocity="2"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>
+    <limit lower="-0.3" upper="1.2" effort="10" velocity="2"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0 0 0.4"/><axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" effort="10" velocity="2"/></joint>
+</robot>"#;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tight.urdf"), urdf).unwrap();
+    let text = r#"
+[sim]
+dt = 0.001
+duration = 30.0
+[robot]
+model = "tight.urdf"
+max_joint_accel = 5.0
+[controller]
+d0 = 1.0
+k_rep = 3.0
+f_rep_max = 3.0
+[human]
+motion = "oscillate"
+from = [0.9, -1.2]
+to = [0.9, 1.2]
+speed = 0.8
+"#;
+    let path = dir.path().join("x.toml");
+    std::fs::write(&path, text).unwrap();
+    let s = safecell::scenario::Scenario::load(&path, &[]).unwrap();
+    let mut world = World::from_scenario(&s).unwrap();
+    let robot = world.model().robot().clone();
+    let (lower, upper, accel) =
+        (robot.lower_limits().to_vec(), robot.upper_limits().to_vec(), robot.acceleration_limits().to_vec());
+    let dt = world.dt();
+    let mut prev = vec![0.0; 3];
+    let mut nearest = f64::INFINITY;
+    for k in 0..s.steps {
+        world.step();
+        let f = world.frame();
+        for i in 0..3 {
+            assert!(
+                f.q[i] >= lower[i] - 1e-12 && f.q[i] <= upper[i] + 1e-12,
+                "step {k}: q{} = {} outside",
+                i + 1,
+                f.q[i]
+            );
+            let change = (f.qd[i] - prev[i]).abs();
+            assert!(
+                change <= accel[i] * dt * (1.0 + 1e-9) + 1e-12,
+                "step {k}: joint {} changed speed by {change} rad/s",
+                i + 1
+            );
+        }
+        nearest = nearest.min((upper[0] - f.q[0]).min(f.q[0] - lower[0]));
+        prev.copy_from_slice(f.qd);
+    }
+    assert!(nearest < 1e-3, "the base joint never reached a limit (nearest {nearest} rad): the test proves nothing");
+}
