@@ -123,6 +123,9 @@ pub fn run_to_dir(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<RunOutcome, RunError> {
     let mut world = World::from_scenario(scenario)?;
+    for note in world.model().robot().notes() {
+        notes(&format!("note: {note}"));
+    }
     let created = !out_dir.exists();
     crate::output::create_dir(out_dir)?;
     // What an interrupted run into this folder left half-written.

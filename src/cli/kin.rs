@@ -63,6 +63,9 @@ pub fn cmd_kin(args: KinArgs) -> Outcome {
     }
     let source = RobotSource { model: args.robot.clone(), base_link: args.base, tip_link: args.tip, packages };
     let model = robot::load(&source, Path::new(""))?;
+    for note in model.notes() {
+        eprintln!("note: {note}");
+    }
     let units = if args.deg { JointUnits::Degrees } else { JointUnits::Si };
     let report = kinematics_report(&model, &args.q, units, args.link.as_deref(), args.point.unwrap_or(DVec3::ZERO))
         .map_err(|e| {

@@ -180,6 +180,9 @@ pub fn cmd_check(args: CheckArgs) -> Outcome {
         }
     };
     let robot = model.robot();
+    for note in robot.notes() {
+        eprintln!("note: {note}");
+    }
     println!(
         "ok: {} (\"{}\"): {} of {} s; robot {} with {}, tip \"{}\"",
         args.scenario.display(),

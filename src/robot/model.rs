@@ -193,6 +193,9 @@ pub struct RobotModel {
     /// base is the root); joints above the base are not actuated, so it is
     /// constant.
     base_from_root: DAffine3,
+    /// What the loader chose for the user and says so (e.g. a package
+    /// found beside the URDF).
+    pub(crate) notes: Vec<String>,
 }
 
 /// The largest number of actuated joints a chain may have.
@@ -250,7 +253,14 @@ impl RobotModel {
             velocity,
             acceleration,
             base_from_root: root_from_base.inverse(),
+            notes: Vec::new(),
         }
+    }
+
+    /// What the loader chose for the user and says so, one line each
+    /// (e.g. `package://meshes/` found beside the URDF).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// Inverse of the base link's pose in the root frame (identity when the

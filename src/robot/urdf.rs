@@ -116,8 +116,10 @@ pub fn load_str(
 ) -> Result<RobotModel, RobotError> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| RobotError::Malformed { path: path.to_path_buf(), message: e.to_string() })?;
-    let ctx = Ctx { path, base_dir, packages, collision_only: chain.collision_only };
-    ctx.convert(robot, chain)
+    let ctx = Ctx { path, base_dir, packages, collision_only: chain.collision_only, notes: Default::default() };
+    let mut model = ctx.convert(robot, chain)?;
+    model.notes = ctx.notes.into_inner();
+    Ok(model)
 }
 
 struct Ctx<'a> {
@@ -125,6 +127,28 @@ struct Ctx<'a> {
     base_dir: Option<&'a Path>,
     packages: &'a PackageMap,
     collision_only: bool,
+    /// What the loader chose for the user and says so (a package found
+    /// beside the URDF).
+    notes: std::cell::RefCell<Vec<String>>,
+}
+
+/// Where `package://NAME/TAIL` points when no package `NAME` is given, as
+/// urdf-viz and PyBullet read it: the first of the URDF's folder and its
+/// ancestors that holds a folder `NAME` with `TAIL` in it (PyBullet's
+/// `package://meshes/x.stl` beside the URDF), or that is itself named
+/// `NAME` and holds `TAIL` (a ROS package the URDF sits in).
+fn package_near(urdf_dir: &Path, name: &str, tail: &str) -> Option<PathBuf> {
+    let start = std::path::absolute(urdf_dir).unwrap_or_else(|_| urdf_dir.to_path_buf());
+    for dir in start.ancestors() {
+        let inside = dir.join(name);
+        if inside.join(tail).is_file() {
+            return Some(inside);
+        }
+        if dir.file_name().is_some_and(|f| f == name) && dir.join(tail).is_file() {
+            return Some(dir.to_path_buf());
+        }
+    }
+    None
 }
 
 impl Ctx<'_> {
@@ -485,17 +509,29 @@ impl Ctx<'_> {
     fn resolve_uri(&self, element: &str, uri: &str) -> Result<PathBuf, RobotError> {
         if let Some(rest) = uri.strip_prefix("package://") {
             let (package, tail) = rest.split_once('/').unwrap_or((rest, ""));
-            return match self.packages.resolve(package) {
-                Some(dir) => Ok(dir.join(tail)),
-                None => Err(self.invalid(
-                    element,
-                    format!(
-                        "mesh \"{uri}\": package \"{package}\" is unknown: pass --package-path {package}=DIR \
-                         (or set robot.package_paths in the scenario), or add its parent directory to \
-                         ROS_PACKAGE_PATH"
-                    ),
-                )),
-            };
+            if let Some(dir) = self.packages.resolve(package) {
+                return Ok(dir.join(tail));
+            }
+            if let Some(dir) = self.base_dir.and_then(|d| package_near(d, package, tail)) {
+                let mut notes = self.notes.borrow_mut();
+                let note = format!(
+                    "package \"{package}\" is not given: package://{package}/ resolved to {} (found from the \
+                     URDF's folder; pass --package-path {package}=DIR to choose another)",
+                    dir.display()
+                );
+                if !notes.contains(&note) {
+                    notes.push(note);
+                }
+                return Ok(dir.join(tail));
+            }
+            return Err(self.invalid(
+                element,
+                format!(
+                    "mesh \"{uri}\": package \"{package}\" is unknown (nor found in the URDF's folder or above \
+                     it): pass --package-path {package}=DIR (or set robot.package_paths in the scenario), or add \
+                     its parent directory to ROS_PACKAGE_PATH"
+                ),
+            ));
         }
         if let Some(abs) = uri.strip_prefix("file://") {
             return Ok(PathBuf::from(abs));

@@ -228,13 +228,32 @@ fn kin_resolves_packages_from_ros_package_path() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let without = safecell()
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("note:"), "the package was given: no guess to report");
+    // Without it the URDF's own folder, named like the package, is found, and said.
+    let beside = safecell()
         .args(["kin", "--robot", urdf.to_str().unwrap(), "--q", "0,0,0"])
         .env_remove("ROS_PACKAGE_PATH")
         .output()
         .unwrap();
+    assert!(beside.status.success(), "{}", String::from_utf8_lossy(&beside.stderr));
+    assert!(
+        String::from_utf8_lossy(&beside.stderr)
+            .contains("note: package \"mesh_arm\" is not given: package://mesh_arm/ resolved to ")
+    );
+    // A copy of the URDF away from its meshes finds nothing.
+    let dir = tempfile::tempdir().unwrap();
+    let lone = dir.path().join("mesh_arm.urdf");
+    std::fs::copy(&urdf, &lone).unwrap();
+    let without = safecell()
+        .args(["kin", "--robot", lone.to_str().unwrap(), "--q", "0,0,0"])
+        .env_remove("ROS_PACKAGE_PATH")
+        .output()
+        .unwrap();
     assert_eq!(without.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&without.stderr).contains("package \"mesh_arm\" is unknown"));
+    assert!(
+        String::from_utf8_lossy(&without.stderr)
+            .contains("package \"mesh_arm\" is unknown (nor found in the URDF's folder")
+    );
 }
 
 #[test]

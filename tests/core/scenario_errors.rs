@@ -127,8 +127,43 @@ fn missing_mesh_names_the_link_and_where_it_looked() {
 
 #[test]
 fn unknown_package_says_how_to_resolve_it() {
-    let msg = urdf_world_err("urdf/mesh_arm/mesh_arm.urdf", "");
-    assert!(msg.contains("link \"upper\" visual 0: mesh \"package://mesh_arm/meshes/upper.stl\": package \"mesh_arm\" is unknown: pass --package-path mesh_arm=DIR"), "{msg}");
+    // The URDF alone, away from its package: nothing to find.
+    let dir = tempfile::tempdir().unwrap();
+    let lone = dir.path().join("mesh_arm.urdf");
+    std::fs::copy(fixture("urdf/mesh_arm/mesh_arm.urdf"), &lone).unwrap();
+    let (_d, path) = scenario_file(&format!("[robot]\nmodel = \"{}\"\n[task]\nhome_q = [0, 0, 0]\n", lone.display()));
+    let msg = World::from_scenario(&Scenario::load(&path, &[]).unwrap()).unwrap_err().to_string();
+    assert!(msg.contains("link \"upper\" visual 0: mesh \"package://mesh_arm/meshes/upper.stl\": package \"mesh_arm\" is unknown (nor found in the URDF's folder or above it): pass --package-path mesh_arm=DIR"), "{msg}");
+    // In its package folder (named like the package), the URDF finds its
+    // meshes, and says where.
+    let (_d, path) = scenario_file(&format!(
+        "[robot]\nmodel = \"{}\"\n[task]\nhome_q = [0, 0, 0]\n",
+        fixture("urdf/mesh_arm/mesh_arm.urdf").display()
+    ));
+    let w = World::from_scenario(&Scenario::load(&path, &[]).unwrap()).expect("found beside the URDF");
+    let notes = w.model().robot().notes();
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(notes[0].starts_with("package \"mesh_arm\" is not given: package://mesh_arm/ resolved to "), "{notes:?}");
+    assert!(notes[0].contains("fixtures/urdf/mesh_arm (found from the URDF's folder"), "{notes:?}");
+    // PyBullet's style: package://meshes/... means the folder beside the URDF.
+    let pyb = tempfile::tempdir().unwrap();
+    std::fs::create_dir(pyb.path().join("meshes")).unwrap();
+    for f in std::fs::read_dir(fixture("urdf/mesh_arm/meshes")).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, pyb.path().join("meshes").join(f.file_name().unwrap())).unwrap();
+    }
+    let text = std::fs::read_to_string(fixture("urdf/mesh_arm/mesh_arm.urdf"))
+        .unwrap()
+        .replace("package://mesh_arm/", "package://");
+    std::fs::write(pyb.path().join("arm.urdf"), text).unwrap();
+    let (_d, path) = scenario_file(&format!(
+        "[robot]\nmodel = \"{}\"\n[task]\nhome_q = [0, 0, 0]\n",
+        pyb.path().join("arm.urdf").display()
+    ));
+    let w = World::from_scenario(&Scenario::load(&path, &[]).unwrap()).expect("PyBullet-style URDF");
+    assert!(
+        w.model().robot().notes()[0].starts_with("package \"meshes\" is not given: package://meshes/ resolved to ")
+    );
     // With the package mapped in the scenario, it loads.
     let (_d, path) = scenario_file(&format!(
         "[robot]\nmodel = \"{}\"\npackage_paths = {{ mesh_arm = \"{}\" }}\n[task]\nhome_q = [0, 0, 0]\n",
