@@ -220,7 +220,7 @@ speed = 0.8
     let (lower, upper, accel) =
         (robot.lower_limits().to_vec(), robot.upper_limits().to_vec(), robot.acceleration_limits().to_vec());
     let dt = world.dt();
-    let mut prev = vec![0.0; 3];
+    let mut prev = [0.0; 3];
     let mut nearest = f64::INFINITY;
     for k in 0..s.steps {
         world.step();
