@@ -193,6 +193,10 @@ pub fn cmd_check(args: CheckArgs) -> Outcome {
         count(robot.dof() as u64, "joint"),
         robot.link(robot.tip()).name
     );
+    if matches!(scenario.task.home(), safecell::scenario::HomePose::Tcp { .. }) {
+        let deg: Vec<String> = model.home_q().iter().map(|q| format!("{:.2}", q.to_degrees())).collect();
+        println!("home posture solved from task.home_tcp: home_q_deg = [{}]", deg.join(", "));
+    }
     if let Some(p) = model.perception() {
         for (sensor, schedule) in p.sensors().iter().zip(p.schedules()) {
             let what = match &sensor.kind {

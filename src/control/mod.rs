@@ -13,6 +13,7 @@
 
 pub mod controller;
 pub mod dls;
+pub mod ik;
 pub mod layout;
 pub mod limits;
 mod path;

@@ -85,6 +85,14 @@ pub enum HomePose {
     Si(Vec<f64>),
     /// `home_q_deg` (deg).
     Degrees(Vec<f64>),
+    /// `home_tcp`: a TCP pose, solved by inverse kinematics when the robot
+    /// is loaded.
+    Tcp {
+        /// TCP position (m, base frame).
+        position: crate::math::DVec3,
+        /// The tip link's orientation (base frame), or free.
+        orientation: Option<crate::math::DQuat>,
+    },
 }
 
 /// The task part of a scenario.

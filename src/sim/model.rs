@@ -279,6 +279,30 @@ impl CellModel {
 fn home_pose(scenario: &Scenario, model: &RobotModel) -> Result<Vec<f64>, SimError> {
     let n = model.dof();
     let (key, q) = match scenario.task.home() {
+        HomePose::Tcp { position, orientation } => {
+            let q = crate::control::ik::solve(
+                model,
+                model.tip(),
+                scenario.robot.tcp_offset,
+                *position,
+                *orientation,
+                &vec![0.0; n],
+            )
+            .map_err(|e| {
+                invalid(
+                    scenario,
+                    "task.home_tcp",
+                    None,
+                    format!(
+                        "is out of reach: the closest posture within the joint limits is {:.3} m and {:.1} deg \
+                         away (damped least squares from the zero posture); move the target or give task.home_q",
+                        e.position_m,
+                        e.rotation_rad.to_degrees()
+                    ),
+                )
+            })?;
+            return Ok(q);
+        }
         HomePose::Zero => ("task.home_q", vec![0.0; n]),
         HomePose::Si(v) => ("task.home_q", v.clone()),
         HomePose::Degrees(v) => ("task.home_q_deg", v.iter().map(|d| d.to_radians()).collect()),

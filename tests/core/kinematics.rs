@@ -162,3 +162,44 @@ fn continuous_joint_is_unlimited_and_prismatic_moves_along_its_axis() {
         "mast travel",
     );
 }
+
+/// `task.home_tcp`: the home posture is solved from a TCP pose, and an
+/// unreachable one is refused with how close the solver came.
+#[test]
+fn the_home_posture_is_solved_from_a_tcp_pose() {
+    use safecell::math::{DQuat, DVec3, quat_of, rotation_error, rotation_from_rpy};
+    use safecell::robot::{KinematicState, forward_kinematics};
+    let cases: [(&str, DVec3, Option<[f64; 3]>); 3] = [
+        ("position = [1.2, 0.3, 1.0], rpy_deg = [180, 0, 0]", DVec3::new(1.2, 0.3, 1.0), Some([180.0, 0.0, 0.0])),
+        ("position = [1.0, -0.5, 0.6], rpy_deg = [180, 30, 10]", DVec3::new(1.0, -0.5, 0.6), Some([180.0, 30.0, 10.0])),
+        ("position = [0.9, 0.9, 1.4]", DVec3::new(0.9, 0.9, 1.4), None),
+    ];
+    for (home, position, rpy) in cases {
+        let (_d, path) = crate::common::scenario_file(&format!(
+            "[robot]\ntcp_offset = [0, 0, 0.2]\n[task]\nhome_tcp = {{ {home} }}\n"
+        ));
+        let s = safecell::scenario::Scenario::load(&path, &[]).unwrap();
+        let w = safecell::sim::World::from_scenario(&s).unwrap_or_else(|e| panic!("{home}: {e}"));
+        let robot = w.model().robot();
+        let q = w.model().home_q();
+        let mut kin = KinematicState::new(robot);
+        forward_kinematics(robot, q, &mut kin);
+        let pose = *kin.link_pose(robot.tip());
+        let tcp = pose.transform_point3(DVec3::new(0.0, 0.0, 0.2));
+        assert!((tcp - position).length() < 1e-5, "{home}: TCP at {tcp}");
+        if let Some(rpy) = rpy {
+            let want = DQuat::from_mat3(&rotation_from_rpy(rpy.map(f64::to_radians)));
+            assert!(rotation_error(want, quat_of(&pose)).length() < 1e-4, "{home}");
+        }
+        for (i, v) in q.iter().enumerate() {
+            assert!(*v >= robot.lower_limits()[i] && *v <= robot.upper_limits()[i], "{home}: q{i} = {v}");
+        }
+    }
+    let err = crate::common::world_err("[task]\nhome_tcp = { position = [4.0, 0.0, 1.0] }\n");
+    assert!(err.contains("task.home_tcp: is out of reach: the closest posture within the joint limits is "), "{err}");
+    assert!(err.contains("move the target or give task.home_q"), "{err}");
+    let err = crate::common::load_err("[task]\nhome_q = [0, 0, 0, 0, 0, 0]\nhome_tcp = { position = [1, 0, 1] }\n");
+    assert!(err.contains("task.home_tcp: give one of task.home_q, task.home_q_deg and task.home_tcp"), "{err}");
+    let err = crate::common::load_err("[task]\nhome_tcp = { position = [1, 0, 1], rpy = [0, 0, 0] }\n");
+    assert!(err.contains("rpy"), "{err}");
+}

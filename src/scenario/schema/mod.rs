@@ -409,6 +409,17 @@ fn default_belt_speed() -> f64 {
     0.25
 }
 
+/// `task.home_tcp`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HomeTcp {
+    /// TCP position (m, base frame).
+    pub position: [f64; 3],
+    /// Tip-link orientation as roll, pitch, yaw (deg, URDF convention); free
+    /// when absent.
+    pub rpy_deg: Option<[f64; 3]>,
+}
+
 /// `[task]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -419,6 +430,8 @@ pub struct TaskSection {
     pub home_q: Option<Vec<f64>>,
     /// The same in degrees (revolute joints only).
     pub home_q_deg: Option<Vec<f64>>,
+    /// The home pose as a TCP pose, solved by inverse kinematics.
+    pub home_tcp: Option<HomeTcp>,
     /// Enter Avoid below this distance (m). Default: `controller.d0`.
     pub safety_distance: Option<f64>,
     /// Leave Avoid above safety_distance + this (m). Default 0.1.
@@ -457,6 +470,7 @@ impl Default for TaskSection {
             mode: TaskMode::Hold,
             home_q: None,
             home_q_deg: None,
+            home_tcp: None,
             safety_distance: None,
             hysteresis: 0.1,
             clear_time: 0.5,

@@ -34,6 +34,18 @@ pub(super) fn task(c: &mut Checker, t: &TaskSection, d0: f64) -> TaskSpec {
 }
 
 fn home(c: &mut Checker, t: &TaskSection) -> HomePose {
+    if let Some(h) = &t.home_tcp {
+        if t.home_q.is_some() || t.home_q_deg.is_some() {
+            c.issue("task.home_tcp", None, "give one of task.home_q, task.home_q_deg and task.home_tcp");
+            return HomePose::Zero;
+        }
+        let [x, y, z] = h.position.map(|v| c.finite("task.home_tcp.position", v));
+        let orientation = h.rpy_deg.map(|rpy| {
+            let rpy = rpy.map(|v| c.finite("task.home_tcp.rpy_deg", v).to_radians());
+            crate::math::DQuat::from_mat3(&crate::math::rotation_from_rpy(rpy))
+        });
+        return HomePose::Tcp { position: crate::math::DVec3::new(x, y, z), orientation };
+    }
     match (&t.home_q, &t.home_q_deg) {
         (Some(_), Some(_)) => {
             c.issue("task.home_q_deg", None, "give either task.home_q (rad) or task.home_q_deg, not both");
