@@ -109,6 +109,7 @@ impl Controller for FieldController<'_> {
         }
         let input = FieldInput {
             model: inputs.robot,
+            q: inputs.q,
             kinematics: inputs.kinematics,
             tool: inputs.tool,
             tool_linear: inputs.tool_linear,

@@ -52,6 +52,11 @@ pub struct FieldParams {
     pub integral_limit: f64,
     /// Largest attraction speed |v_att| (m/s).
     pub max_tcp_speed: f64,
+    /// k_n: gain of the null-space term that keeps a redundant arm's
+    /// joints away from their limits (1/s; 0 = off). Acts only when the arm
+    /// has more joints than the attraction has rows (3, or 6 with
+    /// `kp_rot` > 0).
+    pub null_space_gain: f64,
 }
 
 impl FieldParams {
@@ -96,6 +101,8 @@ pub struct Tool {
 pub struct FieldInput<'a> {
     /// Robot model.
     pub model: &'a RobotModel,
+    /// Joint positions q_k (rad or m), in `q1..qn` order.
+    pub q: &'a [f64],
     /// Kinematics at the current joint positions.
     pub kinematics: &'a KinematicState,
     /// The tool.
@@ -140,12 +147,13 @@ pub struct FieldTerms {
 pub struct PotentialField {
     point_linear: Vec<DVec3>,
     qd_rep: Vec<f64>,
+    null: Vec<f64>,
 }
 
 impl PotentialField {
     /// Scratch for a robot with `dof` actuated joints.
     pub fn new(dof: usize) -> Self {
-        Self { point_linear: vec![DVec3::ZERO; dof], qd_rep: vec![0.0; dof] }
+        Self { point_linear: vec![DVec3::ZERO; dof], qd_rep: vec![0.0; dof], null: vec![0.0; dof] }
     }
 
     /// Evaluate eq. 1–8 and write q̇ = q̇_att + q̇_rep into `qd`; `integral`
@@ -157,7 +165,7 @@ impl PotentialField {
         input: &FieldInput<'_>,
         qd: &mut [f64],
     ) -> FieldTerms {
-        let FieldInput { model, kinematics, tool, tool_linear, tool_angular, goal, repulsors, attraction_scale, dt } =
+        let FieldInput { model, q, kinematics, tool, tool_linear, tool_angular, goal, repulsors, attraction_scale, dt } =
             *input;
         // Attraction (eq. 1–3).
         let error = tool.position - goal.position;
@@ -175,6 +183,10 @@ impl PotentialField {
             dls::solve3(tool_linear, params.lambda, v_att, qd);
             DVec3::ZERO
         };
+        let rows = if params.kp_rot > 0.0 { 6 } else { 3 };
+        if params.null_space_gain > 0.0 && qd.len() > rows {
+            self.null_space(params, model, q, tool_linear, tool_angular, rows, qd);
+        }
         let scaled = attraction_scale < 1.0;
         if scaled {
             let s = attraction_scale.max(0.0);
@@ -205,6 +217,51 @@ impl PotentialField {
     }
 }
 
+impl PotentialField {
+    /// Add the null-space term (I − J⁺J) z to `qd`, z_i = −k_n (q_i − m_i)
+    /// / h_i with m_i the middle of joint i's interval and h_i its half
+    /// width (0 for a joint without limits): the gradient of the cost
+    /// Σ ((q_i − m_i)/h_i)² / 2, scaled by h_i², so every joint moves
+    /// towards its middle at k_n times its normalised offset (rad/s or
+    /// m/s). J is the attraction's (3×n or 6×n); J⁺ = Jᵀ(J Jᵀ + μ² I)⁻¹ with
+    /// μ = 10⁻³, so that (I − J⁺J) projects onto the null space (its
+    /// eigenvalues μ²/(σ² + μ²) stay in (0, 1] near singularities).
+    #[allow(clippy::too_many_arguments)]
+    fn null_space(
+        &mut self,
+        params: &FieldParams,
+        model: &crate::robot::RobotModel,
+        q: &[f64],
+        linear: &[DVec3],
+        angular: &[DVec3],
+        rows: usize,
+        qd: &mut [f64],
+    ) {
+        const MU: f64 = 1e-3;
+        let (lower, upper) = (model.lower_limits(), model.upper_limits());
+        let (mut jz_lin, mut jz_ang) = (DVec3::ZERO, DVec3::ZERO);
+        for i in 0..qd.len() {
+            let half = 0.5 * (upper[i] - lower[i]);
+            let z = if half.is_finite() && half > 0.0 {
+                -params.null_space_gain * (q[i] - 0.5 * (upper[i] + lower[i])) / half
+            } else {
+                0.0
+            };
+            self.null[i] = z;
+            jz_lin += linear[i] * z;
+            jz_ang += angular[i] * z;
+        }
+        if rows == 6 {
+            dls::solve6(linear, angular, MU, jz_lin, jz_ang, &mut self.qd_rep);
+        } else {
+            dls::solve3(linear, MU, jz_lin, &mut self.qd_rep);
+        }
+        for ((v, z), r) in qd.iter_mut().zip(&self.null).zip(&self.qd_rep) {
+            *v += z - r;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -220,6 +277,7 @@ mod tests {
             f_rep_max: 2.0,
             integral_limit: 1.0,
             max_tcp_speed: 1.0,
+            null_space_gain: 0.0,
         }
     }
 
@@ -275,6 +333,7 @@ mod tests {
         let command = |repulsors: &[Proximity], scale: f64| {
             let input = FieldInput {
                 model: &model,
+                q: &q,
                 kinematics: &kin,
                 tool,
                 tool_linear: &lin,

@@ -44,8 +44,13 @@ pub struct Scenario {
     pub steps: u64,
     /// Robot.
     pub robot: RobotSpec,
-    /// Potential-field gains.
+    /// Potential-field gains (`controller.null_space_gain` 0 when the file
+    /// leaves it to the robot: see [`Scenario::null_space_gain`]).
     pub controller: FieldParams,
+    /// `controller.null_space_gain` as the file gives it; `None`: 1 for arms
+    /// with more than 6 actuated joints, 0 otherwise (decided when the
+    /// robot is loaded).
+    pub null_space_gain: Option<f64>,
     /// Distance geometry level.
     pub geometry: GeometryLevel,
     /// Avoidance strategy.

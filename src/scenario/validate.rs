@@ -153,6 +153,7 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         steps,
         robot,
         controller,
+        null_space_gain: file.controller.null_space_gain,
         geometry,
         strategy,
         strategies,
@@ -253,6 +254,9 @@ fn controller(c: &mut Checker, k: &ControllerSection) -> Controller {
         f_rep_max: c.positive("controller.f_rep_max", k.f_rep_max),
         integral_limit: c.nonneg("controller.integral_limit", k.integral_limit),
         max_tcp_speed: c.positive("controller.max_tcp_speed", k.max_tcp_speed),
+        // Resolved against the robot's joint count when the cell is built
+        // (`Scenario::null_space_gain` keeps what the file says).
+        null_space_gain: k.null_space_gain.map_or(0.0, |g| c.nonneg("controller.null_space_gain", g)),
     };
     // Every strategy's keys are checked, whichever is chosen: a wrong value
     // should not wait for the strategy to change.

@@ -158,7 +158,10 @@ impl CellModel {
             task,
             strategies: scenario.strategies,
             initial: Settings {
-                gains: scenario.controller,
+                gains: FieldParams {
+                    null_space_gain: scenario.null_space_gain.unwrap_or(if n > 6 { 1.0 } else { 0.0 }),
+                    ..scenario.controller
+                },
                 strategy: scenario.strategy(),
                 geometry: scenario.geometry,
             },

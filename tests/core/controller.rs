@@ -244,3 +244,66 @@ speed = 0.8
     }
     assert!(nearest < 1e-3, "the base joint never reached a limit (nearest {nearest} rad): the test proves nothing");
 }
+
+/// A 7-joint arm holding its tool: the null-space term brings a joint
+/// that starts near its limit back towards the middle of its interval
+/// while the tool stays where it is; with `controller.null_space_gain = 0`
+/// the joint stays put. On by default for more than 6 joints.
+#[test]
+fn a_redundant_arm_moves_its_joints_away_from_their_limits_in_the_null_space() {
+    let mut joints = String::new();
+    let mut links = String::from(r#"<link name="l0"/>"#);
+    for i in 1..=7 {
+        let axis = if i % 2 == 1 { "0 0 1" } else { "0 1 0" };
+        let z = if i == 1 { 0.3 } else { 0.25 };
+        links.push_str(&format!(
+            r#"<link name="l{i}"><collision><origin xyz="0 0 0.12"/><geometry><cylinder radius="0.04" length="0.2"/></geometry></collision></link>"#
+        ));
+        joints.push_str(&format!(
+            r#"<joint name="j{i}" type="revolute"><parent link="l{}"/><child link="l{i}"/><origin xyz="0 0 {z}"/><axis xyz="{axis}"/><limit lower="-2" upper="2" effort="10" velocity="2"/></joint>"#,
+            i - 1
+        ));
+    }
+    let urdf = format!(r#"<robot name="seven">{links}{joints}</robot>"#);
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("seven.urdf"), urdf).unwrap();
+    for kp_rot in [0.0, 1.5] {
+        let text = format!(
+            "[sim]\ndt = 0.001\nduration = 10.0\n[robot]\nmodel = \"seven.urdf\"\n[controller]\nkp_rot = {kp_rot}\n\
+             [human]\nfrom = [6, 0]\n[task]\nhome_q = [0.3, 0.6, 1.8, -1.0, 0.4, 0.5, 0.2]\n"
+        );
+        let path = dir.path().join("x.toml");
+        std::fs::write(&path, &text).unwrap();
+        let run = |gain: Option<&str>| {
+            let set: Vec<String> = gain.map(|g| format!("controller.null_space_gain={g}")).into_iter().collect();
+            let s = safecell::scenario::Scenario::load(&path, &set).unwrap();
+            let mut world = World::from_scenario(&s).unwrap();
+            assert_eq!(
+                world.params().null_space_gain,
+                gain.map_or(1.0, |g| g.parse().unwrap()),
+                "the default for 7 joints"
+            );
+            let start = world.frame().tcp;
+            for _ in 0..s.steps {
+                world.step();
+            }
+            let f = world.frame();
+            // The joint-limit cost Σ (q_i / 2)² (every interval is [-2, 2]).
+            let cost: f64 = f.q.iter().map(|q| (q / 2.0).powi(2)).sum();
+            ((f.tcp - start).length(), f.q[2], cost)
+        };
+        let before: f64 = [0.3f64, 0.6, 1.8, -1.0, 0.4, 0.5, 0.2].iter().map(|q| (q / 2.0).powi(2)).sum();
+        let (drift, q3, cost) = run(None);
+        // A 3-row task leaves a 4-D null space, a 6-row one a single
+        // self-motion, along which the cost falls less.
+        let (q3_max, share) = if kp_rot > 0.0 { (1.5, 0.9) } else { (1.4, 0.7) };
+        assert!(q3 < q3_max, "kp_rot {kp_rot}: joint 3 went from 1.8 only to {q3}");
+        assert!(cost < share * before, "kp_rot {kp_rot}: the joint-limit cost went from {before} only to {cost}");
+        assert!(drift < 2e-3, "kp_rot {kp_rot}: the tool moved {drift} m");
+        let (drift, q3, _) = run(Some("0"));
+        assert!(
+            (q3 - 1.8).abs() < 1e-6 && drift < 1e-6,
+            "kp_rot {kp_rot}: without the term nothing moves ({q3}, {drift})"
+        );
+    }
+}

@@ -148,6 +148,9 @@ pub struct ControllerSection {
     /// Orientation hold gain (1/s); 0 = position-only as in the paper.
     /// Default 0.
     pub kp_rot: f64,
+    /// Gain of the null-space joint-limit term (1/s); default 1 for arms
+    /// with more than 6 actuated joints, 0 (off) otherwise.
+    pub null_space_gain: Option<f64>,
     /// DLS damping λ (m). Default 0.1.
     pub lambda: f64,
     /// Repulsion gain k_rep (m/s). Default 0.5.
@@ -183,6 +186,7 @@ impl Default for ControllerSection {
             kp: Gain3::One(1.5),
             ki: Gain3::One(0.3),
             kp_rot: 0.0,
+            null_space_gain: None,
             lambda: 0.1,
             k_rep: 0.5,
             d0: 1.0,
