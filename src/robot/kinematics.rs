@@ -59,7 +59,7 @@ impl KinematicState {
 /// When `q.len()` differs from `model.dof()`.
 pub fn forward_kinematics(model: &RobotModel, q: &[f64], state: &mut KinematicState) {
     assert_eq!(q.len(), model.dof(), "joint vector length");
-    state.link_poses[0] = *model.base_from_root();
+    state.link_poses[0] = model.root_pose();
     for (i, link) in model.links().iter().enumerate().skip(1) {
         let Some(jid) = link.parent_joint else { continue };
         let joint = model.joint(jid);

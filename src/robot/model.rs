@@ -196,6 +196,8 @@ pub struct RobotModel {
     /// What the loader chose for the user and says so (e.g. a package
     /// found beside the URDF).
     pub(crate) notes: Vec<String>,
+    /// The base frame's pose in the world frame.
+    world_from_base: DAffine3,
 }
 
 /// The largest number of actuated joints a chain may have.
@@ -254,6 +256,7 @@ impl RobotModel {
             acceleration,
             base_from_root: root_from_base.inverse(),
             notes: Vec::new(),
+            world_from_base: DAffine3::IDENTITY,
         }
     }
 
@@ -267,6 +270,26 @@ impl RobotModel {
     /// base is the root).
     pub fn base_from_root(&self) -> &DAffine3 {
         &self.base_from_root
+    }
+
+    /// The root link's pose in the world frame, where forward kinematics
+    /// puts every link: the placement of the base frame in the world
+    /// ([`RobotModel::set_placement`]) times [`RobotModel::base_from_root`].
+    pub fn root_pose(&self) -> DAffine3 {
+        self.world_from_base * self.base_from_root
+    }
+
+    /// The base frame's pose in the world frame (identity: the robot at the
+    /// world's origin).
+    pub fn placement(&self) -> &DAffine3 {
+        &self.world_from_base
+    }
+
+    /// Stand the robot's base frame at `world_from_base` in the world
+    /// frame: link poses, joint axes and Jacobians are then in world
+    /// coordinates.
+    pub fn set_placement(&mut self, world_from_base: DAffine3) {
+        self.world_from_base = world_from_base;
     }
 
     /// All links, root first.

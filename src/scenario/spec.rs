@@ -41,6 +41,9 @@ pub struct RobotSpec {
     pub max_joint_accel: PerJoint,
     /// First-order lag of the joint drives (s; 0 = ideal).
     pub drive_time_constant: f64,
+    /// The robot's base frame in the world frame (`robot.base`; identity
+    /// by default: the robot at the world's origin).
+    pub base: crate::math::DAffine3,
 }
 
 /// The co-worker part of a scenario.

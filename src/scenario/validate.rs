@@ -220,6 +220,11 @@ fn robot(c: &mut Checker, r: &RobotSection, base_dir: &Path) -> RobotSpec {
         tcp_offset,
         max_joint_accel: per_joint_positive(c, "robot.max_joint_accel", &r.max_joint_accel),
         drive_time_constant: c.nonneg("robot.drive_time_constant", r.drive_time_constant),
+        base: r.base.as_ref().map_or(crate::math::DAffine3::IDENTITY, |b| {
+            let p = c.point3("robot.base.position", b.position);
+            let yaw = c.finite("robot.base.yaw_deg", b.yaw_deg).to_radians();
+            crate::math::DAffine3::from_translation(p) * crate::math::DAffine3::from_rotation_z(yaw)
+        }),
     }
 }
 

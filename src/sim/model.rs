@@ -81,6 +81,7 @@ impl CellModel {
     fn build(scenario: &Scenario, collision_only: bool) -> Result<Self, SimError> {
         let mut robot = crate::robot::load_as(&scenario.robot.source, &scenario.base_dir, collision_only)
             .map_err(|source| SimError::Robot { scenario: scenario.path.clone(), source: Box::new(source) })?;
+        robot.set_placement(scenario.robot.base);
         let n = robot.dof();
         if n == 0 {
             return Err(invalid(

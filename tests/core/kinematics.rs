@@ -203,3 +203,48 @@ fn the_home_posture_is_solved_from_a_tcp_pose() {
     let err = crate::common::load_err("[task]\nhome_tcp = { position = [1, 0, 1], rpy = [0, 0, 0] }\n");
     assert!(err.contains("rpy"), "{err}");
 }
+
+/// `robot.base`: the robot stands where the cell puts it. Every link pose
+/// is the placement times the pose at the origin, and the tool Jacobian in
+/// world coordinates still matches finite differences.
+#[test]
+fn a_placed_robot_is_the_same_robot_moved_and_its_jacobian_holds() {
+    use safecell::math::{DAffine3, DVec3};
+    use safecell::robot::{KinematicState, forward_kinematics, frame_jacobian};
+    let placement =
+        DAffine3::from_translation(DVec3::new(1.0, 2.0, 0.5)) * DAffine3::from_rotation_z(90f64.to_radians());
+    let at_origin = crate::common::fanuc();
+    let mut placed = at_origin.clone();
+    placed.set_placement(placement);
+    let q = [0.3, -0.4, 0.2, 0.5, -1.1, 0.7];
+    let (mut a, mut b) = (KinematicState::new(&at_origin), KinematicState::new(&placed));
+    forward_kinematics(&at_origin, &q, &mut a);
+    forward_kinematics(&placed, &q, &mut b);
+    for (pa, pb) in a.link_poses().iter().zip(b.link_poses()) {
+        crate::common::assert_pose_close(pb, &(placement * *pa), 1e-12, "placed link");
+    }
+    let tip = placed.tip();
+    let point = b.link_pose(tip).transform_point3(DVec3::new(0.0, 0.0, 0.1));
+    let (mut lin, mut ang) = (vec![DVec3::ZERO; 6], vec![DVec3::ZERO; 6]);
+    frame_jacobian(&placed, &b, tip, point, &mut lin, &mut ang);
+    let h = 1e-6;
+    for i in 0..6 {
+        let mut qh = q;
+        qh[i] += h;
+        let mut s = KinematicState::new(&placed);
+        forward_kinematics(&placed, &qh, &mut s);
+        let moved = s.link_pose(tip).transform_point3(DVec3::new(0.0, 0.0, 0.1));
+        crate::common::assert_vec_close((moved - point) / h, lin[i], 1e-5, "placed Jacobian column");
+    }
+    // In a scenario: the home TCP moves with the base.
+    let tcp = |base: &str| {
+        let (_d, path) =
+            crate::common::scenario_file(&format!("[robot]\n{base}\n[task]\nhome_q_deg = [0, 0, 0, 0, -90, 0]\n"));
+        let s = safecell::scenario::Scenario::load(&path, &[]).unwrap();
+        safecell::sim::World::from_scenario(&s).unwrap().frame().tcp
+    };
+    let moved = tcp("base = { position = [1.0, 2.0, 0.5], yaw_deg = 90 }");
+    crate::common::assert_vec_close(moved, placement.transform_point3(tcp("")), 1e-12, "home TCP");
+    let err = crate::common::load_err("[robot]\nbase = { position = [1, 2], yaw_deg = 0 }\n");
+    assert!(err.contains("robot.base.position"), "{err}");
+}

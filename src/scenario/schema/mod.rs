@@ -111,6 +111,8 @@ pub struct RobotSection {
     /// commanded velocity through a first-order lag. 0 = ideal drives.
     /// Default 0.
     pub drive_time_constant: f64,
+    /// Where the robot's base stands in the cell (world frame).
+    pub base: Option<BasePlacement>,
 }
 
 impl Default for RobotSection {
@@ -123,6 +125,7 @@ impl Default for RobotSection {
             tcp_offset: [0.0; 3],
             max_joint_accel: OneOrMany::One(10.0),
             drive_time_constant: 0.0,
+            base: None,
         }
     }
 }
@@ -411,6 +414,18 @@ fn default_belt_width() -> f64 {
 }
 fn default_belt_speed() -> f64 {
     0.25
+}
+
+/// `robot.base`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasePlacement {
+    /// The base frame's origin in the world (m). Default [0, 0, 0].
+    #[serde(default)]
+    pub position: [f64; 3],
+    /// Its rotation about the world's Z (deg). Default 0.
+    #[serde(default)]
+    pub yaw_deg: f64,
 }
 
 /// `task.home_tcp`.
