@@ -109,6 +109,11 @@ pub fn cmd_falsify(args: FalsifyArgs) -> Outcome {
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
+    if let Some(plan) = plans.first() {
+        for note in plan.model().robot().notes() {
+            eprintln!("note: {note}");
+        }
+    }
     let mut done: Vec<Falsified> = Vec::new();
     for plan in &plans {
         let dir = if args.compare { out.join(plan.meta().method.name()) } else { out.clone() };

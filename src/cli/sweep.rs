@@ -128,6 +128,9 @@ fn config(scenario: PathBuf, vary: Vec<Vary>, a: &RunsArgs) -> SweepConfig {
 /// files went.
 fn execute(plan: &SweepPlan, out: &std::path::Path, args: &RunsArgs, comparison: bool) -> Result<Written, Failure> {
     let quiet = args.quiet;
+    for note in plan.robot_notes() {
+        eprintln!("note: {note}");
+    }
     let meta = plan.meta();
     let episodes = meta.episodes;
     if !quiet {

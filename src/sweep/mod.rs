@@ -281,6 +281,12 @@ impl SweepPlan {
         Ok(Self { config, combos, models, meta })
     }
 
+    /// What loading the robot chose for the user and says so (e.g. a
+    /// package found beside the URDF), one line each.
+    pub fn robot_notes(&self) -> &[String] {
+        self.models.first().map_or(&[], |m| m.robot().notes())
+    }
+
     /// The metadata of this sweep (or shard).
     pub fn meta(&self) -> &SweepMeta {
         &self.meta
