@@ -49,7 +49,7 @@ fn depth(c: &mut Criterion) {
     let statics: Vec<_> =
         perception.fixtures().iter().map(|b| safecell::perception::camera::Primitive::Box(*b)).collect();
     let background = Caster::default().background(&camera.intrinsics, pose, &statics);
-    let truth = Truth { robot: &robot, body: frame.body, fixtures: perception.fixtures() };
+    let truth = Truth { robot: &robot, bodies: frame.bodies, fixtures: perception.fixtures() };
     let pool = one_thread();
     let mut group = c.benchmark_group("perception");
     let mut scratch = DepthScratch::default();
@@ -73,7 +73,7 @@ fn depth(c: &mut Criterion) {
     });
     let mut caster = Caster::default();
     let mut prims: Vec<_> = robot.iter().map(|c| safecell::perception::camera::Primitive::Capsule(*c)).collect();
-    prims.extend(frame.body.parts.iter().map(|c| safecell::perception::camera::Primitive::Capsule(*c)));
+    prims.extend(frame.bodies[0].parts.iter().map(|c| safecell::perception::camera::Primitive::Capsule(*c)));
     group.bench_function("cast_only_320x240", |b| {
         b.iter(|| pool.install(|| caster.cast(&camera.intrinsics, pose, &prims, Some(&background), &mut image)))
     });
@@ -94,7 +94,7 @@ fn depth(c: &mut Criterion) {
         axis + d * c.radius
     };
     for i in 0..16_000 {
-        points.push(on(&frame.body.parts[i % 16], &mut next));
+        points.push(on(&frame.bodies[0].parts[i % 16], &mut next));
     }
     for i in 0..4_000 {
         points.push(on(&robot[i % robot.len()], &mut next));

@@ -50,6 +50,7 @@ fn bench_frames(c: &mut Criterion) {
             avoiding: false,
             d_min: frame.proximity.distance,
             d0: 1.0,
+            nearest: None,
             f_rep: frame.terms.f_rep,
             ssm: Some((frame.ssm.s_p, frame.ssm.margin)),
             cycles: Some(frame.cycles),

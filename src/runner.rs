@@ -233,7 +233,9 @@ impl RunFiles {
         let robot = model.robot();
         let link_names = robot.links().iter().map(|l| l.name.clone()).collect();
         let sensors = model.perception().is_some();
-        let trace = TraceWriter::create(&dir.join("trace.csv"), robot.dof(), sensors, link_names, trace_every)?;
+        let coworkers = model.humans().len();
+        let trace =
+            TraceWriter::create(&dir.join("trace.csv"), robot.dof(), sensors, coworkers, link_names, trace_every)?;
         Ok(Self { trace, summary: SummaryBuilder::new(sim::summary_context(model)), dir: dir.to_path_buf() })
     }
 

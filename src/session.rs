@@ -359,13 +359,13 @@ mod tests {
     fn dragging_moves_the_co_worker() {
         let mut s = session("test1.toml");
         s.advance(0.1);
-        let before = s.frame().body.reference;
+        let before = s.frame().bodies[0].reference;
         let target = DVec2::new(1.8, 1.5);
         s.apply(Command::DragHuman { target, after: AfterDrag::Stay });
         for _ in 0..200 {
             s.advance(0.1);
         }
-        let after = s.frame().body.reference;
+        let after = s.frame().bodies[0].reference;
         assert!((after.truncate() - target).length() < 1e-6, "{after:?}");
         assert!((after - before).length() > 1.0);
         // Continue: it comes back to the scenario's path and goes on walking.
@@ -373,7 +373,7 @@ mod tests {
         for _ in 0..400 {
             s.advance(0.1);
         }
-        assert!(s.frame().body.reference.y.abs() < 1e-6, "back on the X path");
+        assert!(s.frame().bodies[0].reference.y.abs() < 1e-6, "back on the X path");
     }
 
     #[test]

@@ -37,8 +37,12 @@ fn state_dict<'py>(py: Python<'py>, world: &World, s: &Sensed) -> PyResult<Bound
     let state = world.state();
     let p = s.proximity;
     let q = quat_of(&s.tool_pose);
+    // The nearest co-worker (on the true bodies) is "the co-worker".
+    let nearest = s.truth.coworker;
+    let (body, motion) = (&s.bodies[nearest], &s.motions[nearest]);
     let parts: Vec<f64> =
-        s.body.parts.iter().flat_map(|c| [c.a.x, c.a.y, c.a.z, c.b.x, c.b.y, c.b.z, c.radius]).collect();
+        body.parts.iter().flat_map(|c| [c.a.x, c.a.y, c.a.z, c.b.x, c.b.y, c.b.z, c.radius]).collect();
+    let positions: Vec<f64> = s.bodies.iter().flat_map(|b| [b.reference.x, b.reference.y]).collect();
     d.set_item("time", s.time)?;
     d.set_item("step", s.step)?;
     d.set_item("q", state.q().to_vec().into_pyarray(py))?;
@@ -56,9 +60,15 @@ fn state_dict<'py>(py: Python<'py>, world: &World, s: &Sensed) -> PyResult<Bound
     d.set_item("ssm_margin", s.ssm.margin)?;
     d.set_item("task_state", state.task().state().name())?;
     d.set_item("cycles", state.task().cycles())?;
-    d.set_item("coworker_position", s.body.reference.truncate().to_array().to_vec().into_pyarray(py))?;
-    d.set_item("coworker_heading", s.motion.heading)?;
-    d.set_item("coworker_speed", s.motion.speed)?;
+    d.set_item("coworker", nearest)?;
+    d.set_item("coworker_position", body.reference.truncate().to_array().to_vec().into_pyarray(py))?;
+    d.set_item("coworker_heading", motion.heading)?;
+    d.set_item("coworker_speed", motion.speed)?;
+    d.set_item(
+        "coworker_positions",
+        Array2::from_shape_vec((s.bodies.len(), 2), positions).map_err(runtime)?.into_pyarray(py),
+    )?;
+    d.set_item("coworker_distances", s.distances.clone().into_pyarray(py))?;
     d.set_item(
         "coworker_parts",
         Array2::from_shape_vec((parts.len() / 7, 7), parts).map_err(runtime)?.into_pyarray(py),
@@ -249,8 +259,11 @@ impl Cell {
     /// w), `goal` (the task's goal at the last step, m), `d_min`, `p_r`,
     /// `p_o`, `direction` (S, unit, from P_o towards P_r), `link`, `part`,
     /// `s_p` and `ssm_margin` (m), `task_state`, `cycles`, and the
-    /// co-worker: `coworker_position` (floor, m), `coworker_heading` (rad),
-    /// `coworker_speed` (m/s), `coworker_parts` (16 × [a, b, radius]).
+    /// co-worker nearest the robot on the true bodies: `coworker` (its
+    /// index, 0 in a one-person cell), `coworker_position` (floor, m),
+    /// `coworker_heading` (rad), `coworker_speed` (m/s), `coworker_parts`
+    /// (16 × [a, b, radius]); and every co-worker's `coworker_positions`
+    /// (m × 2, floor) and `coworker_distances` (true d_min to each, m).
     /// World frame, m, rad.
     #[getter]
     fn state<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

@@ -45,13 +45,17 @@ pub struct StepInputs<'a> {
     /// The task's goal for the TCP at this step (position, velocity fed
     /// forward, orientation).
     pub goal: Goal,
-    /// The closest robot–co-worker pair (d_min, P_r, P_o, S, link, part).
+    /// The closest robot–co-worker pair (d_min, P_r, P_o, S, link, part),
+    /// over every co-worker.
     pub proximity: Proximity,
     /// The closest pair of every link nearer than
     /// [`Controller::per_link_cutoff`], in the order the links first appear
-    /// in the geometry; empty when the controller asks for none.
+    /// in the geometry, for each co-worker in turn (a link near two
+    /// co-workers has a pair for each); empty when the controller asks for
+    /// none. With sensors, the perceived co-workers are one point set.
     pub per_link: &'a [Proximity],
-    /// The co-worker's floor velocity (world, m/s; z = 0).
+    /// The nearest co-worker's floor velocity (world, m/s; z = 0); with
+    /// sensors, the perceived set's centroid velocity.
     pub coworker_velocity: DVec3,
     /// ISO/TS 15066 monitoring of this step, S_p from q̇_{k−1}; `scale` is
     /// the `ssm_scaling` gate's speed scale s (1 under other strategies),

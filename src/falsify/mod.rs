@@ -363,7 +363,7 @@ impl FalsifyPlan {
         for (name, dir) in &config.packages {
             scenario.robot.source.packages.insert(name.clone(), dir.clone());
         }
-        let space = Space::new(&scenario.human, config.waypoints, &config.bounds)?;
+        let space = Space::new(&scenario.humans[0], config.waypoints, &config.bounds)?;
         if space.dim() == 0 {
             return Err(FalsifyError::NothingToSearch);
         }

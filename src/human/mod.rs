@@ -8,6 +8,24 @@ pub mod motion;
 pub use body::{BODY_PARTS, Body, BodyPart, Mannequin};
 pub use motion::{Gait, MotionSample, MotionSpec, RandomWalk, Trajectory, Waypoint};
 
+/// The random-walk seed of co-worker `index` (0-based, file order) in a
+/// run seeded `seed`: co-worker 0 walks `seed` itself (a one-person cell
+/// walks as it always has), every other co-worker a stream of its own,
+/// `splitmix64(seed + index · 0x9E37_79B9_7F4A_7C15)`, so that no two
+/// co-workers of one run, nor co-worker i of seed s and co-worker j of seed
+/// s + 1, walk the same. The default `human[i].seed` is
+/// `coworker_seed(1, i)`; a sweep's episode seed s gives each co-worker
+/// `coworker_seed(s, i)`.
+pub fn coworker_seed(seed: u64, index: usize) -> u64 {
+    if index == 0 {
+        return seed;
+    }
+    let mut z = seed.wrapping_add((index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
 /// A co-worker: its body dimensions and its compiled motion. What changes
 /// at run time — a detour, e.g. dragged in the viewer — is a [`Detour`],
 /// kept by the caller and passed in.

@@ -4,8 +4,15 @@
 //! reader that asks for a column the trace lacks gets an error naming it).
 //!
 //! Order (n = number of actuated joints): `t, q1..qn, qd1..qdn`, then
-//! [`AFTER_JOINTS`], then in a cell with sensors [`PERCEPTION`]. Units: s,
-//! rad (or m), m, m/s, rad.
+//! [`AFTER_JOINTS`], then in a cell with sensors [`PERCEPTION`], then in a
+//! cell of m ≥ 2 co-workers [`coworker_columns`]. Units: s, rad (or m), m,
+//! m/s, rad.
+//!
+//! In a cell of several co-workers, `human_*` are the first co-worker's,
+//! `d_min`, `pr_*`, `po_*` and `part` are to the nearest one (on the true
+//! bodies, or as perceived with sensors), `nearest` names it (1-based),
+//! `d_min_I` is the true d_min to co-worker I, and `humanI_*` (I ≥ 2)
+//! are co-worker I's reference point, heading and speed.
 //!
 //! In a cell with sensors, `d_min`, `pr_*`, `po_*`, `s_p`, `ssm_margin`,
 //! `link` and `part` are what the controller acted on, measured against
@@ -145,9 +152,40 @@ pub fn qd(i: usize) -> String {
     format!("qd{i}")
 }
 
+/// The co-worker nearest the robot on the true bodies (1-based; cells of
+/// several co-workers).
+pub const NEAREST: &str = "nearest";
+
+/// The true d_min to co-worker `i` (1-based: `d_min_1`; m).
+pub fn d_min_of(i: usize) -> String {
+    format!("d_min_{i}")
+}
+
+/// Co-worker `i`'s column `field` (`x`, `y`, `z`, `heading`, `speed`):
+/// `human_x` for the first, `human2_x` for the second.
+pub fn human_of(i: usize, field: &str) -> String {
+    if i <= 1 { format!("human_{field}") } else { format!("human{i}_{field}") }
+}
+
+/// The columns a cell of `coworkers` ≥ 2 co-workers adds at the end:
+/// `nearest`, `d_min_1..d_min_m`, then for each co-worker I ≥ 2
+/// `humanI_x, humanI_y, humanI_z, humanI_heading, humanI_speed`. None for
+/// one co-worker.
+pub fn coworker_columns(coworkers: usize) -> Vec<String> {
+    if coworkers < 2 {
+        return Vec::new();
+    }
+    let mut c = vec![NEAREST.to_string()];
+    c.extend((1..=coworkers).map(d_min_of));
+    for i in 2..=coworkers {
+        c.extend(["x", "y", "z", "heading", "speed"].iter().map(|f| human_of(i, f)));
+    }
+    c
+}
+
 /// Every column name for `dof` joints, in order, with the perception
-/// columns when `sensors`.
-pub fn names(dof: usize, sensors: bool) -> Vec<String> {
+/// columns when `sensors` and the co-workers' when `coworkers` ≥ 2.
+pub fn names(dof: usize, sensors: bool, coworkers: usize) -> Vec<String> {
     let mut c = vec![T.to_string()];
     c.extend((1..=dof).map(q));
     c.extend((1..=dof).map(qd));
@@ -155,5 +193,6 @@ pub fn names(dof: usize, sensors: bool) -> Vec<String> {
     if sensors {
         c.extend(PERCEPTION.iter().map(|s| s.to_string()));
     }
+    c.extend(coworker_columns(coworkers));
     c
 }

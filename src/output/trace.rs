@@ -31,9 +31,16 @@ use crate::human::BodyPart;
 use crate::sim::{Frame, FrameSink};
 
 /// The column names for `dof` joints, with the perception columns when
-/// `sensors` ([`super::columns::names`]).
-pub fn columns(dof: usize, sensors: bool) -> Vec<String> {
-    super::columns::names(dof, sensors)
+/// `sensors` and the co-workers' when `coworkers` ≥ 2
+/// ([`super::columns::names`]).
+pub fn columns(dof: usize, sensors: bool, coworkers: usize) -> Vec<String> {
+    super::columns::names(dof, sensors, coworkers)
+}
+
+/// Numbers of the co-worker columns per row (0 for one co-worker):
+/// `nearest`, m distances, 5 per further co-worker.
+fn coworker_width(coworkers: usize) -> usize {
+    if coworkers < 2 { 0 } else { 1 + coworkers + 5 * (coworkers - 1) }
 }
 
 /// Rows per batch handed to the writer thread.
@@ -63,6 +70,8 @@ struct Tags {
 struct Batch {
     values: Vec<f64>,
     tags: Vec<Tags>,
+    /// The co-worker columns, [`coworker_width`] per row.
+    coworkers: Vec<f64>,
 }
 
 /// Streams frames into `trace.csv`, published atomically on
@@ -71,6 +80,7 @@ struct Batch {
 pub struct TraceWriter {
     every: u64,
     width: usize,
+    coworkers: usize,
     batch: Batch,
     full: Option<SyncSender<Batch>>,
     empty: Receiver<Batch>,
@@ -80,35 +90,42 @@ pub struct TraceWriter {
 
 impl TraceWriter {
     /// Create the file, write the header (with the perception columns
-    /// when `sensors`) and start the writer thread.
+    /// when `sensors`, the co-workers' when `coworkers` ≥ 2) and start the
+    /// writer thread.
     pub fn create(
         path: &Path,
         dof: usize,
         sensors: bool,
+        coworkers: usize,
         link_names: Vec<String>,
         every: u32,
     ) -> Result<Self, OutputError> {
         let mut file = AtomicFile::create(path)?;
-        let mut header = columns(dof, sensors).join(",");
+        let mut header = columns(dof, sensors, coworkers).join(",");
         header.push('\n');
         file.write_all(header.as_bytes())?;
         let width = head_width(dof);
+        let extra = coworker_width(coworkers);
+        let batch = || Batch {
+            values: Vec::with_capacity(BATCH_ROWS * width),
+            tags: Vec::with_capacity(BATCH_ROWS),
+            coworkers: Vec::with_capacity(BATCH_ROWS * extra),
+        };
         let (full_tx, full_rx) = sync_channel::<Batch>(BATCHES);
         let (empty_tx, empty_rx) = sync_channel::<Batch>(BATCHES + 1);
         for _ in 0..BATCHES {
-            let b = Batch { values: Vec::with_capacity(BATCH_ROWS * width), tags: Vec::with_capacity(BATCH_ROWS) };
             // The channel has room for every batch; a send cannot fail here.
-            let _ = empty_tx.send(b);
+            let _ = empty_tx.send(batch());
         }
         let worker = std::thread::Builder::new()
             .name("trace-writer".into())
-            .spawn(move || write_batches(file, width, link_names, full_rx, empty_tx))
+            .spawn(move || write_batches(file, (width, extra), link_names, full_rx, empty_tx))
             .map_err(|source| OutputError::Io { path: path.to_path_buf(), source })?;
-        let batch = Batch { values: Vec::with_capacity(BATCH_ROWS * width), tags: Vec::with_capacity(BATCH_ROWS) };
         Ok(Self {
             every: u64::from(every.max(1)),
             width,
-            batch,
+            coworkers,
+            batch: batch(),
             full: Some(full_tx),
             empty: empty_rx,
             worker: Some(worker),
@@ -166,14 +183,24 @@ impl FrameSink for TraceWriter {
         v.push((fr.time * 1e9).round() / 1e9);
         v.extend_from_slice(fr.q);
         v.extend_from_slice(fr.qd);
-        for p in [fr.tcp, fr.tcp_velocity, fr.goal, fr.body.reference] {
+        for p in [fr.tcp, fr.tcp_velocity, fr.goal, fr.bodies[0].reference] {
             v.extend_from_slice(&p.to_array());
         }
-        v.extend_from_slice(&[fr.motion.heading, fr.motion.speed, fr.proximity.distance, fr.d0]);
+        let first = &fr.motions[0];
+        v.extend_from_slice(&[first.heading, first.speed, fr.proximity.distance, fr.d0]);
         v.extend_from_slice(&fr.proximity.robot_point.to_array());
         v.extend_from_slice(&fr.proximity.human_point.to_array());
         v.extend_from_slice(&[fr.ssm.s_p, fr.ssm.margin, fr.ssm.scale]);
         debug_assert_eq!(v.len() - start, self.width);
+        if self.coworkers >= 2 {
+            let c = &mut self.batch.coworkers;
+            c.push((fr.truth.coworker + 1) as f64);
+            c.extend_from_slice(fr.distances);
+            for (b, m) in fr.bodies.iter().zip(fr.motions).skip(1) {
+                c.extend_from_slice(&b.reference.to_array());
+                c.extend_from_slice(&[m.heading, m.speed]);
+            }
+        }
         let object = [ObjectState::Carried, ObjectState::Waiting, ObjectState::OnConveyorA]
             .iter()
             .find_map(|s| fr.objects.iter().flatten().find(|o| o.state == *s))
@@ -201,7 +228,7 @@ impl FrameSink for TraceWriter {
 
 fn write_batches(
     mut file: AtomicFile,
-    width: usize,
+    (width, extra): (usize, usize),
     link_names: Vec<String>,
     full: Receiver<Batch>,
     empty: SyncSender<Batch>,
@@ -220,6 +247,7 @@ fn write_batches(
     };
     while let Ok(mut batch) = full.recv() {
         out.clear();
+        let mut coworkers = batch.coworkers.chunks_exact(extra.max(1));
         for (row, tags) in batch.values.chunks_exact(width).zip(&batch.tags) {
             for x in row {
                 f(&mut out, *x);
@@ -257,11 +285,22 @@ fn write_batches(
                     out.extend_from_slice(int.format(x as u64).as_bytes());
                 }
             }
+            if extra > 0
+                && let Some(c) = coworkers.next()
+            {
+                out.push(b',');
+                out.extend_from_slice(int.format(c[0] as u64).as_bytes());
+                for x in &c[1..] {
+                    out.push(b',');
+                    f(&mut out, *x);
+                }
+            }
             out.push(b'\n');
         }
         file.write_all(&out)?;
         batch.values.clear();
         batch.tags.clear();
+        batch.coworkers.clear();
         // The simulation side may already be gone (it stopped early).
         let _ = empty.send(batch);
     }

@@ -41,14 +41,14 @@ fn rng(seed: u64, m: u64, k: u64) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(z ^ (z >> 31))
 }
 
-/// The truth a capture sees: the robot's capsules and the co-worker's
-/// body at the instant of capture, and the fixed cell.
+/// The truth a capture sees: the robot's capsules and the co-workers'
+/// bodies at the instant of capture, and the fixed cell.
 #[derive(Debug, Clone, Copy)]
 pub struct Truth<'a> {
     /// The robot's enclosing capsules at its pose of capture (world).
     pub robot: &'a [Capsule],
-    /// The co-worker's true body.
-    pub body: &'a Body,
+    /// The co-workers' true bodies (each occludes the others).
+    pub bodies: &'a [Body],
     /// The fixed cell's boxes.
     pub fixtures: &'a [Obb],
 }
@@ -92,7 +92,7 @@ pub fn depth(
     let k = &camera.intrinsics;
     scratch.primitives.clear();
     scratch.primitives.extend(truth.robot.iter().map(|c| Primitive::Capsule(*c)));
-    scratch.primitives.extend(truth.body.parts.iter().map(|c| Primitive::Capsule(*c)));
+    scratch.primitives.extend(truth.bodies.iter().flat_map(|b| b.parts.iter()).map(|c| Primitive::Capsule(*c)));
     if background.is_none() {
         scratch.primitives.extend(truth.fixtures.iter().map(|b| Primitive::Box(*b)));
     }
@@ -175,8 +175,11 @@ pub fn keypoints(body: &Body, points: &mut Vec<DVec3>, index: &mut [[usize; 2]; 
     }
 }
 
-/// Capture `m` of a body tracker at `pose`: the body parts it sees, as
-/// capsules between the measured keypoints with the parts' radii.
+/// Capture `m` of a body tracker at `pose`: the body parts it sees of
+/// every co-worker, as capsules between the measured keypoints with the
+/// parts' radii (the first co-worker's keypoints draw the first random
+/// numbers, so a second co-worker does not change what is seen of the
+/// first).
 pub fn skeleton(
     tracker: &BodyTracker,
     pose: &DAffine3,
@@ -187,38 +190,40 @@ pub fn skeleton(
 ) {
     let mut points = Vec::with_capacity(2 * BODY_PARTS);
     let mut index = [[0; 2]; BODY_PARTS];
-    keypoints(truth.body, &mut points, &mut index);
     let mut rng = rng(seed, m, 0);
     let origin = pose.translation;
     let inverse = pose.inverse();
-    let measured: Vec<Option<DVec3>> = points
-        .iter()
-        .map(|p| {
-            let drop: f64 = rng.random();
-            let n = DVec3::new(rng.sample(StandardNormal), rng.sample(StandardNormal), rng.sample(StandardNormal));
-            let local = inverse.transform_point3(*p);
-            let (h, v) = (local.x.atan2(local.z).abs(), local.y.atan2(local.z).abs());
-            let length = (*p - origin).length();
-            let seen = local.z > 0.0
-                && h <= tracker.fov.0 * 0.5
-                && v <= tracker.fov.1 * 0.5
-                && length <= tracker.range_max
-                && drop >= tracker.dropout
-                && clear(origin, *p, truth);
-            seen.then(|| *p + n * tracker.noise)
-        })
-        .collect();
     parts.clear();
-    for (j, [ka, kb]) in index.iter().enumerate() {
-        if let (Some(a), Some(b)) = (measured[*ka], measured[*kb]) {
-            parts.push((BodyPart::ALL[j], Capsule::new(a, b, truth.body.parts[j].radius)));
+    for body in truth.bodies {
+        keypoints(body, &mut points, &mut index);
+        let measured: Vec<Option<DVec3>> = points
+            .iter()
+            .map(|p| {
+                let drop: f64 = rng.random();
+                let n = DVec3::new(rng.sample(StandardNormal), rng.sample(StandardNormal), rng.sample(StandardNormal));
+                let local = inverse.transform_point3(*p);
+                let (h, v) = (local.x.atan2(local.z).abs(), local.y.atan2(local.z).abs());
+                let length = (*p - origin).length();
+                let seen = local.z > 0.0
+                    && h <= tracker.fov.0 * 0.5
+                    && v <= tracker.fov.1 * 0.5
+                    && length <= tracker.range_max
+                    && drop >= tracker.dropout
+                    && clear(origin, *p, truth);
+                seen.then(|| *p + n * tracker.noise)
+            })
+            .collect();
+        for (j, [ka, kb]) in index.iter().enumerate() {
+            if let (Some(a), Some(b)) = (measured[*ka], measured[*kb]) {
+                parts.push((BodyPart::ALL[j], Capsule::new(a, b, body.parts[j].radius)));
+            }
         }
     }
 }
 
 /// Whether the segment from `origin` to `target` is clear of the robot,
-/// the fixed cell, the floor and every body part that does not hold
-/// `target`.
+/// the fixed cell, the floor and every co-worker's body part that does
+/// not hold `target`.
 fn clear(origin: DVec3, target: DVec3, truth: &Truth<'_>) -> bool {
     let along = target - origin;
     let length = along.length();
@@ -239,5 +244,5 @@ fn clear(origin: DVec3, target: DVec3, truth: &Truth<'_>) -> bool {
     !(before(ray::floor(origin, dir))
         || truth.robot.iter().any(|c| before(ray::capsule(origin, dir, c)))
         || truth.fixtures.iter().any(|b| before(ray::obb(origin, dir, b)))
-        || truth.body.parts.iter().any(|c| !holds(c) && before(ray::capsule(origin, dir, c))))
+        || truth.bodies.iter().flat_map(|b| b.parts.iter()).any(|c| !holds(c) && before(ray::capsule(origin, dir, c))))
 }

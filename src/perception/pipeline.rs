@@ -238,7 +238,7 @@ pub struct Percept {
 }
 
 /// Step `k` of perception: capture what is due (the robot's capsules
-/// `robot` and the co-worker's `body` at t_k, true, with the links at
+/// `robot` and the co-workers' `bodies` at t_k, true, with the links at
 /// `link_poses`), deliver what has arrived, fuse, and apply the policy.
 pub fn update(
     p: &Perception,
@@ -247,11 +247,11 @@ pub fn update(
     k: u64,
     link_poses: &[DAffine3],
     robot: &[Capsule],
-    body: &Body,
+    bodies: &[Body],
 ) -> Percept {
     let n = p.sensors.len();
     scratch.slots.resize_with(n, Default::default);
-    let truth = Truth { robot, body, fixtures: &p.fixtures };
+    let truth = Truth { robot, bodies, fixtures: &p.fixtures };
     // The sensors due now capture in parallel (each into its own buffers),
     // and queue in sensor order: the same whatever the threads.
     let mut captures = 0;

@@ -180,6 +180,7 @@ fn hud_text(title: &str, camera: &str, frame: &Frame<'_>, d0: f64, pick_and_plac
         avoiding: frame.state == TaskState::Avoid,
         d_min: frame.proximity.distance,
         d0,
+        nearest: (frame.bodies.len() > 1).then_some(frame.truth.coworker + 1),
         f_rep: frame.terms.f_rep,
         ssm: Some((frame.ssm.s_p, frame.ssm.margin)),
         cycles: pick_and_place.then_some(frame.cycles),

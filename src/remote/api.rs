@@ -180,13 +180,22 @@ impl RemoteCell {
                 let r = s.kin.link_pose(tool).matrix3;
                 DAffine3::from_mat3_translation(r, s.tcp)
             }
-            Object::Coworker | Object::CoworkerCollection => {
-                let p = s.body.reference;
-                DAffine3::from_rotation_translation(DQuat::from_rotation_z(s.motion.heading), DVec3::new(p.x, p.y, 0.0))
+            Object::Coworker(i) => {
+                let p = s.bodies[i].reference;
+                let heading = DQuat::from_rotation_z(s.motions[i].heading);
+                DAffine3::from_rotation_translation(heading, DVec3::new(p.x, p.y, 0.0))
             }
-            Object::Part(part) => DAffine3::from_rotation_translation(
-                DQuat::from_rotation_z(s.motion.heading),
-                s.body.part(part).center(),
+            // (The collection's frame: the first co-worker's.)
+            Object::CoworkerCollection => {
+                let p = s.bodies[0].reference;
+                DAffine3::from_rotation_translation(
+                    DQuat::from_rotation_z(s.motions[0].heading),
+                    DVec3::new(p.x, p.y, 0.0),
+                )
+            }
+            Object::Part(i, part) => DAffine3::from_rotation_translation(
+                DQuat::from_rotation_z(s.motions[i].heading),
+                s.bodies[i].part(part).center(),
             ),
         }
     }
@@ -230,7 +239,7 @@ impl RemoteCell {
             }
             "getObjectType" => Ok(vec![int(match self.entry(a, 0)? {
                 Object::Joint(_) => 1,
-                Object::Tcp | Object::Coworker => 4,
+                Object::Tcp | Object::Coworker(_) => 4,
                 Object::RobotCollection | Object::CoworkerCollection => 115,
                 _ => 0,
             })]),
@@ -328,9 +337,9 @@ impl RemoteCell {
 
     /// `checkDistance(entity1, entity2, threshold)`: `result, [x1, y1, z1,
     /// x2, y2, z2, d], [h1, h2]`. One entity is the robot (its collection,
-    /// its base or one link), the other the co-worker (its collection,
-    /// `/Bill` or one part). The whole robot against the whole co-worker is
-    /// the trace's d_min exactly.
+    /// its base or one link), the other the co-workers (their collection),
+    /// one co-worker (`/Bill`, `/Bill[1]`) or one part of one. The whole
+    /// robot against the collection is the trace's d_min exactly.
     fn check_distance(&mut self, a: &Args<'_>) -> CallResult {
         let (e1, e2) = (self.entry(a, 0)?, self.entry(a, 1)?);
         let threshold = a.number_or(2, "threshold", 0.0)?;
@@ -339,9 +348,11 @@ impl RemoteCell {
             Object::Link(l) => Some(Some(l)),
             _ => None,
         };
+        // (which co-worker, which part)
         let coworker_side = |o: Object| match o {
-            Object::CoworkerCollection | Object::Coworker => Some(None),
-            Object::Part(p) => Some(Some(p)),
+            Object::CoworkerCollection => Some((None, None)),
+            Object::Coworker(i) => Some((Some(i), None)),
+            Object::Part(i, p) => Some((Some(i), Some(p))),
             _ => None,
         };
         let (robot, coworker, swapped) = match (robot_side(e1), coworker_side(e2), robot_side(e2), coworker_side(e1)) {
@@ -350,23 +361,35 @@ impl RemoteCell {
             _ => {
                 return Err(a.error(
                     "safecell measures the distance between the robot (the collection 'robot', its base or a link) \
-                     and the co-worker (the collection 'coworker', /Bill or one of its parts)",
+                     and a co-worker (the collection 'coworker', /Bill, /Bill[1], … or one of their parts)",
                 ));
             }
         };
         let geometry = self.state.settings().geometry;
         let model = std::sync::Arc::clone(&self.model);
-        let found: Option<Proximity> = if robot.is_none() && coworker.is_none() {
-            Some(self.sensed().proximity)
+        let found: Option<(usize, Proximity)> = if robot.is_none() && coworker == (None, None) {
+            let s = self.sensed();
+            Some((s.truth.coworker, s.proximity))
         } else {
             let s = self.sensed().clone();
             self.query.set_level(geometry);
-            self.query.between(model.geometry(), s.kin.link_poses(), &s.body, robot, coworker)
+            let (person, part) = coworker;
+            let people = person.map_or(0..s.bodies.len(), |i| i..i + 1);
+            let mut best: Option<(usize, Proximity)> = None;
+            for i in people {
+                let p = self.query.between(model.geometry(), s.kin.link_poses(), &s.bodies[i], robot, part);
+                if let Some(p) = p
+                    && best.is_none_or(|(_, b)| p.distance < b.distance)
+                {
+                    best = Some((i, p));
+                }
+            }
+            best
         };
-        let Some(p) = found else {
+        let Some((person, p)) = found else {
             return Err(a.error("the link has no collision geometry: no distance to measure"));
         };
-        let (h_robot, h_part) = (self.tree.link(p.link), self.tree.part(p.part));
+        let (h_robot, h_part) = (self.tree.link(p.link), self.tree.part(person, p.part));
         let ((p1, h1), (p2, h2)) = if swapped {
             ((p.human_point, h_part), (p.robot_point, h_robot))
         } else {
@@ -391,6 +414,7 @@ impl RemoteCell {
                     ("scenario", text(self.model.name())),
                     ("robot", text(robot.name.clone())),
                     ("coworker", text(format!("/{COWORKER}"))),
+                    ("coworkers", int(self.model.humans().len() as i64)),
                     ("dof", int(robot.dof() as i64)),
                     ("jointNames", Value::Array(joints)),
                     ("jointHandles", Value::Array(handles)),
@@ -401,8 +425,9 @@ impl RemoteCell {
                 ])])
             }
             "getClosestPoints" => {
-                let p = self.sensed().proximity;
-                Ok(vec![self.proximity_map(&p)])
+                let s = self.sensed();
+                let (person, p) = (s.truth.coworker, s.proximity);
+                Ok(vec![self.proximity_map(person, &p)])
             }
             "getToolJacobian" => {
                 let s = self.sensed();
@@ -454,14 +479,17 @@ impl RemoteCell {
         }
     }
 
-    fn proximity_map(&self, p: &Proximity) -> Value {
+    /// A closest pair as a map; `person` is the co-worker it is to (the
+    /// nearest on the true bodies: a perceived point's owner is unknown).
+    fn proximity_map(&self, person: usize, p: &Proximity) -> Value {
         map(vec![
             ("distance", num(p.distance)),
             ("robotPoint", list(p.robot_point.to_array())),
             ("humanPoint", list(p.human_point.to_array())),
             ("direction", list(p.direction.to_array())),
             ("link", int(self.tree.link(p.link))),
-            ("part", int(self.tree.part(p.part))),
+            ("part", int(self.tree.part(person, p.part))),
+            ("coworker", int(self.tree.part(person, None))),
             ("linkName", text(self.model.robot().link(p.link).name.clone())),
             ("partName", text(p.part.map_or("", |q| q.name()))),
         ])
@@ -493,7 +521,7 @@ impl RemoteCell {
             ("tcp", list(s.tcp.to_array())),
             ("tcpQuaternion", list([q.x, q.y, q.z, q.w])),
             ("toolJacobian", jacobian_rows(&s.tool_linear, Some(&s.tool_angular))),
-            ("closest", self.proximity_map(&p)),
+            ("closest", self.proximity_map(s.truth.coworker, &p)),
             ("pointJacobian", jacobian_rows(&pr, None)),
             ("protectiveDistance", num(s.ssm.s_p)),
             ("margin", num(s.ssm.margin)),

@@ -102,7 +102,7 @@ impl RemoteCell {
             sensed: Sensed::new(&model),
             sensed_for: None,
             query: DistanceQuery::new(model.geometry(), model.initial_settings().geometry),
-            tree: Tree::new(model.robot()),
+            tree: Tree::new(model.robot(), model.humans().len()),
             targets: vec![Target::None; n],
             overrides: vec![None; n],
             mode,

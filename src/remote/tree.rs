@@ -6,9 +6,11 @@
 //! /<robot>/<joint>         every actuated joint, by its URDF name (joint_1 …)
 //! /<robot>/<link>          every link
 //! /<robot>/tcp             the tool centre point
-//! /Bill                    the co-worker (CoppeliaSim's walking human is "Bill")
+//! /Bill                    the first co-worker (CoppeliaSim's walking human is "Bill")
 //! /Bill/<part>             its body parts (head, torso, upper_arm_left, …)
-//! collections robot, coworker   (for checkDistance)
+//! /Bill[i], /Bill[i]/<part>   co-worker i + 1 of a cell of several (CoppeliaSim's
+//!                          index syntax: the i-th object of that alias, from 0)
+//! collections robot, coworker   (for checkDistance; coworker: every co-worker)
 //! ```
 //!
 //! A joint and a link may share a name only in different branches of
@@ -33,10 +35,11 @@ pub enum Object {
     Joint(usize),
     /// The tool centre point.
     Tcp,
-    /// The co-worker (its reference point on the floor, facing its heading).
-    Coworker,
-    /// One body part.
-    Part(BodyPart),
+    /// Co-worker `i` (its reference point on the floor, facing its
+    /// heading).
+    Coworker(usize),
+    /// One body part of co-worker `i`.
+    Part(usize, BodyPart),
     /// Every link of the robot (collection `robot`).
     RobotCollection,
     /// Every part of every co-worker (collection `coworker`).
@@ -67,12 +70,13 @@ pub struct Tree {
 pub const COWORKER: &str = "Bill";
 
 impl Tree {
-    /// The tree of a robot and one co-worker.
-    pub fn new(robot: &RobotModel) -> Self {
+    /// The tree of a robot and `coworkers` co-workers.
+    pub fn new(robot: &RobotModel, coworkers: usize) -> Self {
         let root = format!("/{}", robot.name);
         let mut entries = Vec::new();
         let mut push = |path: String, object: Object| {
-            let alias = path.rsplit('/').next().unwrap_or(&path).to_string();
+            let last = path.rsplit('/').next().unwrap_or(&path);
+            let alias = last.split('[').next().unwrap_or(last).to_string();
             let handle = match object {
                 Object::RobotCollection => COLLECTION_BASE,
                 Object::CoworkerCollection => COLLECTION_BASE + 1,
@@ -91,9 +95,12 @@ impl Tree {
             push(format!("{root}/{name}"), Object::Link(LinkId(i)));
         }
         push(format!("{root}/tcp"), Object::Tcp);
-        push(format!("/{COWORKER}"), Object::Coworker);
-        for part in BodyPart::ALL {
-            push(format!("/{COWORKER}/{}", part.name()), Object::Part(part));
+        for i in 0..coworkers {
+            let person = if i == 0 { format!("/{COWORKER}") } else { format!("/{COWORKER}[{i}]") };
+            push(person.clone(), Object::Coworker(i));
+            for part in BodyPart::ALL {
+                push(format!("{person}/{}", part.name()), Object::Part(i, part));
+            }
         }
         push("robot".into(), Object::RobotCollection);
         push("coworker".into(), Object::CoworkerCollection);
@@ -105,12 +112,11 @@ impl Tree {
         self.entries.iter().find(|e| e.handle == handle)
     }
 
-    /// The handle of a path (`/fanuc_m710ic50/joint_1`; a trailing `[0]`,
-    /// CoppeliaSim's first-match index, is accepted), or of a collection's
-    /// name.
+    /// The handle of a path (`/fanuc_m710ic50/joint_1`; CoppeliaSim's
+    /// first-match index `[0]` is accepted after any name, `/Bill[0]/head`
+    /// being `/Bill/head`), or of a collection's name.
     pub fn find(&self, path: &str) -> Option<&Entry> {
-        let path = path.trim();
-        let path = path.strip_suffix("[0]").unwrap_or(path);
+        let path = path.trim().replace("[0]", "");
         self.entries.iter().find(|e| e.path == path)
     }
 
@@ -119,10 +125,11 @@ impl Tree {
         self.entries.iter().find(|e| e.object == Object::Link(link)).map_or(-1, |e| e.handle)
     }
 
-    /// The handle of a body part; of the co-worker itself for `None` (a
-    /// point of a perceived cloud, whose part is unknown).
-    pub fn part(&self, part: Option<BodyPart>) -> i64 {
-        let object = part.map_or(Object::Coworker, Object::Part);
+    /// The handle of co-worker `person`'s body part; of the co-worker
+    /// itself for `None` (a point of a perceived cloud, whose part is
+    /// unknown).
+    pub fn part(&self, person: usize, part: Option<BodyPart>) -> i64 {
+        let object = part.map_or(Object::Coworker(person), |p| Object::Part(person, p));
         self.entries.iter().find(|e| e.object == object).map_or(-1, |e| e.handle)
     }
 
@@ -148,14 +155,19 @@ mod tests {
             std::path::Path::new(""),
         )
         .unwrap();
-        let tree = Tree::new(&robot);
+        let tree = Tree::new(&robot, 2);
         let j1 = tree.find("/fanuc_m710ic50/joint_1").unwrap();
         assert_eq!(j1.object, Object::Joint(0));
         assert_eq!(j1.alias, "joint_1");
         assert_eq!(tree.find("/fanuc_m710ic50/joint_1[0]").unwrap().handle, j1.handle);
         assert_eq!(tree.find("/fanuc_m710ic50").unwrap().handle, 1);
         assert_eq!(tree.find("/fanuc_m710ic50/tcp").unwrap().object, Object::Tcp);
-        assert_eq!(tree.find("/Bill/head").unwrap().object, Object::Part(BodyPart::Head));
+        assert_eq!(tree.find("/Bill/head").unwrap().object, Object::Part(0, BodyPart::Head));
+        assert_eq!(tree.find("/Bill[0]/head").unwrap().object, Object::Part(0, BodyPart::Head));
+        let second = tree.find("/Bill[1]").unwrap();
+        assert_eq!((second.object, second.alias.as_str()), (Object::Coworker(1), "Bill"));
+        assert_eq!(tree.find("/Bill[1]/hand_left").unwrap().object, Object::Part(1, BodyPart::HandLeft));
+        assert!(tree.find("/Bill[2]").is_none());
         assert_eq!(tree.find("robot").unwrap().handle, COLLECTION_BASE);
         assert!(tree.find("/nothing").is_none());
         // Handles are unique.

@@ -44,6 +44,9 @@ pub struct HudText {
     pub d_min: f64,
     /// d0 (m).
     pub d0: f64,
+    /// In a cell of several co-workers: the nearest (1-based, on the true
+    /// bodies); `None` with one.
+    pub nearest: Option<usize>,
     /// f_rep (m/s).
     pub f_rep: f64,
     /// ISO/TS 15066 speed and separation monitoring: the protective
@@ -192,6 +195,7 @@ impl Hud {
             avoiding: false,
             d_min: 0.0,
             d0: 1.0,
+            nearest: None,
             f_rep: 0.0,
             ssm: None,
             cycles: None,
@@ -448,6 +452,9 @@ fn panel(ctx: &egui::Context, t: &HudText, compact: bool) {
                 });
                 let d0 = if compact { format!("(d0 {:.2})", t.d0) } else { format!("  (d0 = {:.2} m)", t.d0) };
                 ui.label(mono(format!("d_min = {:6.3} m {d0}", t.d_min), dist_color));
+                if let Some(n) = t.nearest {
+                    ui.label(mono(format!("nearest: co-worker {n}"), white));
+                }
                 if let Some(s) = &t.sensed {
                     let age = s.age.map_or("-".to_string(), |a| format!("{:.0} ms", a * 1e3));
                     let seen = if s.seen { format!("{} pts", s.points) } else { "UNSEEN".to_string() };

@@ -135,9 +135,10 @@ pub(super) fn draw(
     if overlays.envelope {
         let color = if d < d0 { [1.0, 0.45, 0.08, 0.22] } else { [0.30, 0.60, 1.0, 0.16] };
         // The convex hull of the enclosing capsules grown by d0: it contains
-        // every point within d0 of the body.
+        // every point within d0 of the body (of the nearest co-worker).
+        let nearest = &frame.bodies[frame.truth.coworker.min(frame.bodies.len() - 1)];
         let spheres: Vec<(Vec3, f32)> =
-            props::envelope_capsules(frame.body).iter().flat_map(|&(a, b, r)| [(a, r + d0), (b, r + d0)]).collect();
+            props::envelope_capsules(nearest).iter().flat_map(|&(a, b, r)| [(a, r + d0), (b, r + d0)]).collect();
         scene.shell.vertices(&spheres, &mut list.shell_vertices);
         list.shell = Some(InstanceRaw::new(Mat4::IDENTITY, color, Material::Shell));
     }

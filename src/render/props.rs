@@ -8,20 +8,34 @@ use super::scene::{DrawList, Material, Pass, Table, srgb, v3};
 use crate::control::Conveyor;
 use crate::human::{Body, BodyPart};
 
-/// Colours of the co-worker: skin, hi-vis shirt, work trousers, shoes, hard hat.
+/// Colours of the co-workers: skin, hi-vis shirts (one per co-worker, in
+/// turn), work trousers, shoes, hard hat.
 mod palette {
     pub const SKIN: (f32, f32, f32) = (0.86, 0.64, 0.50);
-    pub const SHIRT: (f32, f32, f32) = (0.96, 0.45, 0.10);
+    /// Orange (the first co-worker, as always), green, blue, magenta,
+    /// yellow (last of the bright ones: the FANUC is yellow), red, cyan,
+    /// white.
+    pub const SHIRTS: [(f32, f32, f32); 8] = [
+        (0.96, 0.45, 0.10),
+        (0.30, 0.80, 0.25),
+        (0.18, 0.45, 0.90),
+        (0.80, 0.25, 0.75),
+        (0.93, 0.86, 0.12),
+        (0.85, 0.15, 0.15),
+        (0.15, 0.80, 0.80),
+        (0.92, 0.92, 0.90),
+    ];
     pub const TROUSERS: (f32, f32, f32) = (0.20, 0.24, 0.32);
     pub const SHOES: (f32, f32, f32) = (0.10, 0.09, 0.09);
     pub const HELMET: (f32, f32, f32) = (0.95, 0.95, 0.92);
 }
 
-fn body_color(part: BodyPart) -> [f32; 4] {
+/// The colour of co-worker `index`'s `part`.
+fn body_color(part: BodyPart, index: usize) -> [f32; 4] {
     use BodyPart::*;
     let (r, g, b) = match part {
         Head | Neck | ForearmLeft | ForearmRight | HandLeft | HandRight => palette::SKIN,
-        Torso | UpperArmLeft | UpperArmRight => palette::SHIRT,
+        Torso | UpperArmLeft | UpperArmRight => palette::SHIRTS[index % palette::SHIRTS.len()],
         Pelvis | ThighLeft | ThighRight | ShinLeft | ShinRight => palette::TROUSERS,
         FootLeft | FootRight => palette::SHOES,
     };
@@ -67,10 +81,11 @@ pub fn envelope_capsules(body: &Body) -> [(Vec3, Vec3, f32); 5] {
     ]
 }
 
-pub(super) fn body(list: &mut DrawList, p: &Primitives, body: &Body) {
+/// Co-worker `index` (0-based; it picks the shirt colour).
+pub(super) fn body(list: &mut DrawList, p: &Primitives, body: &Body, index: usize) {
     for part in BodyPart::ALL {
         let c = body.part(part);
-        list.capsule(p, Pass::Caster, (v3(c.a), v3(c.b), c.radius as f32), (body_color(part), Material::Lit));
+        list.capsule(p, Pass::Caster, (v3(c.a), v3(c.b), c.radius as f32), (body_color(part, index), Material::Lit));
     }
     // A hard hat whose brim shows where the co-worker faces.
     let head = body.part(BodyPart::Head);

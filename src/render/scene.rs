@@ -476,8 +476,10 @@ pub fn build(scene: &SceneStatic, frame: &Frame<'_>, overlays: &Overlays, state:
         let instance = InstanceRaw::new(pose * part.local, part.color, Material::Lit);
         list.push(part.pass, part.mesh, instance, part.extent.map(|e| e.placed(pose)));
     }
-    // Co-worker.
-    props::body(list, p, frame.body);
+    // Co-workers.
+    for (i, body) in frame.bodies.iter().enumerate() {
+        props::body(list, p, body, i);
+    }
     // Conveyors and objects.
     let t = frame.time as f32;
     for c in &scene.conveyors {

@@ -256,7 +256,6 @@ fn keep_only(test_dir: &Path, frames_dir: &Path, shots: &[figures::Shot]) -> Res
 
 fn parameters(s: &Scenario) -> Vec<Vec<String>> {
     let c = &s.controller;
-    let h = &s.human;
     let mut rows = vec![
         vec!["control step `sim.dt`".into(), format!("{} ms", s.dt * 1e3)],
         vec!["duration".into(), format!("{} s", s.duration)],
@@ -267,10 +266,14 @@ fn parameters(s: &Scenario) -> Vec<Vec<String>> {
         vec!["k_rep, d0".into(), format!("{} m/s, {} m", c.k_rep, c.d0)],
         vec!["f_rep saturation".into(), format!("{} m/s", c.f_rep_max)],
         vec!["distance geometry".into(), format!("{:?}", s.geometry).to_lowercase()],
-        vec!["co-worker".into(), format!("{}, {} m tall", h.motion.name(), h.height)],
     ];
-    if let Some(v) = h.motion.cruise_speed() {
-        rows.push(vec!["co-worker speed".into(), format!("{v} m/s")]);
+    let several = s.humans.len() > 1;
+    for (i, h) in s.humans.iter().enumerate() {
+        let who = if several { format!("co-worker {}", i + 1) } else { "co-worker".into() };
+        rows.push(vec![who.clone(), format!("{}, {} m tall", h.motion.name(), h.height)]);
+        if let Some(v) = h.motion.cruise_speed() {
+            rows.push(vec![format!("{who} speed"), format!("{v} m/s")]);
+        }
     }
     if let TaskSpec::PickAndPlace { layout, switch, .. } = &s.task {
         rows.push(vec!["tool speed".into(), format!("{} m/s", layout.tool_speed)]);

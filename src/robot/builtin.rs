@@ -10,8 +10,10 @@ use super::model::RobotModel;
 use super::urdf::{ChainSpec, PackageMap, load_str};
 
 /// `(name, URDF text)` of every bundled robot.
-const BUILTINS: &[(&str, &str)] =
-    &[("fanuc_m710ic50", include_str!("../../assets/robots/fanuc_m710ic50/fanuc_m710ic50.urdf"))];
+const BUILTINS: &[(&str, &str)] = &[
+    ("fanuc_m710ic50", include_str!("../../assets/robots/fanuc_m710ic50/fanuc_m710ic50.urdf")),
+    ("cobot7", include_str!("../../assets/robots/cobot7/cobot7.urdf")),
+];
 
 /// Names of the bundled robots.
 pub fn names() -> impl Iterator<Item = &'static str> {

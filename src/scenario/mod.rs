@@ -59,8 +59,10 @@ pub struct Scenario {
     pub strategies: StrategyParams,
     /// SSM monitoring parameters.
     pub safety: SafetySpec,
-    /// Co-worker.
-    pub human: HumanSpec,
+    /// The co-workers, in file order (at least one): `[human]` is one,
+    /// `[[human]]` lists several. The first is the one a remote client
+    /// calls `/Bill`, the viewer moves and `falsify` searches.
+    pub humans: Vec<HumanSpec>,
     /// Task.
     pub task: TaskSpec,
     /// Trace decimation (every k-th step).

@@ -94,9 +94,14 @@ pub fn with_waypoints(
         }
     }
     let human = table.entry("human").or_insert_with(|| toml::Value::Table(toml::Table::new()));
-    let toml::Value::Table(human) = human else {
-        // The loader refuses a `human` that is not a table.
-        return Err(invalid(path, "human", "is not a table".into()));
+    // `[human]`, or the first `[[human]]` entry (the others walk as they did).
+    let human = match human {
+        toml::Value::Array(list) => list.first_mut(),
+        other => Some(other),
+    };
+    let Some(toml::Value::Table(human)) = human else {
+        // The loader refuses a `human` that is neither.
+        return Err(invalid(path, "human", "is neither a [human] table nor [[human]] entries".into()));
     };
     for key in MOTION_KEYS {
         human.remove(key);

@@ -120,7 +120,7 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
     let robot = robot(&mut c, &file.robot, &base_dir);
     let Controller { gains: controller, geometry, strategy, strategies } = controller(&mut c, &file.controller);
     let safety = safety(&mut c, &file.safety);
-    let human = human::human(&mut c, &file.human);
+    let humans = coworkers(&mut c, &file.human);
     let task = task::task(&mut c, &file.task, controller.d0);
     if file.output.trace_every == 0 {
         c.issue("output.trace_every", Some("0".into()), "must be >= 1");
@@ -158,7 +158,7 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         strategy,
         strategies,
         safety,
-        human,
+        humans,
         task,
         trace_every: file.output.trace_every,
         render,
@@ -168,6 +168,26 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         notes: c.notes,
         origin: Default::default(),
     })
+}
+
+/// The most co-workers a cell may hold (each has its own trace columns
+/// and shirt colour).
+pub(crate) const MAX_COWORKERS: usize = 8;
+
+/// `[human]` or `[[human]]`: every co-worker, the i-th random walk seeded
+/// by default with [`crate::human::coworker_seed`]`(1, i)`.
+fn coworkers(c: &mut Checker, entries: &crate::scenario::schema::HumanEntries) -> Vec<crate::scenario::HumanSpec> {
+    let entries = entries.entries();
+    if entries.is_empty() {
+        c.issue("human", None, "lists no co-worker: give at least one [[human]] entry (or one [human] table)");
+    } else if entries.len() > MAX_COWORKERS {
+        c.issue("human", None, format!("lists {} co-workers; a cell holds at most {MAX_COWORKERS}", entries.len()));
+    }
+    entries
+        .iter()
+        .enumerate()
+        .map(|(i, (prefix, h))| human::human(c, prefix, h, crate::human::coworker_seed(1, i)))
+        .collect()
 }
 
 /// `[sim]`: dt, duration and the number of steps.

@@ -23,6 +23,8 @@ pub struct GroundTruth {
     /// SSM judged on the true distance (`scale` is 1: the gate acts on
     /// what is perceived).
     pub ssm: SsmState,
+    /// The co-worker `proximity` is to (index in the scenario's order).
+    pub coworker: usize,
 }
 
 /// What perception gave a step (cells with sensors only).
@@ -67,10 +69,12 @@ pub struct Frame<'a> {
     pub tcp_velocity: DVec3,
     /// The attraction goal p_goal (m).
     pub goal: DVec3,
-    /// The co-worker's body.
-    pub body: &'a Body,
-    /// The co-worker's motion sample.
-    pub motion: MotionSample,
+    /// Every co-worker's body, in the scenario's order.
+    pub bodies: &'a [Body],
+    /// Every co-worker's motion sample.
+    pub motions: &'a [MotionSample],
+    /// d_min to each co-worker's true body (m).
+    pub distances: &'a [f64],
     /// The closest robot–co-worker pair the controller acted on: on the
     /// perceived co-worker in a cell with sensors, else on the true body.
     pub proximity: Proximity,
@@ -108,8 +112,9 @@ impl Frame<'_> {
             tcp: self.tcp,
             tcp_velocity: self.tcp_velocity,
             goal: self.goal,
-            body: *self.body,
-            motion: self.motion,
+            bodies: self.bodies.to_vec(),
+            motions: self.motions.to_vec(),
+            distances: self.distances.to_vec(),
             proximity: self.proximity,
             truth: self.truth,
             perception: self.perception.cloned(),
@@ -136,8 +141,9 @@ pub struct OwnedFrame {
     tcp: DVec3,
     tcp_velocity: DVec3,
     goal: DVec3,
-    body: Body,
-    motion: MotionSample,
+    bodies: Vec<Body>,
+    motions: Vec<MotionSample>,
+    distances: Vec<f64>,
     proximity: Proximity,
     truth: GroundTruth,
     perception: Option<PerceptionFrame>,
@@ -162,8 +168,9 @@ impl OwnedFrame {
             tcp: self.tcp,
             tcp_velocity: self.tcp_velocity,
             goal: self.goal,
-            body: &self.body,
-            motion: self.motion,
+            bodies: &self.bodies,
+            motions: &self.motions,
+            distances: &self.distances,
             proximity: self.proximity,
             truth: self.truth,
             perception: self.perception.as_ref(),

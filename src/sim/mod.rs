@@ -23,7 +23,7 @@ pub use frame::{Frame, FrameSink, GroundTruth, OwnedFrame, PerceptionFrame};
 pub use model::{CellModel, Settings};
 pub use state::CellState;
 pub use step::{CommandSource, Scratch, Sensed, sense, step};
-pub use summary::{ConveyorOutline, Separation, Summary, SummaryBuilder, SummaryContext};
+pub use summary::{ConveyorOutline, CoworkerSummary, Separation, Summary, SummaryBuilder, SummaryContext};
 pub use world::World;
 
 use crate::geometry::GeometryError;
@@ -132,5 +132,6 @@ pub fn summary_context(model: &CellModel) -> SummaryContext {
                     .collect()
             })
             .unwrap_or_default(),
+        coworkers: model.humans().len(),
     }
 }

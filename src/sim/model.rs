@@ -39,8 +39,9 @@ pub struct CellModel {
     file: PathBuf,
     robot: Arc<RobotModel>,
     geometry: Arc<RobotGeometry>,
-    human: Human,
-    human_spec: HumanSpec,
+    /// The co-workers (at least one), in the scenario's order.
+    humans: Vec<Human>,
+    human_specs: Vec<HumanSpec>,
     /// How far ahead the co-worker's motion is planned (s).
     horizon: f64,
     dt: f64,
@@ -120,8 +121,7 @@ impl CellModel {
         };
         let geometry = RobotGeometry::new(&robot)
             .map_err(|source| SimError::Geometry { scenario: scenario.path.clone(), source: Box::new(source) })?;
-        let h = &scenario.human;
-        let human = Human::new(h.height, Trajectory::compile(&h.motion, h.gait, scenario.duration), h.gait);
+        let humans = scenario.humans.iter().map(|h| compile(h, scenario.duration)).collect();
 
         let tool_link = robot.tip();
         let tcp_offset = scenario.robot.tcp_offset;
@@ -146,8 +146,8 @@ impl CellModel {
             file: scenario.path.clone(),
             robot: Arc::new(robot),
             geometry: Arc::new(geometry),
-            human,
-            human_spec: scenario.human.clone(),
+            humans,
+            human_specs: scenario.humans.clone(),
             horizon: scenario.duration,
             dt: scenario.dt,
             steps: scenario.steps,
@@ -170,36 +170,56 @@ impl CellModel {
         })
     }
 
-    /// The same cell with the co-worker's random walk drawn from `seed`
-    /// (its `human.seed`): the robot, its geometry and the rest are shared,
-    /// only the motion is compiled again. A motion that is not random is
-    /// kept as it is.
+    /// The same cell with the co-workers' random walks drawn from `seed`:
+    /// co-worker i walks [`crate::human::coworker_seed`]`(seed, i)` in place
+    /// of its `human.seed` (the first walks `seed` itself). The robot, its
+    /// geometry and the rest are shared, only the walks are compiled again;
+    /// a motion that is not random is kept as it is.
     pub fn with_walk_seed(&self, seed: u64) -> Self {
-        let MotionSpec::Random(walk) = &self.human_spec.motion else { return self.clone() };
-        self.with_motion(MotionSpec::Random(crate::human::RandomWalk { seed, ..*walk }), self.human_spec.gait)
+        if !self.random_walk() {
+            return self.clone();
+        }
+        let mut out = self.clone();
+        for (i, (spec, human)) in out.human_specs.iter_mut().zip(out.humans.iter_mut()).enumerate() {
+            if let MotionSpec::Random(walk) = &spec.motion {
+                spec.motion = MotionSpec::Random(crate::human::RandomWalk {
+                    seed: crate::human::coworker_seed(seed, i),
+                    ..*walk
+                });
+                *human = compile(spec, self.horizon);
+            }
+        }
+        out
     }
 
-    /// The same cell with the co-worker walking `motion` under `gait`
-    /// (its size kept): the robot, its geometry and the rest are shared,
-    /// only the motion is compiled, over the run's duration. A scenario
-    /// whose `[human]` says the same gives the same run, bit for bit
-    /// (`safecell falsify` replays its worst case so).
+    /// The same cell with the first co-worker walking `motion` under `gait`
+    /// (its size kept; the others as they were): the robot, its geometry
+    /// and the rest are shared, only that motion is compiled, over the
+    /// run's duration. A scenario whose first co-worker says the same gives
+    /// the same run, bit for bit (`safecell falsify` replays its worst case
+    /// so).
     pub fn with_motion(&self, motion: MotionSpec, gait: crate::human::Gait) -> Self {
-        let mut spec = self.human_spec.clone();
+        let mut out = self.clone();
+        let spec = &mut out.human_specs[0];
         spec.motion = motion;
         spec.gait = gait;
-        let trajectory = Trajectory::compile(&spec.motion, spec.gait, self.horizon);
-        Self { human: Human::new(spec.height, trajectory, spec.gait), human_spec: spec, ..self.clone() }
+        out.humans[0] = compile(spec, self.horizon);
+        out
     }
 
-    /// The co-worker as the scenario gives it: size, gait and motion.
+    /// The first co-worker as the scenario gives it: size, gait and motion.
     pub fn human_spec(&self) -> &HumanSpec {
-        &self.human_spec
+        &self.human_specs[0]
     }
 
-    /// Whether the co-worker's motion is a seeded random walk.
+    /// Every co-worker as the scenario gives it, in its order.
+    pub fn human_specs(&self) -> &[HumanSpec] {
+        &self.human_specs
+    }
+
+    /// Whether any co-worker's motion is a seeded random walk.
     pub fn random_walk(&self) -> bool {
-        matches!(self.human_spec.motion, MotionSpec::Random(_))
+        self.human_specs.iter().any(|h| matches!(h.motion, MotionSpec::Random(_)))
     }
 
     /// The scenario's display name.
@@ -222,9 +242,15 @@ impl CellModel {
         &self.geometry
     }
 
-    /// The co-worker.
+    /// The first co-worker: the one a detour (the viewer's drag, a remote
+    /// client's move) redirects.
     pub fn human(&self) -> &Human {
-        &self.human
+        &self.humans[0]
+    }
+
+    /// Every co-worker, in the scenario's order (at least one).
+    pub fn humans(&self) -> &[Human] {
+        &self.humans
     }
 
     /// Control period dt (s).
@@ -278,6 +304,11 @@ impl CellModel {
     pub fn perception(&self) -> Option<&Perception> {
         self.perception.as_deref()
     }
+}
+
+/// A co-worker's motion compiled over `horizon` seconds.
+fn compile(h: &HumanSpec, horizon: f64) -> Human {
+    Human::new(h.height, Trajectory::compile(&h.motion, h.gait, horizon), h.gait)
 }
 
 fn home_pose(scenario: &Scenario, model: &RobotModel) -> Result<Vec<f64>, SimError> {

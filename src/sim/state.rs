@@ -109,8 +109,9 @@ impl CellState {
             tcp: s.tcp,
             tcp_velocity: o.tcp_velocity,
             goal: o.goal,
-            body: &s.body,
-            motion: s.motion,
+            bodies: &s.bodies,
+            motions: &s.motions,
+            distances: &s.distances,
             proximity: s.proximity,
             truth: s.truth,
             perception: o.perception.as_ref(),
@@ -174,7 +175,7 @@ impl CellState {
         }
     }
 
-    /// Send the co-worker walking from the next step's time to `target`
+    /// Send the first co-worker walking from the next step's time to `target`
     /// (floor, m) at `speed` (m/s); afterwards it stands there, or with
     /// `resume` walks back and carries on with its scenario motion.
     pub fn redirect_human(&mut self, model: &CellModel, target: crate::math::DVec2, speed: f64, resume: bool) {

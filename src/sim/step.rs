@@ -4,9 +4,10 @@
 //! source: no wall clock, no globals, time is `k × dt`. In order, at
 //! t = k·dt:
 //!
-//! 1. the co-worker's body at t (its motion, or its detour);
+//! 1. every co-worker's body at t (its motion; the first's detour);
 //! 2. forward kinematics at q_k, the TCP and the tool's 6×n Jacobian;
-//! 3. d_min: the closest robot–co-worker pair at the settings' geometry;
+//! 3. d_min: the closest robot–co-worker pair at the settings' geometry,
+//!    over every co-worker (the nearest is [`GroundTruth::coworker`]);
 //! 4. ISO/TS 15066 SSM: S_p from q̇_{k−1} at P_r (or every link's closest
 //!    point); 3 and 4 are the ground truth ([`GroundTruth`]);
 //! 5. in a cell with sensors, perception: captures due at k, deliveries,
@@ -73,10 +74,12 @@ pub struct Sensed {
     pub time: f64,
     /// Every link's pose at q_k (world).
     pub kin: KinematicState,
-    /// The co-worker's body at t.
-    pub body: Body,
-    /// The co-worker's motion at t.
-    pub motion: MotionSample,
+    /// Every co-worker's body at t, in the scenario's order.
+    pub bodies: Vec<Body>,
+    /// Every co-worker's motion at t.
+    pub motions: Vec<MotionSample>,
+    /// d_min to each co-worker's true body at the settings' geometry (m).
+    pub distances: Vec<f64>,
     /// The tool link's pose (world).
     pub tool_pose: DAffine3,
     /// The TCP (world, m).
@@ -110,20 +113,22 @@ impl Sensed {
             part: Some(crate::human::BodyPart::ALL[0]),
             element: 0,
         };
+        let people = model.humans().len();
         let ssm = SsmState { s_p: 0.0, margin: f64::INFINITY, robot_speed: 0.0, stop_time: 0.0, scale: 1.0 };
         let mut out = Self {
             step: 0,
             time: 0.0,
             kin: KinematicState::new(robot),
-            body: Body::empty(),
-            motion: model.human().sample(None, 0.0),
+            bodies: vec![Body::empty(); people],
+            motions: model.humans().iter().map(|h| h.sample(None, 0.0)).collect(),
+            distances: vec![f64::INFINITY; people],
             tool_pose: DAffine3::IDENTITY,
             tcp: DVec3::ZERO,
             tool_linear: vec![DVec3::ZERO; n],
             tool_angular: vec![DVec3::ZERO; n],
             proximity,
             ssm,
-            truth: GroundTruth { proximity, ssm },
+            truth: GroundTruth { proximity, ssm, coworker: 0 },
         };
         let rest = vec![0.0; n];
         let inputs = SenseInputs {
@@ -165,20 +170,33 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
     let geometry = model.geometry();
     out.step = s.step;
     out.time = s.step as f64 * model.dt();
-    out.motion = model.human().pose_at(s.detour, out.time, &mut out.body);
+    for (i, (h, body)) in model.humans().iter().zip(out.bodies.iter_mut()).enumerate() {
+        out.motions[i] = h.pose_at(if i == 0 { s.detour } else { None }, out.time, body);
+    }
     crate::robot::forward_kinematics(robot, s.q, &mut out.kin);
     let (tool_link, tcp_offset) = model.tool();
     out.tool_pose = *out.kin.link_pose(tool_link);
     out.tcp = out.tool_pose.transform_point3(tcp_offset);
     frame_jacobian(robot, &out.kin, tool_link, out.tcp, &mut out.tool_linear, &mut out.tool_angular);
     scratch.distance.set_level(s.geometry);
-    out.proximity = scratch.distance.min_distance(geometry, out.kin.link_poses(), &out.body);
+    // The nearest co-worker (the first of equals).
+    let mut nearest = 0;
+    for (i, body) in out.bodies.iter().enumerate() {
+        let p = scratch.distance.min_distance(geometry, out.kin.link_poses(), body);
+        out.distances[i] = p.distance;
+        if i == 0 || p.distance < out.proximity.distance {
+            out.proximity = p;
+            nearest = i;
+        }
+    }
     // Safety: S_p from the speeds the robot moves at now.
     let ssm = model.ssm_params();
     out.ssm = monitor(robot, ssm, s.qd_prev, &mut scratch.pr_jacobian, &out.kin, &out.proximity);
     if ssm.every_link {
         scratch.monitored.clear();
-        scratch.distance.per_link(geometry, out.kin.link_poses(), &out.body, f64::INFINITY, &mut scratch.monitored);
+        for body in &out.bodies {
+            scratch.distance.per_link(geometry, out.kin.link_poses(), body, f64::INFINITY, &mut scratch.monitored);
+        }
         for p in &scratch.monitored {
             let m = monitor(robot, ssm, s.qd_prev, &mut scratch.pr_jacobian, &out.kin, p);
             if m.margin < out.ssm.margin {
@@ -186,7 +204,7 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
             }
         }
     }
-    out.truth = GroundTruth { proximity: out.proximity, ssm: out.ssm };
+    out.truth = GroundTruth { proximity: out.proximity, ssm: out.ssm, coworker: nearest };
 }
 
 /// Buffers a step reuses, so that it allocates nothing. Holds no state:
@@ -252,12 +270,12 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
     sense_into(model, &inputs, scratch, &mut obs.sensed);
     let sensed = &mut obs.sensed;
     // Perception: from here on the step acts on the co-worker as seen.
-    let mut coworker_velocity = sensed.motion.velocity.extend(0.0);
+    let mut coworker_velocity = sensed.motions[sensed.truth.coworker].velocity.extend(0.0);
     let mut percept = None;
     if let (Some(p), Some(ps)) = (model.perception(), state.perception.as_mut()) {
         let poses = sensed.kin.link_poses();
         let robot_now = scratch.perceived.place(geometry, poses);
-        let seen = crate::perception::update(p, ps, &mut scratch.perception, k, poses, robot_now, &sensed.body);
+        let seen = crate::perception::update(p, ps, &mut scratch.perception, k, poses, robot_now, &sensed.bodies);
         sensed.proximity = scratch.perceived.min_distance(geometry, poses, &seen.coworker, seen.grown);
         let ssm = model.ssm_params();
         sensed.ssm = monitor(robot, ssm, &state.qd_prev, &mut scratch.pr_jacobian, &sensed.kin, &sensed.proximity);
@@ -326,13 +344,11 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
     scratch.per_link.clear();
     if let Some(cutoff) = controller.per_link_cutoff(&settings.gains) {
         match &percept {
-            None => scratch.distance.per_link(
-                geometry,
-                sensed.kin.link_poses(),
-                &sensed.body,
-                cutoff,
-                &mut scratch.per_link,
-            ),
+            None => {
+                for body in &sensed.bodies {
+                    scratch.distance.per_link(geometry, sensed.kin.link_poses(), body, cutoff, &mut scratch.per_link);
+                }
+            }
             Some(seen) => scratch.perceived.per_link(
                 geometry,
                 sensed.kin.link_poses(),

@@ -103,6 +103,23 @@ pub struct Summary {
     /// judged on the true body either way).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub perception: Option<PerceptionSummary>,
+    /// Each co-worker's own figures, in the scenario's order (cells of
+    /// several co-workers only; the figures above are over all of them).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub coworkers: Vec<CoworkerSummary>,
+}
+
+/// One co-worker's figures in a cell of several, on its true body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CoworkerSummary {
+    /// Its smallest signed distance to the robot (m).
+    pub min_distance_m: f64,
+    /// When it happened (s).
+    pub min_distance_time_s: f64,
+    /// Time it was the co-worker nearest the robot (s).
+    pub nearest_time_s: f64,
+    /// Steps with its d_min ≤ 0.
+    pub collision_steps: u64,
 }
 
 /// What the sensors made of the co-worker, over every step.
@@ -158,6 +175,8 @@ pub struct SummaryContext {
     pub joint_names: Vec<String>,
     /// Conveyor outlines.
     pub conveyors: Vec<ConveyorOutline>,
+    /// Co-workers in the cell.
+    pub coworkers: usize,
 }
 
 /// The summary as `safecell run` prints it: the figures a reader looks at
@@ -200,6 +219,16 @@ impl std::fmt::Display for Summary {
                 p.max_observation_age_s * 1e3
             )?;
         }
+        for (i, c) in s.coworkers.iter().enumerate() {
+            writeln!(
+                f,
+                "  co-worker {}      min distance {:.3} m at t = {:.2} s, nearest for {:.2} s",
+                i + 1,
+                c.min_distance_m,
+                c.min_distance_time_s,
+                c.nearest_time_s
+            )?;
+        }
         let in_avoid = s.time_in_state_s.get(TaskState::Avoid.name()).copied().unwrap_or(0.0);
         writeln!(f, "  repulsion on     {:.2} s (f_rep > 0), {in_avoid:.2} s in Avoid", s.avoidance_time_s)?;
         // The task's own result: how well a held pose was held, or how
@@ -237,6 +266,9 @@ pub struct SummaryBuilder {
     last_velocity: Option<DVec3>,
     last_tcp: DVec3,
     perception: Option<PerceptionAcc>,
+    /// Per co-worker (cells of several): min d, its time, steps nearest,
+    /// collision steps.
+    coworkers: Vec<(f64, f64, u64, u64)>,
 }
 
 #[derive(Debug, Clone)]
@@ -256,7 +288,9 @@ impl SummaryBuilder {
     /// An empty accumulator.
     pub fn new(ctx: SummaryContext) -> Self {
         let n = ctx.velocity_limits.len();
+        let people = if ctx.coworkers >= 2 { ctx.coworkers } else { 0 };
         Self {
+            coworkers: vec![(f64::INFINITY, 0.0, 0, 0); people],
             ctx,
             steps: 0,
             min_distance: f64::INFINITY,
@@ -326,6 +360,16 @@ impl SummaryBuilder {
             joint_names: self.ctx.joint_names.clone(),
             joint_speed_limits: self.ctx.velocity_limits.clone(),
             conveyors: self.ctx.conveyors.clone(),
+            coworkers: self
+                .coworkers
+                .iter()
+                .map(|&(d, t, nearest, hits)| CoworkerSummary {
+                    min_distance_m: d,
+                    min_distance_time_s: t,
+                    nearest_time_s: nearest as f64 * dt,
+                    collision_steps: hits,
+                })
+                .collect(),
             perception: self.perception.as_ref().map(|p| PerceptionSummary {
                 min_perceived_distance_m: p.min_perceived,
                 worst_overestimate_m: p.over,
@@ -369,11 +413,20 @@ impl FrameSink for SummaryBuilder {
         if f.ssm.scale == 0.0 {
             self.stop_steps += 1;
         }
-        let r = f.body.reference;
-        let gap = f.tcp - r;
-        self.sep.x = self.sep.x.min(gap.x.abs());
-        self.sep.y = self.sep.y.min(gap.y.abs());
-        self.sep.xy = self.sep.xy.min(gap.truncate().length());
+        for body in f.bodies {
+            let gap = f.tcp - body.reference;
+            self.sep.x = self.sep.x.min(gap.x.abs());
+            self.sep.y = self.sep.y.min(gap.y.abs());
+            self.sep.xy = self.sep.xy.min(gap.truncate().length());
+        }
+        for (i, (acc, d)) in self.coworkers.iter_mut().zip(f.distances).enumerate() {
+            if *d < acc.0 {
+                acc.0 = *d;
+                acc.1 = f.time;
+            }
+            acc.2 += u64::from(i == f.truth.coworker);
+            acc.3 += u64::from(*d <= 0.0);
+        }
         self.max_speed = self.max_speed.max(f.tcp_velocity.length());
         if let Some(v) = self.last_velocity {
             self.max_accel = self.max_accel.max((f.tcp_velocity - v).length() / dt);

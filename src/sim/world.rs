@@ -149,14 +149,14 @@ impl World {
         self.state.set_settings(s);
     }
 
-    /// Send the co-worker walking to `target` (floor, m) at `speed` (m/s)
+    /// Send the first co-worker walking to `target` (floor, m) at `speed` (m/s)
     /// from where it is now; afterwards it stands there, or with
     /// `resume` walks back and carries on with its scenario motion.
     pub fn redirect_human(&mut self, target: crate::math::DVec2, speed: f64, resume: bool) {
         self.state.redirect_human(&self.model, target, speed, resume);
     }
 
-    /// The co-worker's motion at time `t` (s), with the detour in force.
+    /// The first co-worker's motion at time `t` (s), with the detour in force.
     pub fn human_sample(&self, t: f64) -> crate::human::MotionSample {
         self.model.human().sample(self.state.detour(), t)
     }

@@ -373,6 +373,7 @@ fn hud_text(session: &Session, ui: &UiState) -> HudText {
         avoiding: f.state == TaskState::Avoid,
         d_min: f.proximity.distance,
         d0: f.d0,
+        nearest: (f.bodies.len() > 1).then_some(f.truth.coworker + 1),
         f_rep: f.terms.f_rep,
         ssm: Some((f.ssm.s_p, f.ssm.margin)),
         cycles: session.world().model().task().pick_place_config().map(|_| f.cycles),

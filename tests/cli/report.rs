@@ -43,6 +43,7 @@ fn summary() -> Summary {
         joint_speed_limits: vec![],
         conveyors: vec![],
         perception: None,
+        coworkers: Vec::new(),
     }
 }
 

@@ -48,7 +48,7 @@ fn trace_floats_round_trip_exactly() {
     assert_eq!(parsed("qd6"), f.qd[5].to_bits());
     assert_eq!(parsed("d_min"), f.proximity.distance.to_bits());
     assert_eq!(parsed("tcp_vz"), f.tcp_velocity.z.to_bits());
-    assert_eq!(parsed("human_x"), f.body.reference.x.to_bits());
+    assert_eq!(parsed("human_x"), f.bodies[0].reference.x.to_bits());
     assert_eq!(row[col("t")], "0.5");
 }
 

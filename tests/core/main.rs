@@ -9,6 +9,7 @@
 mod common;
 
 mod controller;
+mod coworkers;
 mod determinism;
 mod digests;
 mod distance;

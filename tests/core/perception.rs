@@ -313,7 +313,7 @@ fn an_ideal_tracker_reports_the_true_parts_and_the_body_occludes_itself() {
         let p = frame.perception.expect("perception");
         parts += p.coworker.parts.len();
         for (part, seen) in &p.coworker.parts {
-            let truth = &frame.body.parts[*part as usize];
+            let truth = &frame.bodies[0].parts[*part as usize];
             assert_eq!((seen.a, seen.b, seen.radius), (truth.a, truth.b, truth.radius), "{part:?}");
         }
         let (perceived, truth) = (frame.proximity.distance, frame.truth.proximity.distance);

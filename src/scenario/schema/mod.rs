@@ -35,9 +35,9 @@ pub struct ScenarioFile {
     /// `[controller]`.
     #[serde(default)]
     pub controller: ControllerSection,
-    /// `[human]`.
+    /// `[human]`, or `[[human]]` entries: the co-workers.
     #[serde(default)]
-    pub human: HumanSection,
+    pub human: HumanEntries,
     /// `[task]`.
     #[serde(default)]
     pub task: TaskSection,
@@ -297,7 +297,55 @@ pub struct Area {
     pub max: [f64; 2],
 }
 
-/// `[human]`: the co-worker.
+/// The co-workers: one `[human]` table, or `[[human]]` entries (one
+/// table each). Serialised back the way it was written.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum HumanEntries {
+    /// `[human]`: one co-worker.
+    One(HumanSection),
+    /// `[[human]]`: several (validation refuses an empty list).
+    Many(Vec<HumanSection>),
+}
+
+impl Default for HumanEntries {
+    fn default() -> Self {
+        Self::One(HumanSection::default())
+    }
+}
+
+impl HumanEntries {
+    /// The entries in order, with the key prefix of each (`human`, or
+    /// `human[i]`).
+    pub fn entries(&self) -> Vec<(String, &HumanSection)> {
+        match self {
+            Self::One(h) => vec![("human".to_string(), h)],
+            Self::Many(list) => list.iter().enumerate().map(|(i, h)| (format!("human[{i}]"), h)).collect(),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for HumanEntries {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Entries;
+        impl<'de> serde::de::Visitor<'de> for Entries {
+            type Value = HumanEntries;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a [human] table or [[human]] entries")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                HumanSection::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(HumanEntries::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+                Vec::<HumanSection>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+                    .map(HumanEntries::Many)
+            }
+        }
+        d.deserialize_any(Entries)
+    }
+}
+
+/// `[human]` (or one `[[human]]` entry): a co-worker.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HumanSection {

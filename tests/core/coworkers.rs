@@ -1,0 +1,175 @@
+//! Several co-workers (`[[human]]`): each walks, each is counted, d_min is
+//! over all of them, and a one-person `[human]` cell is unchanged.
+
+use crate::common::{load_err, scenario_file};
+use safecell::human::{MotionSpec, coworker_seed};
+use safecell::runner::run_to_dir;
+use safecell::scenario::Scenario;
+use safecell::sim::{CellModel, World};
+
+/// The FANUC holding its Test 1 pose; co-worker 1 walks in along X from
+/// t = 0 and back out, co-worker 2 walks in along Y from t = 6 s.
+const TWO: &str = r#"
+name = "two co-workers"
+[sim]
+duration = 14.0
+[robot]
+model = "builtin:fanuc_m710ic50"
+max_joint_accel = 4.0
+[controller]
+kp = 1.5
+ki = 0.3
+k_rep = 0.8
+d0 = 1.0
+[[human]]
+motion = "approach"
+from = [3.6, 0.0]
+to = [2.0, 0.0]
+speed = 0.8
+pause = 1.0
+[[human]]
+motion = "approach"
+from = [1.2, 3.6]
+to = [1.2, 1.1]
+speed = 0.8
+pause = 1.0
+start_delay = 6.0
+[task]
+mode = "hold"
+home_q_deg = [0, 0, 0, 0, -90, 0]
+"#;
+
+fn load(text: &str) -> (tempfile::TempDir, Scenario) {
+    let (dir, path) = scenario_file(text);
+    let scenario = Scenario::load(&path, &[]).unwrap();
+    (dir, scenario)
+}
+
+#[test]
+fn d_min_is_over_every_co_worker_and_switches_between_them() {
+    let (_dir, scenario) = load(TWO);
+    assert_eq!(scenario.humans.len(), 2);
+    let mut world = World::from_scenario(&scenario).unwrap();
+    let mut nearest_at = Vec::new();
+    let mut min_each = [f64::INFINITY; 2];
+    for _ in 0..scenario.steps {
+        world.step();
+        let f = world.frame();
+        assert_eq!((f.bodies.len(), f.distances.len()), (2, 2));
+        let smallest = f.distances[0].min(f.distances[1]);
+        assert_eq!(f.truth.proximity.distance, smallest, "d_min is the smaller of the two at t = {}", f.time);
+        assert_eq!(f.distances[f.truth.coworker], smallest);
+        for (m, d) in min_each.iter_mut().zip(f.distances) {
+            *m = m.min(*d);
+        }
+        nearest_at.push(f.truth.coworker);
+    }
+    // Co-worker 1 comes first and leaves; co-worker 2 comes later: the
+    // nearest switches from the first to the second (and only once).
+    let switches = nearest_at.windows(2).filter(|w| w[0] != w[1]).count();
+    assert_eq!(nearest_at.first(), Some(&0));
+    assert_eq!(nearest_at.last(), Some(&1));
+    assert_eq!(switches, 1, "the nearest co-worker changed {switches} times");
+    // Both came within d0, so both were avoided.
+    assert!(min_each.iter().all(|d| *d < 1.0 && *d > 0.0), "{min_each:?}");
+}
+
+#[test]
+fn the_trace_and_summary_count_each_co_worker() {
+    let (_dir, scenario) = load(TWO);
+    let out = tempfile::tempdir().unwrap();
+    let summary = run_to_dir(&scenario, out.path(), Default::default(), &mut |_| {}, &mut |_| {}).unwrap().summary;
+    let text = std::fs::read_to_string(out.path().join("trace.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let tail = &header[header.len() - 8..];
+    assert_eq!(
+        tail,
+        ["nearest", "d_min_1", "d_min_2", "human2_x", "human2_y", "human2_z", "human2_heading", "human2_speed"]
+    );
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<f64>> =
+        lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect::<Vec<f64>>()).collect();
+    let (d, d1, d2, nearest) = (col("d_min"), col("d_min_1"), col("d_min_2"), col("nearest"));
+    for r in &rows {
+        assert_eq!(r[d], r[d1].min(r[d2]));
+        assert_eq!(r[nearest], if r[d2] < r[d1] { 2.0 } else { 1.0 });
+    }
+    // Co-worker 2 starts at its `from`.
+    assert_eq!((rows[0][col("human2_x")], rows[0][col("human2_y")]), (1.2, 3.6));
+    assert_eq!(summary.coworkers.len(), 2);
+    for (i, c) in summary.coworkers.iter().enumerate() {
+        let column = if i == 0 { d1 } else { d2 };
+        let min = rows.iter().map(|r| r[column]).fold(f64::INFINITY, f64::min);
+        assert_eq!(c.min_distance_m, min, "co-worker {}", i + 1);
+    }
+    let overall = summary.coworkers.iter().map(|c| c.min_distance_m).fold(f64::INFINITY, f64::min);
+    assert_eq!(summary.min_distance_m, overall);
+    let nearest_total: f64 = summary.coworkers.iter().map(|c| c.nearest_time_s).sum();
+    assert!((nearest_total - summary.duration_s).abs() < 1e-9);
+    assert!(summary.to_string().contains("co-worker 2"), "{summary}");
+}
+
+#[test]
+fn one_human_table_is_one_co_worker_with_the_old_columns() {
+    let (_dir, scenario) = load("[human]\nmotion = \"stand\"\nfrom = [3.0, 0.0]\n[sim]\nduration = 0.01\n");
+    assert_eq!(scenario.humans.len(), 1);
+    let out = tempfile::tempdir().unwrap();
+    let summary = run_to_dir(&scenario, out.path(), Default::default(), &mut |_| {}, &mut |_| {}).unwrap().summary;
+    let text = std::fs::read_to_string(out.path().join("trace.csv")).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.ends_with(",object_x,object_y,object_z"), "{header}");
+    assert!(summary.coworkers.is_empty());
+    let json = serde_json::to_string(&summary).unwrap();
+    assert!(!json.contains("\"coworkers\""));
+}
+
+#[test]
+fn each_random_walker_has_its_own_stream() {
+    let walker = |seed: &str| {
+        format!(
+            "[[human]]\nmotion = \"random\"\narea = {{ min = [1.5, -2.0], max = [4.0, 2.0] }}\n{seed}\n\
+             [[human]]\nmotion = \"random\"\narea = {{ min = [1.5, -2.0], max = [4.0, 2.0] }}\n"
+        )
+    };
+    let (_dir, scenario) = load(&walker(""));
+    let seeds: Vec<u64> = scenario
+        .humans
+        .iter()
+        .map(|h| match &h.motion {
+            MotionSpec::Random(w) => w.seed,
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    assert_eq!(seeds, [1, coworker_seed(1, 1)]);
+    assert_ne!(seeds[0], seeds[1]);
+    // A sweep's seed s gives co-worker i coworker_seed(s, i): different
+    // walkers, the same again for the same seed.
+    let model = CellModel::headless(&scenario).unwrap();
+    let reference = |m: &CellModel, i: usize| m.humans()[i].trajectory.sample(7.0).position;
+    let a = model.with_walk_seed(9);
+    let b = model.with_walk_seed(9);
+    assert_ne!(reference(&a, 0), reference(&a, 1));
+    assert_eq!((reference(&a, 0), reference(&a, 1)), (reference(&b, 0), reference(&b, 1)));
+    assert_ne!(reference(&a, 1), reference(&model.with_walk_seed(10), 0));
+    let seeds: Vec<u64> =
+        a.human_specs().iter().map(|h| if let MotionSpec::Random(w) = &h.motion { w.seed } else { 0 }).collect();
+    assert_eq!(seeds, [9, coworker_seed(9, 1)]);
+}
+
+#[test]
+fn bad_co_worker_lists_are_refused_with_the_entry_named() {
+    assert_eq!(
+        load_err("human = []\n"),
+        "x.toml: human: lists no co-worker: give at least one [[human]] entry (or one [human] table) (line 1)"
+    );
+    let many = "[[human]]\n".repeat(9);
+    assert!(load_err(&many).contains("human: lists 9 co-workers; a cell holds at most 8"), "{}", load_err(&many));
+    let msg = load_err("[[human]]\nmotion = \"stand\"\n[[human]]\nmotion = \"oscillate\"\nfrom = [1, 1]\n");
+    assert!(msg.contains("human[1].to: is required when human[1].motion = \"oscillate\""), "{msg}");
+    let msg = load_err("[[human]]\nmotion = \"stand\"\n[[human]]\nsped = 3\n");
+    assert!(msg.starts_with("x.toml: human[1].sped = 3: unknown field `sped`"), "{msg}");
+    assert!(msg.ends_with("(line 4)"), "{msg}");
+    let msg = load_err("[[human]]\nheight = 3.0\n");
+    assert!(msg.contains("human[0].height = 3: must be between 1.0 and 2.5 m"), "{msg}");
+}
