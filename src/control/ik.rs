@@ -8,6 +8,15 @@
 //! Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ [e_p; e_r] with the 6×n tool Jacobian (3×n and
 //! e_p alone when no orientation is asked for), scales Δq so that no joint
 //! moves more than 0.2 rad (m) at once, and clamps q into the joint limits.
+//!
+//! [`solve_clear`] runs that from the seed and from [`STARTS`] more
+//! postures spread over the joint ranges (a Halton sequence over the
+//! middle 80 % of each range), and keeps, of the postures that reach the
+//! pose, the one nearest the middle of its ranges: the smallest
+//! Σ ((q_i − m_i) / (upper_i − lower_i))², m_i the middle of joint i's
+//! range (the joint-limit cost the controller's null space descends). A
+//! redundant arm has many postures for one pose, and DLS from a singular
+//! seed (a cobot's straight-up zero) easily lands on one at a limit.
 
 use crate::math::{DQuat, DVec3, quat_of, rotation_error};
 use crate::robot::{KinematicState, LinkId, RobotModel, forward_kinematics, frame_jacobian};
@@ -24,6 +33,9 @@ const MAX_STEP: f64 = 0.2;
 pub const POSITION_TOLERANCE: f64 = 1e-5;
 /// See [`POSITION_TOLERANCE`].
 pub const ROTATION_TOLERANCE: f64 = 1e-4;
+
+/// Postures tried by [`solve_clear`] beyond the seed.
+pub const STARTS: usize = 24;
 
 /// Why no solution was found: how close the solver came.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,4 +91,73 @@ pub fn solve(
     }
     let (_, _, error) = best;
     Err(error)
+}
+
+/// [`solve`] from `seed` and from [`STARTS`] postures spread over the
+/// joint ranges; of the postures that reach the pose, the one nearest the
+/// middle of the ranges (see the module's notes; the earliest of equals).
+/// Deterministic. Fails with the closest approach of all when
+/// none reaches it.
+pub fn solve_clear(
+    model: &RobotModel,
+    link: LinkId,
+    offset: DVec3,
+    position: DVec3,
+    orientation: Option<DQuat>,
+    seed: &[f64],
+) -> Result<Vec<f64>, Unreachable> {
+    let (lower, upper) = (model.lower_limits(), model.upper_limits());
+    // (Joints without finite limits count nothing.)
+    let cost = |q: &[f64]| {
+        q.iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let span = upper[i] - lower[i];
+                if span.is_finite() && span > 0.0 { ((v - 0.5 * (lower[i] + upper[i])) / span).powi(2) } else { 0.0 }
+            })
+            .sum::<f64>()
+    };
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    let mut closest = Unreachable { position_m: f64::INFINITY, rotation_rad: f64::INFINITY };
+    for k in 0..=STARTS {
+        let start: Vec<f64> = if k == 0 {
+            seed.to_vec()
+        } else {
+            (0..model.dof())
+                .map(|i| {
+                    let (lo, hi) = (lower[i].max(-std::f64::consts::PI), upper[i].min(std::f64::consts::PI));
+                    lo + (hi - lo) * (0.1 + 0.8 * halton(k, PRIMES[i % PRIMES.len()]))
+                })
+                .collect()
+        };
+        match solve(model, link, offset, position, orientation, &start) {
+            Ok(q) => {
+                let c = cost(&q);
+                if best.as_ref().is_none_or(|(b, _)| c < *b) {
+                    best = Some((c, q));
+                }
+            }
+            Err(e) => {
+                if e.position_m + e.rotation_rad < closest.position_m + closest.rotation_rad {
+                    closest = e;
+                }
+            }
+        }
+    }
+    best.map(|(_, q)| q).ok_or(closest)
+}
+
+/// Bases of the Halton sequence, one per joint.
+const PRIMES: [u32; 12] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
+
+/// The `k`-th element of the Halton sequence in `base`, in (0, 1).
+fn halton(mut k: usize, base: u32) -> f64 {
+    let (mut f, mut r) = (1.0, 0.0);
+    let b = base as usize;
+    while k > 0 {
+        f /= base as f64;
+        r += f * (k % b) as f64;
+        k /= b;
+    }
+    r
 }

@@ -292,6 +292,26 @@ impl RobotModel {
         self.world_from_base = world_from_base;
     }
 
+    /// Stand the robot on a pedestal: a cylinder of `radius` from the base
+    /// frame's origin `height` m down along the world's −Z (m), added to
+    /// the root link as a visual and a collision element, so that it is
+    /// drawn and counted in every distance (the root never moves). Call it
+    /// after [`RobotModel::set_placement`].
+    pub fn add_pedestal(&mut self, height: f64, radius: f64) {
+        let world = DAffine3::from_translation(self.world_from_base.translation - DVec3::Z * (0.5 * height));
+        let shape = Shape {
+            origin: self.root_pose().inverse() * world,
+            geometry: Geometry::Cylinder { radius, length: height },
+        };
+        let root = &mut self.links[0];
+        root.visuals.push(Visual {
+            shape: shape.clone(),
+            rgba: Some([0.28, 0.29, 0.31, 1.0]),
+            material: Some("pedestal".into()),
+        });
+        root.collisions.push(shape);
+    }
+
     /// All links, root first.
     pub fn links(&self) -> &[Link] {
         &self.links

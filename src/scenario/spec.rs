@@ -44,6 +44,9 @@ pub struct RobotSpec {
     /// The robot's base frame in the world frame (`robot.base`; identity
     /// by default: the robot at the world's origin).
     pub base: crate::math::DAffine3,
+    /// `robot.pedestal`: (height, radius) of a cylinder under the base
+    /// frame's origin, down along the world's −Z (m).
+    pub pedestal: Option<(f64, f64)>,
 }
 
 /// The co-worker part of a scenario.

@@ -245,7 +245,39 @@ fn robot(c: &mut Checker, r: &RobotSection, base_dir: &Path) -> RobotSpec {
             let yaw = c.finite("robot.base.yaw_deg", b.yaw_deg).to_radians();
             crate::math::DAffine3::from_translation(p) * crate::math::DAffine3::from_rotation_z(yaw)
         }),
+        pedestal: r.pedestal.as_ref().map(|p| pedestal(c, p, r.base.as_ref().map_or(0.0, |b| b.position[2]))),
     }
+}
+
+/// `robot.pedestal` under a base frame `base_z` m above the floor.
+fn pedestal(c: &mut Checker, p: &super::schema::Pedestal, base_z: f64) -> (f64, f64) {
+    let radius = c.positive("robot.pedestal.radius", p.radius);
+    let height = match p.height {
+        Some(h) => c.positive("robot.pedestal.height", h),
+        None if base_z > 0.0 => base_z,
+        None => {
+            c.issue(
+                "robot.pedestal",
+                None,
+                "stands on the floor with no height: give robot.pedestal.height, or raise the robot with \
+                 robot.base = { position = [x, y, z] }",
+            );
+            0.0
+        }
+    };
+    if height.is_finite() && base_z.is_finite() && height > base_z + 1e-9 {
+        c.issue(
+            "robot.pedestal.height",
+            Some(fmt_value(height)),
+            format!(
+                "reaches {:.3} m below the floor (robot.base.position's z is {}); give at most {}",
+                height - base_z,
+                fmt_value(base_z),
+                fmt_value(base_z)
+            ),
+        );
+    }
+    (height, radius)
 }
 
 /// What `[controller]` sets.

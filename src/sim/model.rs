@@ -83,6 +83,9 @@ impl CellModel {
         let mut robot = crate::robot::load_as(&scenario.robot.source, &scenario.base_dir, collision_only)
             .map_err(|source| SimError::Robot { scenario: scenario.path.clone(), source: Box::new(source) })?;
         robot.set_placement(scenario.robot.base);
+        if let Some((height, radius)) = scenario.robot.pedestal {
+            robot.add_pedestal(height, radius);
+        }
         let n = robot.dof();
         if n == 0 {
             return Err(invalid(
@@ -315,7 +318,7 @@ fn home_pose(scenario: &Scenario, model: &RobotModel) -> Result<Vec<f64>, SimErr
     let n = model.dof();
     let (key, q) = match scenario.task.home() {
         HomePose::Tcp { position, orientation } => {
-            let q = crate::control::ik::solve(
+            let q = crate::control::ik::solve_clear(
                 model,
                 model.tip(),
                 scenario.robot.tcp_offset,
@@ -330,9 +333,11 @@ fn home_pose(scenario: &Scenario, model: &RobotModel) -> Result<Vec<f64>, SimErr
                     None,
                     format!(
                         "is out of reach: the closest posture within the joint limits is {:.3} m and {:.1} deg \
-                         away (damped least squares from the zero posture); move the target or give task.home_q",
+                         away (damped least squares from the zero posture and {} more); move the target or give \
+                         task.home_q",
                         e.position_m,
-                        e.rotation_rad.to_degrees()
+                        e.rotation_rad.to_degrees(),
+                        crate::control::ik::STARTS
                     ),
                 )
             })?;

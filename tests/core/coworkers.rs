@@ -173,3 +173,90 @@ fn bad_co_worker_lists_are_refused_with_the_entry_named() {
     let msg = load_err("[[human]]\nheight = 3.0\n");
     assert!(msg.contains("human[0].height = 3: must be between 1.0 and 2.5 m"), "{msg}");
 }
+
+/// `scenarios/cobot_bench.toml`: the 7-joint cobot on its pedestal, two
+/// co-workers, pick and place. Its own paper-style rows: no collision,
+/// the task done, accelerations within limits, every joint inside its
+/// interval at every step, and both co-workers met and avoided.
+#[test]
+fn the_cobot_bench_passes_its_own_rows() {
+    let scenario = crate::common::scenario("cobot_bench.toml", &[]);
+    let mut world = World::from_scenario(&scenario).unwrap();
+    let robot = world.model().robot().clone();
+    assert_eq!((robot.name.as_str(), robot.dof()), ("cobot7", 7));
+    let (lo, hi) = (robot.lower_limits().to_vec(), robot.upper_limits().to_vec());
+    let accel = robot.acceleration_limits().to_vec();
+    let dt = scenario.dt;
+    let mut qd_prev = vec![0.0; 7];
+    let mut builder = safecell::sim::SummaryBuilder::new(safecell::sim::summary_context(world.model()));
+    for _ in 0..scenario.steps {
+        world.step();
+        let f = world.frame();
+        for i in 0..7 {
+            assert!(f.q[i] >= lo[i] && f.q[i] <= hi[i], "joint {} left its interval at t = {}", i + 1, f.time);
+            let change = (f.qd[i] - qd_prev[i]).abs();
+            assert!(
+                change <= accel[i] * dt * (1.0 + 1e-9),
+                "joint {} changed speed by {change} at t = {}",
+                i + 1,
+                f.time
+            );
+        }
+        qd_prev.copy_from_slice(f.qd);
+        use safecell::sim::FrameSink;
+        let Ok(()) = builder.record(&f);
+    }
+    let s = builder.finish(0.0);
+    assert_eq!(s.collision_steps, 0);
+    assert!(s.min_distance_m > 0.3, "{}", s.min_distance_m);
+    assert!(s.cycles_completed >= 3, "{} cycles", s.cycles_completed);
+    assert!(s.max_tcp_accel_mps2 < 10.0, "{}", s.max_tcp_accel_mps2);
+    assert_eq!(s.coworkers.len(), 2);
+    for (i, c) in s.coworkers.iter().enumerate() {
+        assert!(c.min_distance_m < 0.6, "co-worker {} never came within d0: {}", i + 1, c.min_distance_m);
+        assert!(c.nearest_time_s > 5.0, "co-worker {} was nearest {} s", i + 1, c.nearest_time_s);
+    }
+}
+
+/// The pedestal is drawn and counted: a co-worker's hand at the column is
+/// nearer to the robot than to the arm above it.
+#[test]
+fn the_pedestal_is_part_of_the_robot() {
+    let text = |pedestal: &str| {
+        format!(
+            "[robot]\nmodel = \"builtin:cobot7\"\nbase = {{ position = [0, 0, 0.75] }}\n{pedestal}\n\
+             [human]\nmotion = \"stand\"\nfrom = [0.55, 0.0]\n[task]\nhome_q_deg = [0, 0, 0, 0, 0, 0, 0]\n"
+        )
+    };
+    let d_min = |pedestal: &str| {
+        let (_dir, scenario) = load(&text(pedestal));
+        let mut world = World::from_scenario(&scenario).unwrap();
+        world.step();
+        let f = world.frame();
+        (f.truth.proximity.distance, world.model().robot().link(f.truth.proximity.link).name.clone())
+    };
+    let (bare, bare_link) = d_min("");
+    let (on, on_link) = d_min("pedestal = { radius = 0.2 }");
+    // A standing co-worker 0.55 m from the column's axis: its body is
+    // about 0.2 m across, so 0.15 m from a 0.2 m pedestal.
+    assert!(on < bare - 0.1, "pedestal {on} m, none {bare} m");
+    assert_eq!(on_link, "base_link");
+    assert_ne!(bare_link, "");
+    let (_dir, scenario) = load(&text("pedestal = { radius = 0.2 }"));
+    let robot = safecell::sim::CellModel::from_scenario(&scenario).unwrap();
+    let root = &robot.robot().links()[0];
+    assert!(root.visuals.iter().any(|v| v.material.as_deref() == Some("pedestal")), "the pedestal is drawn");
+}
+
+#[test]
+fn a_bad_pedestal_is_refused() {
+    let msg = load_err("[robot]\nbase = { position = [0, 0, 0.5] }\npedestal = { radius = 0.2, height = 0.8 }\n");
+    assert!(
+        msg.contains("robot.pedestal.height = 0.8: reaches 0.300 m below the floor (robot.base.position's z is 0.5); give at most 0.5"),
+        "{msg}"
+    );
+    let msg = load_err("[robot]\npedestal = { radius = 0.2 }\n");
+    assert!(msg.contains("robot.pedestal: stands on the floor with no height"), "{msg}");
+    let msg = load_err("[robot]\nbase = { position = [0, 0, 0.5] }\npedestal = { radius = -1 }\n");
+    assert!(msg.contains("robot.pedestal.radius = -1: must be > 0"), "{msg}");
+}

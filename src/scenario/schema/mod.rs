@@ -113,6 +113,9 @@ pub struct RobotSection {
     pub drive_time_constant: f64,
     /// Where the robot's base stands in the cell (world frame).
     pub base: Option<BasePlacement>,
+    /// A column under the base, drawn and part of the robot's collision
+    /// geometry.
+    pub pedestal: Option<Pedestal>,
 }
 
 impl Default for RobotSection {
@@ -126,6 +129,7 @@ impl Default for RobotSection {
             max_joint_accel: OneOrMany::One(10.0),
             drive_time_constant: 0.0,
             base: None,
+            pedestal: None,
         }
     }
 }
@@ -474,6 +478,19 @@ pub struct BasePlacement {
     /// Its rotation about the world's Z (deg). Default 0.
     #[serde(default)]
     pub yaw_deg: f64,
+}
+
+/// `robot.pedestal`: a cylinder under the robot's base frame, down from
+/// its origin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pedestal {
+    /// Height (m): from the base frame's origin down. Default: down to the
+    /// floor (`robot.base.position`'s z).
+    #[serde(default)]
+    pub height: Option<f64>,
+    /// Radius (m).
+    pub radius: f64,
 }
 
 /// `task.home_tcp`.
