@@ -13,7 +13,15 @@
 //! keep the result inside the speed limits: (3) blends two vectors that both
 //! respect them, (4) only shrinks components. At a position limit (4) wins
 //! over (3): a joint that reaches its end stop stops.
+//!
+//! With a TCP acceleration limit (`robot.max_tcp_accel`,
+//! [`limit_tcp_acceleration`]), the step's change is then scaled once more
+//! so that the TCP's velocity J(q_k) q̇_k differs from the last step's by
+//! at most a_tcp·dt, and the position limits are applied again: a long arm
+//! within its joints' accelerations can still accelerate its tool faster
+//! than a cell allows.
 
+use crate::math::DVec3;
 use crate::robot::RobotModel;
 
 /// The limits of every actuated joint (rad, rad/s, rad/s² or m, m/s, m/s²).
@@ -82,6 +90,49 @@ pub fn limit_joint_velocity(limits: &Limits<'_>, q: &[f64], qd: &mut [f64], qd_p
     scale
 }
 
+/// Scale the change from `qd_prev` to `qd` by one factor k ∈ [0, 1],
+/// the largest for which the TCP velocity `J qd` (`tool_linear`: the
+/// tool's linear Jacobian columns at q_k, world) is within `max · dt` of
+/// `tcp_prev` (the TCP's velocity at the previous step, m/s), then apply
+/// the position limits again. k = 0 when even `qd_prev` is too far from
+/// `tcp_prev` (a joint was set from outside). Returns k.
+pub fn limit_tcp_acceleration(
+    limits: &Limits<'_>,
+    q: &[f64],
+    tool_linear: &[DVec3],
+    tcp_prev: DVec3,
+    max: f64,
+    qd: &mut [f64],
+    qd_prev: &[f64],
+    dt: f64,
+) -> f64 {
+    let jv = |v: &mut dyn Iterator<Item = f64>| tool_linear.iter().zip(v).map(|(c, x)| *c * x).sum::<DVec3>();
+    // |c + k d| ≤ r, with c = J qd_prev − v_prev and d = J (qd − qd_prev).
+    let c = jv(&mut qd_prev.iter().copied()) - tcp_prev;
+    let d = jv(&mut qd.iter().zip(qd_prev).map(|(v, p)| v - p));
+    let r = max * dt;
+    if (c + d).length() <= r {
+        return 1.0;
+    }
+    let (a, b, e) = (d.dot(d), 2.0 * c.dot(d), c.dot(c) - r * r);
+    let k = if a <= 0.0 || e > 0.0 {
+        0.0
+    } else {
+        ((-b + (b * b - 4.0 * a * e).max(0.0).sqrt()) / (2.0 * a)).clamp(0.0, 1.0)
+    };
+    for (v, p) in qd.iter_mut().zip(qd_prev) {
+        *v = p + (*v - p) * k;
+    }
+    let Limits { lower, upper, acceleration, .. } = *limits;
+    for i in 0..qd.len() {
+        let (up, down) = ((upper[i] - q[i]).max(0.0), (q[i] - lower[i]).max(0.0));
+        let hi = (up / dt).min(braking_speed(up, acceleration[i], dt));
+        let lo = -(down / dt).min(braking_speed(down, acceleration[i], dt));
+        qd[i] = qd[i].min(hi).max(lo);
+    }
+    k
+}
+
 /// The fastest speed (≥ 0) at which a joint `d` (≥ 0) from its limit may
 /// move towards it during the next step of `dt` and still stop before the
 /// limit, braking at `accel` in the steps after: v dt + v²/(2a) + v dt/2 ≤ d,
@@ -118,6 +169,23 @@ mod tests {
         );
         assert_eq!(s, 0.5);
         assert_eq!(qd, [2.0, -0.5]);
+    }
+
+    #[test]
+    fn the_tcp_acceleration_limit_scales_the_change() {
+        let l = lim(&[-INF; 2], &[INF; 2], &[10.0; 2], &[INF; 2]);
+        let jacobian = [DVec3::X, DVec3::X * 2.0];
+        // From rest, a command of 1 and 1 rad/s moves the TCP at 3 m/s:
+        // at 10 m/s^2 and 1 ms, 0.01 m/s is allowed.
+        let mut qd = [1.0, 1.0];
+        let k = limit_tcp_acceleration(&l, &[0.0; 2], &jacobian, DVec3::ZERO, 10.0, &mut qd, &[0.0; 2], 0.001);
+        assert!((k - 0.01 / 3.0).abs() < 1e-12, "{k}");
+        let v: f64 = qd[0] + 2.0 * qd[1];
+        assert!((v - 0.01).abs() < 1e-12, "{v}");
+        // Within the limit: unchanged.
+        let mut qd = [0.001, 0.001];
+        assert_eq!(limit_tcp_acceleration(&l, &[0.0; 2], &jacobian, DVec3::ZERO, 10.0, &mut qd, &[0.0; 2], 0.001), 1.0);
+        assert_eq!(qd, [0.001, 0.001]);
     }
 
     #[test]

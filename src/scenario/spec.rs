@@ -47,6 +47,8 @@ pub struct RobotSpec {
     /// `robot.pedestal`: (height, radius) of a cylinder under the base
     /// frame's origin, down along the world's −Z (m).
     pub pedestal: Option<(f64, f64)>,
+    /// `robot.max_tcp_accel`: the TCP's largest acceleration (m/s²).
+    pub max_tcp_accel: Option<f64>,
 }
 
 /// The co-worker part of a scenario.

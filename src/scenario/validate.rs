@@ -246,6 +246,7 @@ fn robot(c: &mut Checker, r: &RobotSection, base_dir: &Path) -> RobotSpec {
             crate::math::DAffine3::from_translation(p) * crate::math::DAffine3::from_rotation_z(yaw)
         }),
         pedestal: r.pedestal.as_ref().map(|p| pedestal(c, p, r.base.as_ref().map_or(0.0, |b| b.position[2]))),
+        max_tcp_accel: r.max_tcp_accel.map(|a| c.positive("robot.max_tcp_accel", a)),
     }
 }
 

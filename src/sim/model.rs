@@ -50,6 +50,7 @@ pub struct CellModel {
     tcp_offset: DVec3,
     home_q: Vec<f64>,
     drive_tau: f64,
+    max_tcp_accel: Option<f64>,
     ssm: SsmParams,
     task: Task,
     strategies: StrategyParams,
@@ -158,6 +159,7 @@ impl CellModel {
             tcp_offset,
             home_q,
             drive_tau: scenario.robot.drive_time_constant,
+            max_tcp_accel: scenario.robot.max_tcp_accel,
             ssm,
             task,
             strategies: scenario.strategies,
@@ -279,6 +281,12 @@ impl CellModel {
     /// Time constant of the first-order drive lag (s; 0 = ideal drives).
     pub fn drive_time_constant(&self) -> f64 {
         self.drive_tau
+    }
+
+    /// The TCP's largest acceleration (`robot.max_tcp_accel`, m/s²), if
+    /// limited.
+    pub fn max_tcp_accel(&self) -> Option<f64> {
+        self.max_tcp_accel
     }
 
     /// The SSM parameters.

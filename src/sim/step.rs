@@ -20,12 +20,12 @@
 //! 8. the controller's command q̇_cmd ([`Controller::command`]), zero
 //!    while the `stop` policy holds;
 //! 9. the drive lag, then the joint limits (position, speed, acceleration)
-//!    — after any controller;
+//!    and the TCP's acceleration limit — after any controller;
 //! 10. integration: q_{k+1} = clamp(q_k + q̇ dt) within the position limits.
 
 use crate::control::{
     Controller, FieldController, FieldTerms, Limits, PotentialField, StepInputs, Strategy, TaskInput, Tool,
-    limit_joint_velocity,
+    limit_joint_velocity, limit_tcp_acceleration,
 };
 use crate::geometry::{DistanceQuery, GeometryLevel, Proximity};
 use crate::human::{Body, Detour, MotionSample};
@@ -397,7 +397,13 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
             *v = p + (*v - p) * a;
         }
     }
-    obs.speed_scale = limit_joint_velocity(&Limits::of(robot), &state.q, &mut obs.qd, &state.qd_prev, dt);
+    let limits = Limits::of(robot);
+    obs.speed_scale = limit_joint_velocity(&limits, &state.q, &mut obs.qd, &state.qd_prev, dt);
+    if let Some(a) = model.max_tcp_accel() {
+        // (`obs.tcp_velocity` is still the last step's.)
+        let (jacobian, before) = (&obs.sensed.tool_linear, obs.tcp_velocity);
+        limit_tcp_acceleration(&limits, &state.q, jacobian, before, a, &mut obs.qd, &state.qd_prev, dt);
+    }
     obs.tcp_velocity = obs.sensed.tool_linear.iter().zip(&obs.qd).map(|(c, v)| *c * *v).sum::<DVec3>();
     obs.d0 = settings.gains.d0;
     obs.goal = goal.position;

@@ -307,3 +307,35 @@ fn a_redundant_arm_moves_its_joints_away_from_their_limits_in_the_null_space() {
         );
     }
 }
+
+/// `robot.max_tcp_accel`: after the joints' limits, the TCP's velocity
+/// changes by at most a·dt per step (the summary's |Δv|/dt), and the
+/// joints' own limits still hold.
+#[test]
+fn the_tcp_acceleration_limit_holds_at_every_step() {
+    let free = crate::common::scenario("cobot_bench.toml", &["sim.duration=20"]);
+    let capped = crate::common::scenario("cobot_bench.toml", &["sim.duration=20", "robot.max_tcp_accel=2.0"]);
+    let run = |s: &safecell::scenario::Scenario| {
+        let mut world = safecell::sim::World::from_scenario(s).unwrap();
+        let accel = world.model().robot().acceleration_limits().to_vec();
+        let mut builder = safecell::sim::SummaryBuilder::new(safecell::sim::summary_context(world.model()));
+        let mut prev = vec![0.0; accel.len()];
+        for _ in 0..s.steps {
+            world.step();
+            let f = world.frame();
+            for i in 0..accel.len() {
+                assert!((f.qd[i] - prev[i]).abs() <= accel[i] * s.dt * (1.0 + 1e-9));
+            }
+            prev.copy_from_slice(f.qd);
+            use safecell::sim::FrameSink;
+            let Ok(()) = builder.record(&f);
+        }
+        builder.finish(0.0)
+    };
+    let (a, b) = (run(&free), run(&capped));
+    assert!(a.max_tcp_accel_mps2 > 4.0, "the bench accelerates its tool at {} m/s^2 unlimited", a.max_tcp_accel_mps2);
+    assert!(b.max_tcp_accel_mps2 <= 2.0 + 1e-9, "{}", b.max_tcp_accel_mps2);
+    assert_eq!(b.collision_steps, 0);
+    let err = crate::common::load_err("[robot]\nmax_tcp_accel = 0\n");
+    assert!(err.contains("robot.max_tcp_accel = 0: must be > 0"), "{err}");
+}

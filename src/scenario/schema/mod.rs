@@ -116,6 +116,9 @@ pub struct RobotSection {
     /// A column under the base, drawn and part of the robot's collision
     /// geometry.
     pub pedestal: Option<Pedestal>,
+    /// The TCP's largest acceleration (m/s²), enforced after the joints'
+    /// limits. Default: none.
+    pub max_tcp_accel: Option<f64>,
 }
 
 impl Default for RobotSection {
@@ -130,6 +133,7 @@ impl Default for RobotSection {
             drive_time_constant: 0.0,
             base: None,
             pedestal: None,
+            max_tcp_accel: None,
         }
     }
 }
