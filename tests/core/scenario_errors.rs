@@ -103,7 +103,7 @@ fn missing_urdf_names_the_scenario_key_and_file() {
 fn unknown_builtin_lists_the_available_ones() {
     assert_eq!(
         world_err("[robot]\nmodel = \"builtin:ur5\"\n"),
-        "x.toml: robot.model: unknown built-in robot \"ur5\" (available: fanuc_m710ic50)"
+        "x.toml: robot.model: unknown built-in robot \"ur5\" (available: fanuc_m710ic50, cobot7)"
     );
 }
 
