@@ -198,6 +198,8 @@ const TEST1_SIDE: Shot = Shot { scenario: "test1.toml", time: 36.4, camera: "sid
 const TEST2_SIDE: Shot = Shot { scenario: "test2.toml", time: 17.3, camera: "side", extra: &[] };
 const TEST3_ISO: Shot = Shot { scenario: "test3.toml", time: 30.0, camera: "iso", extra: &[] };
 const TEST3_TOP: Shot = Shot { scenario: "test3.toml", time: 60.0, camera: "top", extra: &[] };
+/// The cobot bench with both co-workers near, from its own camera.
+const COBOT_BENCH: Shot = Shot { scenario: "cobot_bench.toml", time: 11.0, camera: "bench", extra: &[] };
 
 #[test]
 fn test1_front_matches_golden() {
@@ -222,6 +224,11 @@ fn test3_iso_matches_golden() {
 #[test]
 fn test3_top_matches_golden() {
     check("test3_top_t60", &render_golden(&TEST3_TOP));
+}
+
+#[test]
+fn cobot_bench_matches_golden() {
+    check("cobot_bench_t11", &render_golden(&COBOT_BENCH));
 }
 
 #[test]
@@ -462,4 +469,35 @@ fn a_missing_golden_is_a_failure() {
     assert!(message.contains("no golden at") && message.contains("UPDATE_SNAPSHOTS=1"), "{message}");
     assert!(!root().join("tests/snapshots/no_such_golden.png").exists());
     assert!(root().join("out/snapshots/no_such_golden.new.png").exists());
+}
+
+/// Two co-workers are each drawn, each in its own shirt: orange for the
+/// first, green for the second, in the cobot bench's frame.
+#[test]
+fn every_co_worker_is_drawn_in_its_own_shirt() {
+    let path = root().join("scenarios/cobot_bench.toml");
+    let two = std::fs::read_to_string(&path).unwrap();
+    // The same file without its second [[human]] entry.
+    let second = two.match_indices("[[human]]").nth(1).map(|(i, _)| i).unwrap();
+    let one = format!("{}{}", &two[..second], &two[two.find("[task]").unwrap()..]);
+    let count = |text: &str, shirt: fn(&[u8]) -> bool| {
+        // The bodies alone: no overlay or HUD draws green.
+        let mut o: Vec<String> = vec![format!("render.width={WIDTH}"), format!("render.height={HEIGHT}")];
+        o.extend(["hud", "distance", "envelope", "trail", "trajectory"].map(|k| format!("render.overlays.{k}=false")));
+        let scenario = Scenario::from_str(text, &path, &o).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let png = dir.path().join("f.png");
+        render_frame(&scenario, 11.0, "bench", &png, software_gpu).unwrap_or_else(|e| panic!("{e}"));
+        load_png(&png).unwrap().chunks(4).filter(|p| shirt(p)).count()
+    };
+    let orange = |p: &[u8]| p[0] > 150 && p[1] > 50 && p[1] < 140 && p[2] < 60;
+    let green = |p: &[u8]| {
+        let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+        g > 120 && g > r + 50 && g > b + 50
+    };
+    let (o, g) = (count(&two, orange), count(&two, green));
+    assert!(o > 150 && g > 150, "orange {o} px, green {g} px");
+    // Without the second co-worker, nothing green.
+    let (o1, g1) = (count(&one, orange), count(&one, green));
+    assert!(o1 > 150 && g1 < g / 20, "alone: orange {o1} px, green {g1} px");
 }
