@@ -169,6 +169,43 @@ pub fn cmd_render_frame(args: RenderFrameArgs) -> Outcome {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Closer than this to a fixture on its nominal path, `check` warns (m).
+const FIXTURE_MARGIN: f64 = 0.05;
+
+/// Run the nominal path (no co-worker near, no sensors) and report the
+/// robot's smallest clearance to the fixed cell, with a warning below
+/// [`FIXTURE_MARGIN`].
+fn nominal_clearance(model: &CellModel) {
+    let nominal = std::sync::Arc::new(model.nominal());
+    let mut world = safecell::sim::World::new(std::sync::Arc::clone(&nominal));
+    let mut best = (f64::INFINITY, model.robot().base(), 0.0);
+    for _ in 0..nominal.steps() {
+        world.step();
+        let f = world.frame();
+        if let Some((d, link)) = f.fixture
+            && d < best.0
+        {
+            best = (d, link, f.time);
+        }
+    }
+    let (d, link, t) = best;
+    let name = &model.robot().link(link).name;
+    let line = if d <= 0.0 {
+        format!("the nominal path (no co-worker near) touches a conveyor or table ({name} at t = {t:.2} s)")
+    } else {
+        format!(
+            "the nominal path (no co-worker near) comes {d:.3} m from the conveyors and tables ({name} at t = {t:.2} s)"
+        )
+    };
+    if d < FIXTURE_MARGIN {
+        eprintln!(
+            "warning: {line}, within {FIXTURE_MARGIN} m: check the layout's heights, the approach height and the via points"
+        );
+    } else {
+        println!("fixtures: {line}");
+    }
+}
+
 /// `safecell check`.
 pub fn cmd_check(args: CheckArgs) -> Outcome {
     let scenario = load(&args.scenario, &args.overrides, "")?;
@@ -196,6 +233,9 @@ pub fn cmd_check(args: CheckArgs) -> Outcome {
     if matches!(scenario.task.home(), safecell::scenario::HomePose::Tcp { .. }) {
         let deg: Vec<String> = model.home_q().iter().map(|q| format!("{:.2}", q.to_degrees())).collect();
         println!("home posture solved from task.home_tcp: home_q_deg = [{}]", deg.join(", "));
+    }
+    if !model.fixtures().is_empty() {
+        nominal_clearance(&model);
     }
     if let Some(p) = model.perception() {
         for (sensor, schedule) in p.sensors().iter().zip(p.schedules()) {

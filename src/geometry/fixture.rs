@@ -4,7 +4,11 @@
 //! follow the shapes the renderer draws (`render::props`): a conveyor is
 //! its belt-and-rails slab and four legs, a table its top and four legs.
 
-use crate::math::{DVec2, DVec3};
+use parry3d_f64::query;
+use parry3d_f64::shape::{Capsule as ParryCapsule, Cuboid};
+
+use super::capsule::Capsule;
+use crate::math::{DQuat, DVec2, DVec3, ParryPose};
 
 /// An upright box: `center` ± `half` in a frame turned by `yaw` about Z
 /// (world frame, m, rad).
@@ -48,6 +52,46 @@ impl Obb {
     pub fn bounding_radius(&self) -> f64 {
         self.half.length()
     }
+
+    /// Distance from a capsule to the box (m; 0 when they touch or
+    /// overlap): parry's GJK between the capsule and the cuboid.
+    pub fn distance_to_capsule(&self, c: &Capsule) -> f64 {
+        let pose = ParryPose::from_parts(self.center, DQuat::from_rotation_z(self.axis.y.atan2(self.axis.x)));
+        let cuboid = Cuboid::new(self.half);
+        let capsule = ParryCapsule::new(c.a, c.b, c.radius);
+        query::distance(&pose, &cuboid, &ParryPose::IDENTITY, &capsule).map_or(0.0, |d| d.distance)
+    }
+}
+
+/// The smallest distance from any of `capsules` to any of `boxes` (m; 0
+/// at contact, ∞ with no boxes), with the index of that capsule. A first
+/// pass bounds it from above by every capsule's end balls (a ball inside
+/// the capsule is no nearer than the capsule); then only the pairs whose
+/// lower bound (the box's distance to the capsule's centre, less the
+/// capsule's bounding radius) is below the best so far are measured.
+pub fn clearance(capsules: &[Capsule], boxes: &[Obb]) -> (f64, usize) {
+    let mut best = (f64::INFINITY, 0);
+    for (i, c) in capsules.iter().enumerate() {
+        for b in boxes {
+            let d = (b.distance_to(c.a).min(b.distance_to(c.b)) - c.radius).max(0.0);
+            if d < best.0 {
+                best = (d, i);
+            }
+        }
+    }
+    for (i, c) in capsules.iter().enumerate() {
+        let (centre, radius) = (c.center(), c.bounding_radius());
+        for b in boxes {
+            if b.distance_to(centre) - radius >= best.0 {
+                continue;
+            }
+            let d = b.distance_to_capsule(c);
+            if d < best.0 || (d == best.0 && i < best.1) {
+                best = (d, i);
+            }
+        }
+    }
+    best
 }
 
 /// The boxes of a conveyor whose belt runs from `start` to `end` (floor,
@@ -98,6 +142,22 @@ mod tests {
     #[test]
     fn a_box_measures_distance_in_its_own_frame() {
         let b = Obb::new(DVec3::new(1.0, 0.0, 0.5), DVec3::new(2.0, 1.0, 1.0), std::f64::consts::FRAC_PI_2);
+        // A capsule above the box's top (z = 1), along its short side: 0.3 m
+        // over it, minus its radius.
+        let c = Capsule::new(DVec3::new(0.8, -0.5, 1.4), DVec3::new(1.2, 0.5, 1.4), 0.1);
+        assert!((b.distance_to_capsule(&c) - 0.3).abs() < 1e-9, "{}", b.distance_to_capsule(&c));
+        // Beside its long side (x = 1 ± 0.5 after the turn), brute force
+        // over points of the segment.
+        let c = Capsule::new(DVec3::new(2.0, -0.3, 0.2), DVec3::new(1.8, 0.4, 1.7), 0.05);
+        let brute =
+            (0..=10_000).map(|k| b.distance_to(c.a.lerp(c.b, k as f64 / 10_000.0))).fold(f64::INFINITY, f64::min)
+                - 0.05;
+        assert!((b.distance_to_capsule(&c) - brute).abs() < 1e-6, "{} {brute}", b.distance_to_capsule(&c));
+        let (d, i) = clearance(&[Capsule::new(DVec3::splat(9.0), DVec3::splat(9.0), 0.1), c], &[b]);
+        assert_eq!((d, i), (b.distance_to_capsule(&c), 1));
+        // Touching: 0.
+        let inside = Capsule::new(DVec3::new(1.0, 0.0, 0.5), DVec3::new(1.0, 0.0, 0.6), 0.1);
+        assert_eq!(b.distance_to_capsule(&inside), 0.0);
         // Turned a quarter: its 2 m length now runs along world Y.
         assert!(b.distance_to(DVec3::new(1.0, 0.99, 0.5)) == 0.0);
         assert!((b.distance_to(DVec3::new(1.6, 0.0, 0.5)) - 0.1).abs() < 1e-12);

@@ -83,6 +83,9 @@ pub struct Frame<'a> {
     pub truth: GroundTruth,
     /// What perception gave the step (`None` without sensors).
     pub perception: Option<&'a PerceptionFrame>,
+    /// The robot's clearance to the fixed cell (m) and the link nearest it;
+    /// `None` without fixtures (see `Sensed::fixture`).
+    pub fixture: Option<(f64, crate::robot::LinkId)>,
     /// Controller terms.
     pub terms: FieldTerms,
     /// Task state reported for this step.
@@ -118,6 +121,7 @@ impl Frame<'_> {
             proximity: self.proximity,
             truth: self.truth,
             perception: self.perception.cloned(),
+            fixture: self.fixture,
             terms: self.terms,
             state: self.state,
             cycles: self.cycles,
@@ -147,6 +151,7 @@ pub struct OwnedFrame {
     proximity: Proximity,
     truth: GroundTruth,
     perception: Option<PerceptionFrame>,
+    fixture: Option<(f64, crate::robot::LinkId)>,
     terms: FieldTerms,
     state: TaskState,
     cycles: u32,
@@ -174,6 +179,7 @@ impl OwnedFrame {
             proximity: self.proximity,
             truth: self.truth,
             perception: self.perception.as_ref(),
+            fixture: self.fixture,
             terms: self.terms,
             state: self.state,
             cycles: self.cycles,

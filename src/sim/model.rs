@@ -58,6 +58,11 @@ pub struct CellModel {
     /// The sensors' pipeline (`None`: the controller knows the co-worker
     /// exactly).
     perception: Option<Arc<Perception>>,
+    /// The fixed cell (conveyors, tables) as boxes, world frame.
+    fixtures: Arc<[crate::geometry::Obb]>,
+    /// The collision elements on links some joint moves (those the
+    /// fixture clearance is measured from).
+    moving: Arc<[usize]>,
 }
 
 fn invalid(scenario: &Scenario, key: &str, value: Option<String>, reason: String) -> SimError {
@@ -134,6 +139,9 @@ impl CellModel {
         let tip = *kin.link_pose(tool_link);
         let home_tcp = tip.transform_point3(tcp_offset);
         let perception = super::sensors::perception(scenario, &robot, &geometry, kin.link_poses())?.map(Arc::new);
+        let fixtures = super::sensors::fixtures(scenario).into();
+        let moving =
+            (0..geometry.elements().len()).filter(|i| robot.dof_mask(geometry.elements()[*i].link) != 0).collect();
         let home_rot = quat_of(&tip);
         let task = match &scenario.task {
             TaskSpec::Hold { switch, .. } => Task::Hold {
@@ -172,6 +180,8 @@ impl CellModel {
                 geometry: scenario.geometry,
             },
             perception,
+            fixtures,
+            moving,
         })
     }
 
@@ -209,6 +219,20 @@ impl CellModel {
         spec.motion = motion;
         spec.gait = gait;
         out.humans[0] = compile(spec, self.horizon);
+        out
+    }
+
+    /// The same cell undisturbed: every co-worker standing 1 km away and no
+    /// sensors, so that the robot follows its nominal path (what `check`
+    /// measures the fixture clearance of).
+    pub fn nominal(&self) -> Self {
+        let mut out = self.clone();
+        let far = MotionSpec::Stand { at: crate::math::DVec2::splat(1000.0), heading: 0.0 };
+        for (spec, human) in out.human_specs.iter_mut().zip(out.humans.iter_mut()) {
+            spec.motion = far.clone();
+            *human = compile(spec, self.horizon);
+        }
+        out.perception = None;
         out
     }
 
@@ -308,6 +332,19 @@ impl CellModel {
     /// The settings a run starts with: the scenario's.
     pub fn initial_settings(&self) -> Settings {
         self.initial
+    }
+
+    /// The fixed cell as boxes (the task's conveyors, `[[cell.tables]]`;
+    /// world frame).
+    pub fn fixtures(&self) -> &[crate::geometry::Obb] {
+        &self.fixtures
+    }
+
+    /// Indices of the collision elements on links that a joint moves: the
+    /// robot's part whose clearance to the fixtures is measured (the base
+    /// and a pedestal stand on or beside them by design).
+    pub fn moving_elements(&self) -> &[usize] {
+        &self.moving
     }
 
     /// The sensors' pipeline; `None` when the cell has no sensors (the

@@ -19,7 +19,7 @@ fn show(p: DVec3) -> String {
 }
 
 /// The fixed cell as boxes: the task's conveyors and `[[cell.tables]]`.
-pub(super) fn fixtures(scenario: &Scenario) -> Vec<Obb> {
+pub(crate) fn fixtures(scenario: &Scenario) -> Vec<Obb> {
     let mut out = Vec::new();
     if let TaskSpec::PickAndPlace { layout, .. } = &scenario.task {
         for c in [&layout.conveyor_a, &layout.conveyor_b] {

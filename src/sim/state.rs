@@ -115,6 +115,7 @@ impl CellState {
             proximity: s.proximity,
             truth: s.truth,
             perception: o.perception.as_ref(),
+            fixture: s.fixture,
             terms: o.terms,
             state: o.state,
             cycles: self.task.cycles(),

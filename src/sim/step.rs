@@ -96,6 +96,11 @@ pub struct Sensed {
     /// The separation on the true body. Equal to `proximity` and `ssm`
     /// unless the step replaced those by the perceived ones.
     pub truth: GroundTruth,
+    /// The robot's clearance to the fixed cell: the smallest distance from
+    /// the enclosing capsules of its moving links to the conveyors' and
+    /// tables' boxes (m, 0 at contact) and the link of that capsule;
+    /// `None` in a cell without fixtures.
+    pub fixture: Option<(f64, crate::robot::LinkId)>,
 }
 
 impl Sensed {
@@ -129,6 +134,7 @@ impl Sensed {
             proximity,
             ssm,
             truth: GroundTruth { proximity, ssm, coworker: 0 },
+            fixture: None,
         };
         let rest = vec![0.0; n];
         let inputs = SenseInputs {
@@ -205,6 +211,18 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
         }
     }
     out.truth = GroundTruth { proximity: out.proximity, ssm: out.ssm, coworker: nearest };
+    out.fixture = (!model.fixtures().is_empty()).then(|| {
+        let elements = geometry.elements();
+        scratch.fixture_capsules.clear();
+        scratch.fixture_capsules.extend(
+            model
+                .moving_elements()
+                .iter()
+                .map(|i| elements[*i].proxy.transformed(&out.kin.link_poses()[elements[*i].link.0])),
+        );
+        let (d, k) = crate::geometry::clearance(&scratch.fixture_capsules, model.fixtures());
+        (d, model.moving_elements().get(k).map_or(robot.base(), |i| elements[*i].link))
+    });
 }
 
 /// Buffers a step reuses, so that it allocates nothing. Holds no state:
@@ -223,6 +241,8 @@ pub struct Scratch {
     perceived: PerceivedQuery,
     /// Perception's images and casters.
     perception: PerceptionScratch,
+    /// The moving links' capsules, for the fixture clearance.
+    fixture_capsules: Vec<crate::geometry::Capsule>,
 }
 
 impl Scratch {
@@ -244,6 +264,7 @@ impl Scratch {
             repulsors: Vec::new(),
             perceived: PerceivedQuery::new(model.geometry()),
             perception: PerceptionScratch::default(),
+            fixture_capsules: Vec::with_capacity(model.moving_elements().len()),
         }
     }
 }

@@ -103,6 +103,20 @@ pub struct Summary {
     /// judged on the true body either way).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub perception: Option<PerceptionSummary>,
+    /// The robot's smallest clearance to the fixed cell (conveyors,
+    /// tables) over the run: from the enclosing capsules of its moving
+    /// links (m; 0 at contact). Absent in a cell without fixtures.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixture_clearance_m: Option<f64>,
+    /// The link that came nearest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixture_clearance_link: Option<String>,
+    /// When it happened (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixture_clearance_time_s: Option<f64>,
+    /// Steps with the robot touching a fixture (clearance 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixture_contact_steps: Option<u64>,
     /// Each co-worker's own figures, in the scenario's order (cells of
     /// several co-workers only; the figures above are over all of them).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -219,6 +233,11 @@ impl std::fmt::Display for Summary {
                 p.max_observation_age_s * 1e3
             )?;
         }
+        if let (Some(d), Some(link), Some(t), Some(n)) =
+            (s.fixture_clearance_m, &s.fixture_clearance_link, s.fixture_clearance_time_s, s.fixture_contact_steps)
+        {
+            writeln!(f, "  fixtures         clearance {d:.3} m at t = {t:.2} s ({link}), {n} contact steps")?;
+        }
         for (i, c) in s.coworkers.iter().enumerate() {
             writeln!(
                 f,
@@ -269,6 +288,8 @@ pub struct SummaryBuilder {
     /// Per co-worker (cells of several): min d, its time, steps nearest,
     /// collision steps.
     coworkers: Vec<(f64, f64, u64, u64)>,
+    /// Fixture clearance: (min, link, time, contact steps), once seen.
+    fixture: Option<(f64, usize, f64, u64)>,
 }
 
 #[derive(Debug, Clone)]
@@ -291,6 +312,7 @@ impl SummaryBuilder {
         let people = if ctx.coworkers >= 2 { ctx.coworkers } else { 0 };
         Self {
             coworkers: vec![(f64::INFINITY, 0.0, 0, 0); people],
+            fixture: None,
             ctx,
             steps: 0,
             min_distance: f64::INFINITY,
@@ -360,6 +382,10 @@ impl SummaryBuilder {
             joint_names: self.ctx.joint_names.clone(),
             joint_speed_limits: self.ctx.velocity_limits.clone(),
             conveyors: self.ctx.conveyors.clone(),
+            fixture_clearance_m: self.fixture.map(|f| f.0),
+            fixture_clearance_link: self.fixture.and_then(|f| self.ctx.link_names.get(f.1).cloned()),
+            fixture_clearance_time_s: self.fixture.map(|f| f.2),
+            fixture_contact_steps: self.fixture.map(|f| f.3),
             coworkers: self
                 .coworkers
                 .iter()
@@ -418,6 +444,13 @@ impl FrameSink for SummaryBuilder {
             self.sep.x = self.sep.x.min(gap.x.abs());
             self.sep.y = self.sep.y.min(gap.y.abs());
             self.sep.xy = self.sep.xy.min(gap.truncate().length());
+        }
+        if let Some((d, link)) = f.fixture {
+            let acc = self.fixture.get_or_insert((f64::INFINITY, 0, 0.0, 0));
+            if d < acc.0 {
+                *acc = (d, link.0, f.time, acc.3);
+            }
+            acc.3 += u64::from(d <= 0.0);
         }
         for (i, (acc, d)) in self.coworkers.iter_mut().zip(f.distances).enumerate() {
             if *d < acc.0 {

@@ -170,7 +170,29 @@ fn an_output_folder_that_is_a_file_is_named() {
 fn check_exits_0_or_1_with_every_message() {
     let ok = safecell().args(["check", "scenarios/test3.toml"]).output().unwrap();
     assert_eq!(ok.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&ok.stdout).starts_with("ok: scenarios/test3.toml"));
+    let out = String::from_utf8_lossy(&ok.stdout);
+    assert!(out.starts_with("ok: scenarios/test3.toml"));
+    assert!(
+        out.contains("fixtures: the nominal path (no co-worker near) comes 0.106 m from the conveyors and tables (gripper at t = "),
+        "{out}"
+    );
+    // A table under the tool's path: a warning, still valid.
+    let near = safecell()
+        .args([
+            "check",
+            "scenarios/test3.toml",
+            "--set",
+            "cell.tables=[{ position = [1.2, 0.0], size = [0.6, 0.6, 1.15] }]",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(near.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&near.stderr);
+    assert!(
+        err.contains("warning: the nominal path (no co-worker near) touches a conveyor or table (gripper at t = "),
+        "{err}"
+    );
+    assert!(err.contains("within 0.05 m: check the layout's heights, the approach height and the via points"), "{err}");
     let bad = safecell()
         .args(["check", "scenarios/test1.toml", "--set", "controller.d0=-1", "--set", "sim.dt=0"])
         .output()

@@ -44,6 +44,10 @@ fn summary() -> Summary {
         conveyors: vec![],
         perception: None,
         coworkers: Vec::new(),
+        fixture_clearance_m: None,
+        fixture_clearance_link: None,
+        fixture_clearance_time_s: None,
+        fixture_contact_steps: None,
     }
 }
 

@@ -260,3 +260,29 @@ fn a_bad_pedestal_is_refused() {
     let msg = load_err("[robot]\nbase = { position = [0, 0, 0.5] }\npedestal = { radius = -1 }\n");
     assert!(msg.contains("robot.pedestal.radius = -1: must be > 0"), "{msg}");
 }
+
+/// The robot's clearance to the fixed cell: measured where there are
+/// fixtures, absent where there are none, and a contact counted when a
+/// table stands in the arm's way.
+#[test]
+fn fixture_clearance_is_measured_and_contacts_counted() {
+    let run = |name: &str, overrides: &[&str]| {
+        let scenario = crate::common::scenario(name, overrides);
+        let out = tempfile::tempdir().unwrap();
+        run_to_dir(&scenario, out.path(), Default::default(), &mut |_| {}, &mut |_| {}).unwrap().summary
+    };
+    let none = run("test1.toml", &["sim.duration=1"]);
+    assert_eq!((none.fixture_clearance_m, none.fixture_contact_steps), (None, None));
+    let bench = run("cobot_bench.toml", &["sim.duration=20"]);
+    let d = bench.fixture_clearance_m.unwrap();
+    assert!(d > 0.0 && d < 0.2, "{d}");
+    assert_eq!((bench.fixture_contact_steps, bench.fixture_clearance_link.as_deref()), (Some(0), Some("gripper")));
+    // A table whose top reaches the resting gripper of the FANUC (TCP at
+    // 1.166, 0, 1.28): touching all along.
+    let table = "cell.tables=[{ position = [1.166, 0.0], size = [0.4, 0.4, 1.3] }]";
+    let hit = run("test1.toml", &["sim.duration=1", table]);
+    assert_eq!(hit.fixture_clearance_m, Some(0.0));
+    assert_eq!(hit.fixture_contact_steps, Some(hit.steps));
+    let json = serde_json::to_value(&hit).unwrap();
+    assert_eq!(json["fixture_contact_steps"], 1000);
+}
