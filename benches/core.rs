@@ -94,6 +94,10 @@ fn step(c: &mut Criterion) {
         ("test1_repelling", "test1.toml", 36.4),
         ("test1_idle", "test1.toml", 1.0),
         ("test3_pick_and_place", "test3.toml", 30.0),
+        // The 7-joint cobot (null space on, pedestal, two co-workers, the
+        // fixture clearance): at 9.5 s co-worker 2 is inside d0.
+        ("cobot_bench_repelling", "cobot_bench.toml", 9.5),
+        ("cobot_bench_idle", "cobot_bench.toml", 2.0),
     ] {
         let world = world_at(name, t, &[]);
         group.bench_function(label, |b| {

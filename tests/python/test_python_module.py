@@ -196,3 +196,20 @@ def test_render_draws_the_cell():
     assert image.shape == (180, 320, 3) and image.dtype == np.uint8
     yellow = (image[..., 0] > 200) & (image[..., 1] > 150) & (image[..., 2] < 80)
     assert yellow.sum() > 200, "the robot is in the picture"
+
+
+def test_a_cell_of_two_co_workers_reports_each():
+    cell = safecell.Cell.from_scenario("scenarios/cobot_bench.toml")
+    assert len(cell.joint_names) == 7
+    for _ in range(9500):
+        cell.step(None)
+    s = cell.state
+    assert s["coworker_positions"].shape == (2, 2)
+    assert s["coworker_distances"].shape == (2,)
+    assert s["d_min"] == min(s["coworker_distances"])
+    nearest = int(np.argmin(s["coworker_distances"]))
+    assert s["coworker"] == nearest == 1
+    assert np.array_equal(s["coworker_position"], s["coworker_positions"][nearest])
+    cell.run(50.5)
+    summary = cell.summary()
+    assert len(summary["coworkers"]) == 2 and summary["collision_steps"] == 0
