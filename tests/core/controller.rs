@@ -339,3 +339,52 @@ fn the_tcp_acceleration_limit_holds_at_every_step() {
     let err = crate::common::load_err("[robot]\nmax_tcp_accel = 0\n");
     assert!(err.contains("robot.max_tcp_accel = 0: must be > 0"), "{err}");
 }
+
+/// builtin:cobot7 pushed into its elbow's limit by a co-worker walking at
+/// it: the joint reaches the end of its interval and never leaves it, every
+/// joint's speed changes by at most a·dt per step, and so the TCP's
+/// acceleration stays within what the joints' limits allow,
+/// |v_k − v_{k−1}| / dt ≤ Σᵢ |J_i| aᵢ (plus the Jacobian's own change,
+/// bounded here by 1 % of it).
+#[test]
+fn a_cobot_driven_into_its_limits_keeps_its_accelerations() {
+    use safecell::robot::{KinematicState, forward_kinematics, frame_jacobian};
+    let text = "[sim]\nduration = 12.0\n[robot]\nmodel = \"builtin:cobot7\"\nbase = { position = [0, 0, 0.75] }\n\
+                max_joint_accel = 10.0\n[controller]\nd0 = 0.8\nk_rep = 1.5\nf_rep_max = 2.0\nnull_space_gain = 0.0\n\
+                [human]\nmotion = \"approach\"\nfrom = [2.0, 0.0]\nto = [0.55, 0.0]\nspeed = 1.0\npause = 3.0\n\
+                [task]\nhome_q_deg = [0, 100, 0, 60, 0, 20, 0]\n";
+    let (_dir, path) = crate::common::scenario_file(text);
+    let scenario = safecell::scenario::Scenario::load(&path, &[]).unwrap();
+    let mut world = safecell::sim::World::from_scenario(&scenario).unwrap();
+    let robot = world.model().robot().clone();
+    let (tool, offset) = world.model().tool();
+    let (lo, hi, accel) =
+        (robot.lower_limits().to_vec(), robot.upper_limits().to_vec(), robot.acceleration_limits().to_vec());
+    let n = robot.dof();
+    let mut kin = KinematicState::new(&robot);
+    let (mut lin, mut ang) = (vec![safecell::math::DVec3::ZERO; n], vec![safecell::math::DVec3::ZERO; n]);
+    let (mut prev_qd, mut prev_v) = (vec![0.0; n], safecell::math::DVec3::ZERO);
+    let mut reached = 0.0f64;
+    let mut worst = 0.0f64;
+    for _ in 0..scenario.steps {
+        world.step();
+        let f = world.frame();
+        forward_kinematics(&robot, f.q, &mut kin);
+        let tcp = kin.link_pose(tool).transform_point3(offset);
+        frame_jacobian(&robot, &kin, tool, tcp, &mut lin, &mut ang);
+        let allowed: f64 = lin.iter().zip(&accel).map(|(c, a)| c.length() * a).sum();
+        for i in 0..n {
+            assert!(f.q[i] >= lo[i] && f.q[i] <= hi[i], "joint {} left its interval", i + 1);
+            assert!((f.qd[i] - prev_qd[i]).abs() <= accel[i] * scenario.dt * (1.0 + 1e-9));
+        }
+        let tcp_accel = (f.tcp_velocity - prev_v).length() / scenario.dt;
+        assert!(tcp_accel <= allowed * 1.01, "t = {}: {tcp_accel} m/s^2, the limits allow {allowed}", f.time);
+        worst = worst.max(tcp_accel);
+        reached = reached.max((f.q[3] - lo[3]).min(hi[3] - f.q[3]).recip());
+        prev_qd.copy_from_slice(f.qd);
+        prev_v = f.tcp_velocity;
+    }
+    // Joint 4 came to its limit (within 1 mrad).
+    assert!(reached > 1e3, "joint 4 came no nearer than {} rad to its limit", 1.0 / reached);
+    assert!(worst > 5.0, "the co-worker hardly moved the arm ({worst} m/s^2)");
+}
