@@ -90,22 +90,31 @@ pub fn limit_joint_velocity(limits: &Limits<'_>, q: &[f64], qd: &mut [f64], qd_p
     scale
 }
 
+/// The TCP's acceleration limit at one step.
+#[derive(Debug, Clone, Copy)]
+pub struct TcpLimit<'a> {
+    /// The tool's linear Jacobian columns at q_k (world).
+    pub jacobian: &'a [DVec3],
+    /// The TCP's velocity at the previous step (world, m/s).
+    pub previous: DVec3,
+    /// The largest acceleration (m/s²).
+    pub max: f64,
+}
+
 /// Scale the change from `qd_prev` to `qd` by one factor k ∈ [0, 1],
-/// the largest for which the TCP velocity `J qd` (`tool_linear`: the
-/// tool's linear Jacobian columns at q_k, world) is within `max · dt` of
-/// `tcp_prev` (the TCP's velocity at the previous step, m/s), then apply
-/// the position limits again. k = 0 when even `qd_prev` is too far from
-/// `tcp_prev` (a joint was set from outside). Returns k.
+/// the largest for which the TCP velocity `J qd` is within `max · dt` of
+/// the previous step's (`tcp`), then apply the position limits again.
+/// k = 0 when even `qd_prev` is too far from it (a joint was set from
+/// outside). Returns k.
 pub fn limit_tcp_acceleration(
     limits: &Limits<'_>,
+    tcp: &TcpLimit<'_>,
     q: &[f64],
-    tool_linear: &[DVec3],
-    tcp_prev: DVec3,
-    max: f64,
     qd: &mut [f64],
     qd_prev: &[f64],
     dt: f64,
 ) -> f64 {
+    let (tool_linear, tcp_prev, max) = (tcp.jacobian, tcp.previous, tcp.max);
     let jv = |v: &mut dyn Iterator<Item = f64>| tool_linear.iter().zip(v).map(|(c, x)| *c * x).sum::<DVec3>();
     // |c + k d| ≤ r, with c = J qd_prev − v_prev and d = J (qd − qd_prev).
     let c = jv(&mut qd_prev.iter().copied()) - tcp_prev;
@@ -178,13 +187,14 @@ mod tests {
         // From rest, a command of 1 and 1 rad/s moves the TCP at 3 m/s:
         // at 10 m/s^2 and 1 ms, 0.01 m/s is allowed.
         let mut qd = [1.0, 1.0];
-        let k = limit_tcp_acceleration(&l, &[0.0; 2], &jacobian, DVec3::ZERO, 10.0, &mut qd, &[0.0; 2], 0.001);
+        let tcp = TcpLimit { jacobian: &jacobian, previous: DVec3::ZERO, max: 10.0 };
+        let k = limit_tcp_acceleration(&l, &tcp, &[0.0; 2], &mut qd, &[0.0; 2], 0.001);
         assert!((k - 0.01 / 3.0).abs() < 1e-12, "{k}");
         let v: f64 = qd[0] + 2.0 * qd[1];
         assert!((v - 0.01).abs() < 1e-12, "{v}");
         // Within the limit: unchanged.
         let mut qd = [0.001, 0.001];
-        assert_eq!(limit_tcp_acceleration(&l, &[0.0; 2], &jacobian, DVec3::ZERO, 10.0, &mut qd, &[0.0; 2], 0.001), 1.0);
+        assert_eq!(limit_tcp_acceleration(&l, &tcp, &[0.0; 2], &mut qd, &[0.0; 2], 0.001), 1.0);
         assert_eq!(qd, [0.001, 0.001]);
     }
 

@@ -23,7 +23,7 @@ pub mod task;
 
 pub use controller::{Controller, FieldController, JointVelocities, StepInputs};
 pub use layout::{Conveyor, Leg, Object, ObjectState, PickPlaceConfig, PickPlaceLayout};
-pub use limits::{Limits, limit_joint_velocity, limit_tcp_acceleration};
+pub use limits::{Limits, TcpLimit, limit_joint_velocity, limit_tcp_acceleration};
 pub use potential_field::{FieldInput, FieldParams, FieldTerms, Goal, PotentialField, Tool};
 pub use strategy::{SsmGate, SsmScaling, Strategy, StrategyKind, StrategyParams, anticipate};
 pub use task::{AvoidSwitch, SwitchState, Task, TaskInput, TaskProgress, TaskState};

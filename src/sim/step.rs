@@ -24,7 +24,7 @@
 //! 10. integration: q_{k+1} = clamp(q_k + q̇ dt) within the position limits.
 
 use crate::control::{
-    Controller, FieldController, FieldTerms, Limits, PotentialField, StepInputs, Strategy, TaskInput, Tool,
+    Controller, FieldController, FieldTerms, Limits, PotentialField, StepInputs, Strategy, TaskInput, TcpLimit, Tool,
     limit_joint_velocity, limit_tcp_acceleration,
 };
 use crate::geometry::{DistanceQuery, GeometryLevel, Proximity};
@@ -422,8 +422,8 @@ pub fn step(model: &CellModel, state: &mut CellState, scratch: &mut Scratch, sou
     obs.speed_scale = limit_joint_velocity(&limits, &state.q, &mut obs.qd, &state.qd_prev, dt);
     if let Some(a) = model.max_tcp_accel() {
         // (`obs.tcp_velocity` is still the last step's.)
-        let (jacobian, before) = (&obs.sensed.tool_linear, obs.tcp_velocity);
-        limit_tcp_acceleration(&limits, &state.q, jacobian, before, a, &mut obs.qd, &state.qd_prev, dt);
+        let tcp = TcpLimit { jacobian: &obs.sensed.tool_linear, previous: obs.tcp_velocity, max: a };
+        limit_tcp_acceleration(&limits, &tcp, &state.q, &mut obs.qd, &state.qd_prev, dt);
     }
     obs.tcp_velocity = obs.sensed.tool_linear.iter().zip(&obs.qd).map(|(c, v)| *c * *v).sum::<DVec3>();
     obs.d0 = settings.gains.d0;

@@ -187,7 +187,7 @@ fn the_cobot_bench_passes_its_own_rows() {
     let (lo, hi) = (robot.lower_limits().to_vec(), robot.upper_limits().to_vec());
     let accel = robot.acceleration_limits().to_vec();
     let dt = scenario.dt;
-    let mut qd_prev = vec![0.0; 7];
+    let mut qd_prev = [0.0; 7];
     let mut builder = safecell::sim::SummaryBuilder::new(safecell::sim::summary_context(world.model()));
     for _ in 0..scenario.steps {
         world.step();

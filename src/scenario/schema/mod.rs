@@ -311,14 +311,14 @@ pub struct Area {
 #[serde(untagged)]
 pub enum HumanEntries {
     /// `[human]`: one co-worker.
-    One(HumanSection),
+    One(Box<HumanSection>),
     /// `[[human]]`: several (validation refuses an empty list).
     Many(Vec<HumanSection>),
 }
 
 impl Default for HumanEntries {
     fn default() -> Self {
-        Self::One(HumanSection::default())
+        Self::One(Box::default())
     }
 }
 
@@ -327,7 +327,7 @@ impl HumanEntries {
     /// `human[i]`).
     pub fn entries(&self) -> Vec<(String, &HumanSection)> {
         match self {
-            Self::One(h) => vec![("human".to_string(), h)],
+            Self::One(h) => vec![("human".to_string(), &**h)],
             Self::Many(list) => list.iter().enumerate().map(|(i, h)| (format!("human[{i}]"), h)).collect(),
         }
     }
@@ -342,7 +342,8 @@ impl<'de> Deserialize<'de> for HumanEntries {
                 f.write_str("a [human] table or [[human]] entries")
             }
             fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                HumanSection::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(HumanEntries::One)
+                HumanSection::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(|h| HumanEntries::One(Box::new(h)))
             }
             fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
                 Vec::<HumanSection>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
