@@ -23,7 +23,9 @@ pub use frame::{Frame, FrameSink, GroundTruth, OwnedFrame, PerceptionFrame};
 pub use model::{CellModel, Settings};
 pub use state::CellState;
 pub use step::{CommandSource, Scratch, Sensed, sense, step};
-pub use summary::{ConveyorOutline, CoworkerSummary, Separation, Summary, SummaryBuilder, SummaryContext};
+pub use summary::{
+    ConveyorOutline, CoworkerSummary, FixtureSummary, Separation, Summary, SummaryBuilder, SummaryContext,
+};
 pub use world::World;
 
 use crate::geometry::GeometryError;

@@ -103,24 +103,28 @@ pub struct Summary {
     /// judged on the true body either way).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub perception: Option<PerceptionSummary>,
-    /// The robot's smallest clearance to the fixed cell (conveyors,
-    /// tables) over the run: from the enclosing capsules of its moving
-    /// links (m; 0 at contact). Absent in a cell without fixtures.
+    /// The robot's clearance to the fixed cell (conveyors, tables); absent
+    /// in a cell without fixtures.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fixture_clearance_m: Option<f64>,
-    /// The link that came nearest.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fixture_clearance_link: Option<String>,
-    /// When it happened (s).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fixture_clearance_time_s: Option<f64>,
-    /// Steps with the robot touching a fixture (clearance 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fixture_contact_steps: Option<u64>,
+    pub fixtures: Option<FixtureSummary>,
     /// Each co-worker's own figures, in the scenario's order (cells of
     /// several co-workers only; the figures above are over all of them).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub coworkers: Vec<CoworkerSummary>,
+}
+
+/// The robot's clearance to the fixed cell over a run, from the enclosing
+/// capsules of its moving links.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FixtureSummary {
+    /// The smallest clearance (m; 0 at contact).
+    pub clearance_m: f64,
+    /// The link that came nearest.
+    pub link: String,
+    /// When (s).
+    pub time_s: f64,
+    /// Steps with the robot touching a fixture (clearance 0).
+    pub contact_steps: u64,
 }
 
 /// One co-worker's figures in a cell of several, on its true body.
@@ -233,10 +237,12 @@ impl std::fmt::Display for Summary {
                 p.max_observation_age_s * 1e3
             )?;
         }
-        if let (Some(d), Some(link), Some(t), Some(n)) =
-            (s.fixture_clearance_m, &s.fixture_clearance_link, s.fixture_clearance_time_s, s.fixture_contact_steps)
-        {
-            writeln!(f, "  fixtures         clearance {d:.3} m at t = {t:.2} s ({link}), {n} contact steps")?;
+        if let Some(x) = &s.fixtures {
+            writeln!(
+                f,
+                "  fixtures         clearance {:.3} m at t = {:.2} s ({}), {} contact steps",
+                x.clearance_m, x.time_s, x.link, x.contact_steps
+            )?;
         }
         for (i, c) in s.coworkers.iter().enumerate() {
             writeln!(
@@ -382,10 +388,12 @@ impl SummaryBuilder {
             joint_names: self.ctx.joint_names.clone(),
             joint_speed_limits: self.ctx.velocity_limits.clone(),
             conveyors: self.ctx.conveyors.clone(),
-            fixture_clearance_m: self.fixture.map(|f| f.0),
-            fixture_clearance_link: self.fixture.and_then(|f| self.ctx.link_names.get(f.1).cloned()),
-            fixture_clearance_time_s: self.fixture.map(|f| f.2),
-            fixture_contact_steps: self.fixture.map(|f| f.3),
+            fixtures: self.fixture.map(|(d, link, t, n)| FixtureSummary {
+                clearance_m: d,
+                link: self.ctx.link_names.get(link).cloned().unwrap_or_default(),
+                time_s: t,
+                contact_steps: n,
+            }),
             coworkers: self
                 .coworkers
                 .iter()

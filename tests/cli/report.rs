@@ -44,10 +44,7 @@ fn summary() -> Summary {
         conveyors: vec![],
         perception: None,
         coworkers: Vec::new(),
-        fixture_clearance_m: None,
-        fixture_clearance_link: None,
-        fixture_clearance_time_s: None,
-        fixture_contact_steps: None,
+        fixtures: None,
     }
 }
 

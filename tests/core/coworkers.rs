@@ -272,17 +272,16 @@ fn fixture_clearance_is_measured_and_contacts_counted() {
         run_to_dir(&scenario, out.path(), Default::default(), &mut |_| {}, &mut |_| {}).unwrap().summary
     };
     let none = run("test1.toml", &["sim.duration=1"]);
-    assert_eq!((none.fixture_clearance_m, none.fixture_contact_steps), (None, None));
-    let bench = run("cobot_bench.toml", &["sim.duration=20"]);
-    let d = bench.fixture_clearance_m.unwrap();
-    assert!(d > 0.0 && d < 0.2, "{d}");
-    assert_eq!((bench.fixture_contact_steps, bench.fixture_clearance_link.as_deref()), (Some(0), Some("gripper")));
+    assert_eq!(none.fixtures, None);
+    let bench = run("cobot_bench.toml", &["sim.duration=20"]).fixtures.unwrap();
+    assert!(bench.clearance_m > 0.0 && bench.clearance_m < 0.2, "{}", bench.clearance_m);
+    assert_eq!((bench.contact_steps, bench.link.as_str()), (0, "gripper"));
     // A table whose top reaches the resting gripper of the FANUC (TCP at
     // 1.166, 0, 1.28): touching all along.
     let table = "cell.tables=[{ position = [1.166, 0.0], size = [0.4, 0.4, 1.3] }]";
     let hit = run("test1.toml", &["sim.duration=1", table]);
-    assert_eq!(hit.fixture_clearance_m, Some(0.0));
-    assert_eq!(hit.fixture_contact_steps, Some(hit.steps));
+    let fixtures = hit.fixtures.clone().unwrap();
+    assert_eq!((fixtures.clearance_m, fixtures.contact_steps), (0.0, hit.steps));
     let json = serde_json::to_value(&hit).unwrap();
-    assert_eq!(json["fixture_contact_steps"], 1000);
+    assert_eq!(json["fixtures"]["contact_steps"], 1000);
 }
