@@ -64,34 +64,73 @@ impl Obb {
 }
 
 /// The smallest distance from any of `capsules` to any of `boxes` (m; 0
-/// at contact, ∞ with no boxes), with the index of that capsule. A first
-/// pass bounds it from above by every capsule's end balls (a ball inside
-/// the capsule is no nearer than the capsule); then only the pairs whose
-/// lower bound (the box's distance to the capsule's centre, less the
-/// capsule's bounding radius) is below the best so far are measured.
-pub fn clearance(capsules: &[Capsule], boxes: &[Obb]) -> (f64, usize) {
-    let mut best = (f64::INFINITY, 0);
-    for (i, c) in capsules.iter().enumerate() {
-        for b in boxes {
-            let d = (b.distance_to(c.a).min(b.distance_to(c.b)) - c.radius).max(0.0);
-            if d < best.0 {
-                best = (d, i);
-            }
+/// at contact, ∞ with no boxes), with the index of that capsule.
+///
+/// The pair nearest at the last call is measured first; then every other
+/// pair is measured only if its lower bound is below the best so far: the
+/// larger of what `cache` remembers (the pair's last measured distance or
+/// bound, less how far its capsule has moved since: a rigid motion moves
+/// no point of a segment farther than one of its ends) and the box's
+/// distance to the capsule's centre less the capsule's bounding radius.
+/// The result is exact whatever the cache holds: a fresh one only makes
+/// the call slower.
+pub fn clearance(capsules: &[Capsule], boxes: &[Obb], cache: &mut ClearanceCache) -> (f64, usize) {
+    let (n, m) = (capsules.len(), boxes.len());
+    if cache.previous.len() != n || cache.bounds.len() != n * m {
+        cache.previous.clear();
+        cache.previous.extend_from_slice(capsules);
+        cache.bounds.clear();
+        cache.bounds.resize(n * m, f64::NEG_INFINITY);
+        cache.nearest = None;
+    }
+    for (i, (c, before)) in capsules.iter().zip(cache.previous.iter_mut()).enumerate() {
+        let moved = (c.a - before.a).length().max((c.b - before.b).length()) + (c.radius - before.radius).abs();
+        *before = *c;
+        if moved > 0.0 {
+            cache.bounds[i * m..(i + 1) * m].iter_mut().for_each(|b| *b -= moved);
         }
     }
+    let mut best = (f64::INFINITY, 0);
+    if let Some(p) = cache.nearest.filter(|p| *p < n * m) {
+        let d = boxes[p % m].distance_to_capsule(&capsules[p / m]);
+        cache.bounds[p] = d;
+        best = (d, p / m);
+    }
+    let mut nearest = cache.nearest;
     for (i, c) in capsules.iter().enumerate() {
         let (centre, radius) = (c.center(), c.bounding_radius());
-        for b in boxes {
-            if b.distance_to(centre) - radius >= best.0 {
+        for (j, b) in boxes.iter().enumerate() {
+            let p = i * m + j;
+            let bound = &mut cache.bounds[p];
+            if *bound >= best.0 || Some(p) == cache.nearest {
+                continue;
+            }
+            let lower = b.distance_to(centre) - radius;
+            if lower >= best.0 {
+                *bound = bound.max(lower);
                 continue;
             }
             let d = b.distance_to_capsule(c);
+            *bound = d;
             if d < best.0 || (d == best.0 && i < best.1) {
                 best = (d, i);
+                nearest = Some(p);
             }
         }
     }
+    cache.nearest = nearest.or(Some(0)).filter(|_| n * m > 0);
     best
+}
+
+/// What [`clearance`] remembers between calls: the capsules of the last
+/// call and a lower bound for every capsule–box pair. Only a speed-up:
+/// dropping it changes no result.
+#[derive(Debug, Clone, Default)]
+pub struct ClearanceCache {
+    previous: Vec<Capsule>,
+    bounds: Vec<f64>,
+    /// The pair (capsule × boxes + box) nearest at the last call.
+    nearest: Option<usize>,
 }
 
 /// The boxes of a conveyor whose belt runs from `start` to `end` (floor,
@@ -153,8 +192,15 @@ mod tests {
             (0..=10_000).map(|k| b.distance_to(c.a.lerp(c.b, k as f64 / 10_000.0))).fold(f64::INFINITY, f64::min)
                 - 0.05;
         assert!((b.distance_to_capsule(&c) - brute).abs() < 1e-6, "{} {brute}", b.distance_to_capsule(&c));
-        let (d, i) = clearance(&[Capsule::new(DVec3::splat(9.0), DVec3::splat(9.0), 0.1), c], &[b]);
+        let far = Capsule::new(DVec3::splat(9.0), DVec3::splat(9.0), 0.1);
+        let mut cache = ClearanceCache::default();
+        let (d, i) = clearance(&[far, c], &[b], &mut cache);
         assert_eq!((d, i), (b.distance_to_capsule(&c), 1));
+        // With what the cache remembers, after a move: the same as afresh.
+        let moved = Capsule::new(c.a + DVec3::new(-0.3, 0.1, 0.0), c.b + DVec3::new(-0.25, 0.0, 0.05), 0.05);
+        let fresh = clearance(&[far, moved], &[b], &mut ClearanceCache::default());
+        assert_eq!(clearance(&[far, moved], &[b], &mut cache), fresh);
+        assert_eq!(fresh.0, b.distance_to_capsule(&moved));
         // Touching: 0.
         let inside = Capsule::new(DVec3::new(1.0, 0.0, 0.5), DVec3::new(1.0, 0.0, 0.6), 0.1);
         assert_eq!(b.distance_to_capsule(&inside), 0.0);

@@ -14,7 +14,7 @@ pub mod shapes;
 
 pub use capsule::{Capsule, distance_capsule_capsule};
 pub use distance::{DistanceQuery, GeometryLevel, Proximity};
-pub use fixture::{Obb, clearance, conveyor_boxes, table_boxes};
+pub use fixture::{ClearanceCache, Obb, clearance, conveyor_boxes, table_boxes};
 pub use shapes::{Element, RobotGeometry};
 
 /// Errors while preparing collision geometry.

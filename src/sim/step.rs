@@ -220,7 +220,8 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
                 .iter()
                 .map(|i| elements[*i].proxy.transformed(&out.kin.link_poses()[elements[*i].link.0])),
         );
-        let (d, k) = crate::geometry::clearance(&scratch.fixture_capsules, model.fixtures());
+        let (d, k) =
+            crate::geometry::clearance(&scratch.fixture_capsules, model.fixtures(), &mut scratch.fixture_cache);
         (d, model.moving_elements().get(k).map_or(robot.base(), |i| elements[*i].link))
     });
 }
@@ -243,6 +244,9 @@ pub struct Scratch {
     perception: PerceptionScratch,
     /// The moving links' capsules, for the fixture clearance.
     fixture_capsules: Vec<crate::geometry::Capsule>,
+    /// Its bounds from the last step (a speed-up only: the clearance is
+    /// exact without them).
+    fixture_cache: crate::geometry::ClearanceCache,
 }
 
 impl Scratch {
@@ -265,6 +269,7 @@ impl Scratch {
             perceived: PerceivedQuery::new(model.geometry()),
             perception: PerceptionScratch::default(),
             fixture_capsules: Vec::with_capacity(model.moving_elements().len()),
+            fixture_cache: Default::default(),
         }
     }
 }
