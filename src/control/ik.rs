@@ -62,7 +62,7 @@ pub fn solve(
     let mut q: Vec<f64> = seed.iter().enumerate().map(|(i, v)| v.clamp(lower[i], upper[i])).collect();
     let mut kin = KinematicState::new(model);
     let (mut linear, mut angular, mut dq) = (vec![DVec3::ZERO; n], vec![DVec3::ZERO; n], vec![0.0; n]);
-    let mut best = (f64::INFINITY, q.clone(), Unreachable { position_m: f64::INFINITY, rotation_rad: f64::INFINITY });
+    let mut closest = Unreachable { position_m: f64::INFINITY, rotation_rad: f64::INFINITY };
     for _ in 0..ITERATIONS {
         forward_kinematics(model, &q, &mut kin);
         let pose = *kin.link_pose(link);
@@ -71,9 +71,8 @@ pub fn solve(
         let e_r = orientation.map_or(DVec3::ZERO, |o| rotation_error(o, quat_of(&pose)));
         let error = Unreachable { position_m: e_p.length(), rotation_rad: e_r.length() };
         // Rotation errors weigh as their arc at 1 m.
-        let cost = error.position_m + error.rotation_rad;
-        if cost < best.0 {
-            best = (cost, q.clone(), error);
+        if error.position_m + error.rotation_rad < closest.position_m + closest.rotation_rad {
+            closest = error;
         }
         if error.position_m <= POSITION_TOLERANCE && error.rotation_rad <= ROTATION_TOLERANCE {
             return Ok(q);
@@ -89,8 +88,7 @@ pub fn solve(
             q[i] = (q[i] + dq[i] * scale).clamp(lower[i], upper[i]);
         }
     }
-    let (_, _, error) = best;
-    Err(error)
+    Err(closest)
 }
 
 /// [`solve`] from `seed` and from [`STARTS`] postures spread over the

@@ -180,18 +180,12 @@ impl RemoteCell {
                 let r = s.kin.link_pose(tool).matrix3;
                 DAffine3::from_mat3_translation(r, s.tcp)
             }
-            Object::Coworker(i) => {
+            // (The collection's frame is the first co-worker's.)
+            Object::Coworker(_) | Object::CoworkerCollection => {
+                let i = if let Object::Coworker(i) = object { i } else { 0 };
                 let p = s.bodies[i].reference;
                 let heading = DQuat::from_rotation_z(s.motions[i].heading);
                 DAffine3::from_rotation_translation(heading, DVec3::new(p.x, p.y, 0.0))
-            }
-            // (The collection's frame: the first co-worker's.)
-            Object::CoworkerCollection => {
-                let p = s.bodies[0].reference;
-                DAffine3::from_rotation_translation(
-                    DQuat::from_rotation_z(s.motions[0].heading),
-                    DVec3::new(p.x, p.y, 0.0),
-                )
             }
             Object::Part(i, part) => DAffine3::from_rotation_translation(
                 DQuat::from_rotation_z(s.motions[i].heading),
