@@ -39,7 +39,8 @@ fn bench_frames(c: &mut Criterion) {
         let mut renderer = renderer_for(&scenario, &world, BackendChoice::Auto).expect("a graphics adapter");
         // Every frame drawn whole, as before the background cache.
         renderer.set_background_cache(!label.ends_with("from_scratch"));
-        let camera = safecell::recording::spec::camera(&scenario.render.cameras[0].1);
+        let camera =
+            safecell::recording::spec::Framing::of(&scenario, world.model()).camera(&scenario.render.cameras[0].1);
         let frame = world.frame();
         let mut overlays = OverlayState::default();
         overlays.push(frame.time, frame.tcp, 6.0);

@@ -96,6 +96,10 @@ pub(crate) struct Cell {
     summary: SummaryBuilder,
     stepping_time: f64,
     renderer: Option<safecell::render::Renderer>,
+    /// The scenario's cell extent (of `base`, whatever seed a reset
+    /// drew), swept on the first render: the presets frame it, so every
+    /// episode is drawn from the same cameras.
+    extent: Option<safecell::sim::Extent>,
 }
 
 impl Cell {
@@ -109,6 +113,7 @@ impl Cell {
             summary: SummaryBuilder::new(summary_context(&base)),
             stepping_time: 0.0,
             renderer: None,
+            extent: None,
             base,
             scenario,
         })
@@ -357,6 +362,9 @@ impl Cell {
         if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
             return Err(PyValueError::new_err(format!("{w}x{h}: width and height must be 16 to 8192 pixels")));
         }
+        let base = &self.base;
+        let extent = self.extent.get_or_insert_with(|| safecell::sim::cell_extent(base));
+        let camera = safecell::recording::spec::camera(&spec, extent, w as f32 / h as f32);
         if self.renderer.is_none() {
             let backend = safecell::recording::spec::backend(None, self.scenario.render.backend);
             let gpu = safecell::render::Gpu::new(backend).map_err(runtime)?;
@@ -368,9 +376,7 @@ impl Cell {
         renderer.set_d0(self.world.params().d0);
         let frame = self.world.frame();
         let mut rgba = Vec::new();
-        renderer
-            .render(&frame, &Default::default(), &safecell::recording::spec::camera(&spec), None, &mut rgba)
-            .map_err(runtime)?;
+        renderer.render(&frame, &Default::default(), &camera, None, &mut rgba).map_err(runtime)?;
         let rgb: Vec<u8> = rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
         Ok(Array3::from_shape_vec((h as usize, w as usize, 3), rgb).map_err(runtime)?.into_pyarray(py))
     }

@@ -239,6 +239,7 @@ impl Recording {
         let frames = options.frames || (options.video && !video);
         clear_earlier_renders(out_dir, spec)?;
         let mut outputs = Vec::new();
+        let framing = self::spec::Framing::of(scenario, world.model());
         for (name, camera) in &spec.cameras {
             let frames_dir = if frames {
                 let dir = out_dir.join("frames").join(name);
@@ -253,7 +254,7 @@ impl Recording {
             } else {
                 None
             };
-            outputs.push(CameraOutput { name: name.clone(), camera: self::spec::camera(camera), frames_dir, video });
+            outputs.push(CameraOutput { name: name.clone(), camera: framing.camera(camera), frames_dir, video });
         }
         let pngs = frames.then(|| PngPool::new(2, 4));
         Ok((
@@ -367,8 +368,9 @@ pub fn render_frame(
     out: &Path,
     gpu: impl FnOnce() -> Result<Gpu, RenderError>,
 ) -> Result<String, RenderFrameError> {
-    let camera = scenario.render.camera(camera_name).map(|c| spec::camera(&c)).ok_or_else(|| {
-        RenderFrameError::UnknownCamera { name: camera_name.to_string(), known: scenario.render.camera_names() }
+    let camera = scenario.render.camera(camera_name).ok_or_else(|| RenderFrameError::UnknownCamera {
+        name: camera_name.to_string(),
+        known: scenario.render.camera_names(),
     })?;
     let last = (scenario.steps - 1) as f64 * scenario.dt;
     let rounded = (t / scenario.dt).round();
@@ -380,6 +382,7 @@ pub fn render_frame(
         return Err(RenderFrameError::Rate { path: scenario.path.clone(), reason });
     }
     let mut world = World::from_scenario(scenario)?;
+    let camera = spec::Framing::of(scenario, world.model()).camera(&camera);
     let mut renderer = renderer_with(scenario, &world, gpu()?)?;
     let mut schedule = FrameSchedule::new(scenario.render.fps, scenario.dt);
     let mut overlays = OverlayState::default();

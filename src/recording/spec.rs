@@ -8,16 +8,50 @@ use crate::render::camera::Preset;
 use crate::render::scene::Table;
 use crate::render::{BackendChoice, Camera, Overlays, RenderSettings};
 use crate::scenario::{BackendSpec, CameraPreset, CameraSpec, OverlaySpec, RenderSpec, Scenario, TableSpec};
+use crate::sim::Extent;
 
-/// The renderer's camera for a scenario's camera.
-pub fn camera(spec: &CameraSpec) -> Camera {
+/// What the presets frame: the cell's extent (`sim::cell_extent`) and the
+/// image's aspect (width / height). Built once per run: the extent sweeps
+/// the robot's nominal path (well under a second).
+#[derive(Debug, Clone)]
+pub struct Framing {
+    /// The cell's extent.
+    pub extent: Extent,
+    /// Width / height of the images.
+    pub aspect: f32,
+}
+
+impl Framing {
+    /// The framing of a cell rendered at the scenario's size.
+    pub fn of(scenario: &Scenario, model: &crate::sim::CellModel) -> Self {
+        Self {
+            extent: crate::sim::cell_extent(model),
+            aspect: scenario.render.width as f32 / scenario.render.height as f32,
+        }
+    }
+
+    /// The renderer's camera for a scenario's camera: a preset framed to
+    /// the cell, a custom camera as given.
+    pub fn camera(&self, spec: &CameraSpec) -> Camera {
+        camera(spec, &self.extent, self.aspect)
+    }
+}
+
+/// The renderer's camera for a scenario's camera: a preset framed to
+/// `extent` in an image of `aspect` (width / height), a custom camera as
+/// given.
+pub fn camera(spec: &CameraSpec, extent: &Extent, aspect: f32) -> Camera {
     match *spec {
-        CameraSpec::Preset(p) => Camera::preset(match p {
-            CameraPreset::Iso => Preset::Iso,
-            CameraPreset::Front => Preset::Front,
-            CameraPreset::Side => Preset::Side,
-            CameraPreset::Top => Preset::Top,
-        }),
+        CameraSpec::Preset(p) => Camera::framed(
+            match p {
+                CameraPreset::Iso => Preset::Iso,
+                CameraPreset::Front => Preset::Front,
+                CameraPreset::Side => Preset::Side,
+                CameraPreset::Top => Preset::Top,
+            },
+            extent,
+            aspect,
+        ),
         CameraSpec::Custom { eye, target, up, fov_deg } => Camera {
             eye: eye.as_vec3(),
             target: target.as_vec3(),
@@ -110,7 +144,8 @@ mod tests {
 
     #[test]
     fn presets_have_their_own_poses() {
-        let poses: Vec<Camera> = CameraPreset::ALL.iter().map(|p| camera(&CameraSpec::Preset(*p))).collect();
+        let poses: Vec<Camera> =
+            CameraPreset::ALL.iter().map(|p| camera(&CameraSpec::Preset(*p), &Extent::default(), 1.5)).collect();
         for (i, a) in poses.iter().enumerate() {
             assert!(poses[i + 1..].iter().all(|b| a != b), "{} repeats a pose", CameraPreset::ALL[i].name());
         }

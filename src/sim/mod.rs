@@ -8,7 +8,9 @@
 //! * [`step`]: the step, its order and its command source.
 //! * [`world`]: model + state + scratch.
 //! * [`frame`], [`summary`]: what sinks read.
+//! * [`extent`]: the box a camera preset frames.
 
+pub mod extent;
 pub mod frame;
 pub mod model;
 mod sensors;
@@ -19,6 +21,7 @@ pub mod world;
 
 use std::path::PathBuf;
 
+pub use extent::{Extent, cell_extent};
 pub use frame::{Frame, FrameSink, GroundTruth, OwnedFrame, PerceptionFrame};
 pub use model::{CellModel, Settings};
 pub use state::CellState;

@@ -166,11 +166,14 @@ impl App {
 
         // Keys 1–9: the scenario's cameras, then the other presets.
         let mut names: Vec<String> = scenario.render.cameras.iter().map(|(n, _)| n.clone()).collect();
-        let mut cameras: Vec<Camera> = scenario.render.cameras.iter().map(|(_, c)| spec::camera(c)).collect();
+        // The presets frame the cell at the scenario's aspect (the window
+        // opens at its size).
+        let framing = spec::Framing::of(scenario, world.model());
+        let mut cameras: Vec<Camera> = scenario.render.cameras.iter().map(|(_, c)| framing.camera(c)).collect();
         for preset in CameraPreset::ALL {
             if !names.iter().any(|n| n == preset.name()) {
                 names.push(preset.name().to_string());
-                cameras.push(spec::camera(&CameraSpec::Preset(preset)));
+                cameras.push(framing.camera(&CameraSpec::Preset(preset)));
             }
         }
         names.truncate(9);

@@ -93,8 +93,8 @@ fn run_frames_equal_render_frame_whichever_lane_drew_them() {
                 &format!("{:.1}", n as f64 / 10.0),
             ])
             .args(["--out", single.to_str().unwrap()])
-            .args(&SMALL[..4])
-            .args(["--set", "render.fps=10"])
+            // The same duration: the presets frame what the run sweeps.
+            .args(SMALL)
             .output()
             .unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

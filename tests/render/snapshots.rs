@@ -76,7 +76,8 @@ fn render(shot: &Shot, change: Change) -> Vec<u8> {
     let mut world = World::from_scenario(&scenario).expect("world");
     let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-    let camera = spec::camera(&scenario.render.camera(shot.camera).expect("camera"));
+    let camera =
+        spec::Framing::of(&scenario, world.model()).camera(&scenario.render.camera(shot.camera).expect("camera"));
     let steps = (shot.time / scenario.dt).round() as u64;
     let mut overlays = OverlayState::default();
     let mut schedule = safecell::recording::FrameSchedule::new(scenario.render.fps, scenario.dt);
@@ -200,6 +201,9 @@ const TEST3_ISO: Shot = Shot { scenario: "test3.toml", time: 30.0, camera: "iso"
 const TEST3_TOP: Shot = Shot { scenario: "test3.toml", time: 60.0, camera: "top", extra: &[] };
 /// The cobot bench with both co-workers near, from its own camera.
 const COBOT_BENCH: Shot = Shot { scenario: "cobot_bench.toml", time: 11.0, camera: "bench", extra: &[] };
+/// The cobot bench from the `iso` preset, framed to its own cell (issue 23:
+/// the presets once placed for the FANUC showed it small in a corner).
+const COBOT_ISO: Shot = Shot { scenario: "cobot_bench.toml", time: 11.0, camera: "iso", extra: &[] };
 
 #[test]
 fn test1_front_matches_golden() {
@@ -232,6 +236,11 @@ fn cobot_bench_matches_golden() {
 }
 
 #[test]
+fn cobot_bench_iso_matches_golden() {
+    check("cobot_bench_iso_t11", &render_golden(&COBOT_ISO));
+}
+
+#[test]
 fn the_same_state_renders_bit_identically() {
     // Two renderers, and the render-frame path against the step-by-step one.
     let a = render(&TEST3_ISO, Change::None);
@@ -246,8 +255,9 @@ fn a_reused_renderer_draws_a_frame_the_same_after_another() {
     let mut world = World::from_scenario(&scenario).unwrap();
     let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-    let camera = spec::camera(&scenario.render.camera("iso").unwrap());
-    let top = spec::camera(&scenario.render.camera("top").unwrap());
+    let framing = spec::Framing::of(&scenario, world.model());
+    let camera = framing.camera(&scenario.render.camera("iso").unwrap());
+    let top = framing.camera(&scenario.render.camera("top").unwrap());
     let text = |t: f64, camera: &str, d: f64| hud_text(&scenario, t, "to_goal", d, camera);
     for _ in 0..5000 {
         world.step();
@@ -280,7 +290,7 @@ fn the_hud_painted_on_the_cpu_matches_the_gpu_s() {
         }
         let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
         let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-        let camera = spec::camera(&scenario.render.camera(shot.camera).unwrap());
+        let camera = spec::Framing::of(&scenario, world.model()).camera(&scenario.render.camera(shot.camera).unwrap());
         let frame = world.frame();
         let text = HudText { cycles, ..hud_text(&scenario, frame.time, "avoid", d, shot.camera) };
         let overlays = OverlayState::default();
@@ -320,7 +330,7 @@ fn a_large_image_still_gets_its_hud() {
     let world = World::from_scenario(&scenario).unwrap();
     let gpu = software_gpu().unwrap_or_else(|e| panic!("{e}"));
     let mut renderer = renderer_with(&scenario, &world, gpu).unwrap_or_else(|e| panic!("{e}"));
-    let camera = spec::camera(&scenario.render.camera("iso").unwrap());
+    let camera = spec::Framing::of(&scenario, world.model()).camera(&scenario.render.camera("iso").unwrap());
     let frame = world.frame();
     let text = hud_text(&scenario, 0.0, "home", 1.5, "iso");
     let (mut with, mut without) = (Vec::new(), Vec::new());
@@ -376,7 +386,8 @@ fn frames_over_a_cached_background_equal_frames_drawn_from_scratch() {
         let mut cached = renderer_with(&scenario, &world, gpu()).unwrap_or_else(|e| panic!("{e}"));
         let mut scratch = renderer_with(&scenario, &world, gpu()).unwrap_or_else(|e| panic!("{e}"));
         scratch.set_background_cache(false);
-        let cameras = cameras.map(|c| spec::camera(&CameraSpec::Preset(CameraPreset::from_name(c).expect("preset"))));
+        let framing = spec::Framing::of(&scenario, world.model());
+        let cameras = cameras.map(|c| framing.camera(&CameraSpec::Preset(CameraPreset::from_name(c).expect("preset"))));
         let overlays = OverlayState::default();
         let every = (0.4 / scenario.dt).round() as u64;
         let (mut a, mut b) = (Vec::new(), Vec::new());

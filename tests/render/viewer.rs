@@ -157,7 +157,7 @@ fn a_paused_view_reuses_the_cached_background() {
         usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
         view_formats: &[],
     });
-    let camera = spec::camera(&scenario.render.cameras[0].1);
+    let camera = spec::Framing::of(&scenario, session.world().model()).camera(&scenario.render.cameras[0].1);
     let overlays = spec::overlays(&scenario.render.overlays);
     let trail = OverlayState::default();
     for _ in 0..5 {
