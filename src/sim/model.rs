@@ -148,10 +148,11 @@ impl CellModel {
                 goal: Goal { position: home_tcp, velocity: DVec3::ZERO, orientation: home_rot },
                 switch: *switch,
             },
-            TaskSpec::PickAndPlace { switch, layout, .. } => Task::PickAndPlace {
-                config: Box::new(PickPlaceConfig { layout: (**layout).clone(), home: home_tcp, orientation: home_rot }),
-                switch: *switch,
-            },
+            TaskSpec::PickAndPlace { switch, layout, .. } => {
+                let config = PickPlaceConfig { layout: (**layout).clone(), home: home_tcp, orientation: home_rot };
+                check_reach(scenario, &robot, &config, &home_q)?;
+                Task::PickAndPlace { config: Box::new(config), switch: *switch }
+            }
         };
         Ok(Self {
             name: scenario.name.clone(),
@@ -352,6 +353,57 @@ impl CellModel {
     pub fn perception(&self) -> Option<&Perception> {
         self.perception.as_deref()
     }
+}
+
+/// Every pose of the pick-and-place route (grasp, place, their approach
+/// points and the via points, with the home orientation held) must be
+/// reachable within the joint limits: solved by the inverse kinematics
+/// that solves `task.home_tcp`, first from the home posture alone, then
+/// from the spread postures of [`crate::control::ik::solve_clear`].
+/// The first pose out of reach is an error naming its keys.
+fn check_reach(
+    scenario: &Scenario,
+    robot: &RobotModel,
+    config: &PickPlaceConfig,
+    home_q: &[f64],
+) -> Result<(), SimError> {
+    use crate::control::ik;
+    let up = DVec3::Z * config.layout.approach_height;
+    let (grasp, place) = (config.grasp_point(), config.place_point());
+    let mut poses = vec![
+        ("the grasp point", "task.conveyor_a, task.pick_before_end, task.object_size", grasp),
+        ("the pick approach", "task.conveyor_a, task.approach_height", grasp + up),
+        ("the place point", "task.conveyor_b, task.place_after_start, task.object_size", place),
+        ("the place approach", "task.conveyor_b, task.approach_height", place + up),
+    ];
+    for p in &config.layout.via {
+        poses.push(("a via point", "task.via", *p));
+    }
+    let (tip, offset, rot) = (robot.tip(), scenario.robot.tcp_offset, Some(config.orientation));
+    for (what, keys, p) in poses {
+        if ik::solve(robot, tip, offset, p, rot, home_q).is_ok() {
+            continue;
+        }
+        if let Err(e) = ik::solve_clear(robot, tip, offset, p, rot, home_q) {
+            return Err(invalid(
+                scenario,
+                "task",
+                None,
+                format!(
+                    "{what} ({:.3}, {:.3}, {:.3}) m is out of reach of {} with the home orientation: the closest \
+                     posture within the joint limits is {:.3} m and {:.1} deg away; move it with {keys} (or the \
+                     robot with robot.base)",
+                    p.x,
+                    p.y,
+                    p.z,
+                    robot.name,
+                    e.position_m,
+                    e.rotation_rad.to_degrees()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A co-worker's motion compiled over `horizon` seconds.

@@ -204,6 +204,30 @@ fn the_home_posture_is_solved_from_a_tcp_pose() {
     assert!(err.contains("rpy"), "{err}");
 }
 
+/// The pick-and-place poses are solved by the same inverse kinematics when
+/// the cell is built: every shipped layout is reachable, and one that is
+/// not is refused, naming the pose, its keys and how close the arm came.
+#[test]
+fn pick_and_place_poses_out_of_reach_are_refused() {
+    let cell = |b: &str, via: &str| {
+        format!(
+            "[task]\nmode = \"pick_and_place\"\nhome_q_deg = [0, 0, 0, 0, -90, 0]\n\
+             conveyor_a = {{ start = [1.6, 1.0], end = [0.6, 1.0] }}\nconveyor_b = {b}\nvia = {via}\n"
+        )
+    };
+    let near = "{ start = [0.6, -1.0], end = [1.6, -1.0] }";
+    let s = crate::common::scenario_file(&cell(near, "[]"));
+    let scenario = safecell::scenario::Scenario::load(&s.1, &[]).unwrap();
+    safecell::sim::World::from_scenario(&scenario).expect("a reachable layout");
+    let err = crate::common::world_err(&cell("{ start = [3.0, -4.0], end = [3.5, -4.0] }", "[]"));
+    assert!(err.contains("task: the place point (3.300, -4.000, 0.950) m is out of reach of fanuc_m710ic50"), "{err}");
+    assert!(err.contains("the closest posture within the joint limits is"), "{err}");
+    assert!(err.contains("move it with task.conveyor_b, task.place_after_start, task.object_size"), "{err}");
+    let err = crate::common::world_err(&cell(near, "[[0.5, 0.0, 4.0]]"));
+    assert!(err.contains("task: a via point (0.500, 0.000, 4.000) m is out of reach"), "{err}");
+    assert!(err.contains("move it with task.via"), "{err}");
+}
+
 /// `robot.base`: the robot stands where the cell puts it. Every link pose
 /// is the placement times the pose at the origin, and the tool Jacobian in
 /// world coordinates still matches finite differences.
