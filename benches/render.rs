@@ -84,5 +84,58 @@ fn bench_frames(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_frames);
+/// The video encoders on 90 frames (3 s) of Test 3 at 1280x720 rendered
+/// once beforehand: one iteration encodes all 90 into an MP4 (the built-in
+/// encoder on its thread, ffmpeg where it is on PATH), so the time per
+/// frame is the figure divided by 90; real time at 30 frames/s is 3 s.
+fn bench_video(c: &mut Criterion) {
+    use safecell::output::video::{Encoder, VideoWriter, ffmpeg_available};
+    const FRAMES: usize = 90;
+    let scenario = Scenario::load(&root().join("scenarios/test3.toml"), &[]).unwrap();
+    let mut world = World::from_scenario(&scenario).unwrap();
+    for _ in 0..30_000 {
+        world.step();
+    }
+    let mut renderer = renderer_for(&scenario, &world, BackendChoice::Auto).expect("a graphics adapter");
+    let camera = safecell::recording::spec::Framing::of(&scenario, world.model()).camera(&scenario.render.cameras[0].1);
+    let (w, h, fps) = (scenario.render.width, scenario.render.height, scenario.render.fps);
+    let every = (1.0 / (fps * scenario.dt)).round() as usize;
+    let mut overlays = OverlayState::default();
+    let mut frames = Vec::with_capacity(FRAMES);
+    for _ in 0..FRAMES {
+        for _ in 0..every {
+            world.step();
+        }
+        let frame = world.frame();
+        overlays.push(frame.time, frame.tcp, 6.0);
+        let mut pixels = Vec::new();
+        renderer.render(&frame, &overlays, &camera, None, &mut pixels).unwrap();
+        frames.push(pixels);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut group = c.benchmark_group("video_90_frames_1280x720");
+    group.sample_size(10);
+    group.measurement_time(std::time::Duration::from_secs(20));
+    let mut encoders = vec![("builtin_openh264", Encoder::Builtin)];
+    if ffmpeg_available() {
+        encoders.push(("ffmpeg_libx264_veryfast", Encoder::Ffmpeg));
+    }
+    for (label, encoder) in encoders {
+        let path = dir.path().join(format!("{label}.mp4"));
+        group.bench_function(label, |b| {
+            b.iter(|| {
+                let mut video = VideoWriter::start(encoder, &path, w, h, fps).unwrap();
+                for f in &frames {
+                    video.push(f).unwrap();
+                }
+                black_box(video.finish().unwrap())
+            })
+        });
+        let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+        eprintln!("{label}: {bytes} bytes for {FRAMES} frames ({:.2} MB per minute)", bytes as f64 * 20.0 / 1e6);
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_frames, bench_video);
 criterion_main!(benches);

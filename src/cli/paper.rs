@@ -22,10 +22,10 @@ pub struct PaperArgs {
     /// [default: scenarios/, with the built-in copy of any file missing there].
     #[arg(long, value_name = "DIR")]
     scenarios: Option<PathBuf>,
-    /// Do not encode videos (all PNG frames are then kept).
+    /// Do not encode videos (the contact sheets' frames are still drawn).
     #[arg(long)]
     no_video: bool,
-    /// Keep every PNG frame even where a video was written (over 1 GB for the full report).
+    /// Also write every frame as TEST/frames/iso/NNNNNN.png (about 1.6 GB for the full report).
     #[arg(long)]
     keep_frames: bool,
     /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].

@@ -21,14 +21,23 @@ pub struct RunArgs {
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Do not render: trace and summary only (the same trace, bit for bit).
-    #[arg(long, conflicts_with = "video")]
+    #[arg(long, conflicts_with_all = ["video", "no_video", "frames"])]
     no_render: bool,
     /// Do not draw DIR/plots/.
     #[arg(long)]
     no_plots: bool,
-    /// Also encode DIR/CAMERA.mp4 with ffmpeg (same as output.video = true).
-    #[arg(long)]
+    /// Encode DIR/CAMERA.mp4 even where the scenario says output.video =
+    /// false (videos are on by default; the built-in encoder needs nothing
+    /// installed).
+    #[arg(long, conflicts_with = "no_video")]
     video: bool,
+    /// No videos (same as output.video = false).
+    #[arg(long)]
+    no_video: bool,
+    /// Also write every frame as DIR/frames/CAMERA/NNNNNN.png (same as
+    /// output.frames = true; about 0.9 MB a frame at 1280x720, 30 a second).
+    #[arg(long)]
+    frames: bool,
     /// Write each depth camera's images to DIR/frames/SENSOR/NNNNNN.png: 16-bit
     /// grey in millimetres (0 = no return), NNNNNN the capture index.
     #[arg(long)]
@@ -90,7 +99,18 @@ pub fn cmd_run(args: RunArgs) -> Outcome {
     let interactive = std::io::stdout().is_terminal() && !args.quiet;
     let plan = spec::recording_plan(
         &scenario,
-        &spec::RenderRequest { render: !args.no_render, video: args.video, backend: args.backend.map(Into::into) },
+        &spec::RenderRequest {
+            render: !args.no_render,
+            video: if args.video {
+                Some(true)
+            } else if args.no_video {
+                Some(false)
+            } else {
+                None
+            },
+            frames: args.frames,
+            backend: args.backend.map(Into::into),
+        },
     );
     let quiet = args.quiet;
     if let Some(note) = plan.note.filter(|_| !quiet) {

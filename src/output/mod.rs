@@ -46,6 +46,14 @@ pub enum OutputError {
         /// ffmpeg's error output.
         message: String,
     },
+    /// The built-in video encoder failed.
+    #[error("{path}: video encoding failed: {message}", path = path.display())]
+    Encode {
+        /// The video file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
     /// Serialising JSON failed.
     #[error("{path}: {source}", path = path.display())]
     Json {

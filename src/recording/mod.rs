@@ -14,9 +14,9 @@ use std::path::{Path, PathBuf};
 use crate::control::TaskState;
 use crate::output::OutputError;
 use crate::output::frames::{PngPool, write_png};
-use crate::output::video::{VideoWriter, ffmpeg_available};
+use crate::output::video::{Encoder, VideoWriter, ffmpeg_available};
 use crate::render::{self, Camera, Gpu, HudText, OverlayState, RenderError, Renderer, SceneStatic};
-use crate::scenario::Scenario;
+use crate::scenario::{EncoderSpec, Scenario};
 use crate::sim::{Frame, World};
 
 /// Why a recording failed.
@@ -217,26 +217,30 @@ impl Recording {
         let lanes = lanes::Lanes::new(lanes)?;
         let mut notes = Vec::new();
         let spec = &scenario.render;
-        let video = options.video && {
-            let ok = ffmpeg_available();
-            if !ok {
-                notes.push(
-                    "ffmpeg not found on PATH: no video written (install it with `apt-get install ffmpeg`); \
-                     the PNG frames are still written"
-                        .to_string(),
-                );
+        let video = options.video;
+        let encoder = match spec.encoder {
+            EncoderSpec::Builtin => Encoder::Builtin,
+            EncoderSpec::Ffmpeg if ffmpeg_available() => Encoder::Ffmpeg,
+            EncoderSpec::Ffmpeg => {
+                if video {
+                    notes.push(
+                        "output.encoder = \"ffmpeg\" but ffmpeg is not on PATH: the built-in encoder writes the \
+                         videos (`apt-get install ffmpeg` to use it)"
+                            .to_string(),
+                    );
+                }
+                Encoder::Builtin
             }
-            ok
         };
         let (w, h) = (spec.width, spec.height);
         if video && (w % 2 == 1 || h % 2 == 1) {
             notes.push(format!(
-                "video: {w}x{h} is cropped to {}x{} (H.264 in yuv420p needs even sizes); the PNG frames are not",
+                "video: {w}x{h} is cropped to {}x{} (H.264 in 4:2:0 needs even sizes); the PNG frames are not",
                 w & !1,
                 h & !1
             ));
         }
-        let frames = options.frames || (options.video && !video);
+        let frames = options.frames;
         clear_earlier_renders(out_dir, spec)?;
         let mut outputs = Vec::new();
         let framing = self::spec::Framing::of(scenario, world.model());
@@ -250,7 +254,7 @@ impl Recording {
             };
             let video = if video {
                 let path = out_dir.join(format!("{name}.mp4"));
-                Some(VideoWriter::start(&path, spec.width, spec.height, spec.fps)?)
+                Some(VideoWriter::start(encoder, &path, spec.width, spec.height, spec.fps)?)
             } else {
                 None
             };
@@ -368,16 +372,43 @@ pub fn render_frame(
     out: &Path,
     gpu: impl FnOnce() -> Result<Gpu, RenderError>,
 ) -> Result<String, RenderFrameError> {
+    render_frames(scenario, camera_name, &[(t, out.to_path_buf())], gpu)
+}
+
+/// [`render_frames`] on the adapter `backend` chooses.
+pub fn render_frames_on(
+    scenario: &Scenario,
+    camera_name: &str,
+    shots: &[(f64, PathBuf)],
+    backend: render::BackendChoice,
+) -> Result<String, RenderFrameError> {
+    render_frames(scenario, camera_name, shots, || Gpu::new(backend))
+}
+
+/// [`render_frame`] at several times in one simulation pass: each
+/// `(t, out)` is rendered as `render_frame` would render it (the frames a
+/// report shows, without writing every frame of the run). Times may come
+/// in any order; every time is checked before anything is simulated.
+pub fn render_frames(
+    scenario: &Scenario,
+    camera_name: &str,
+    shots: &[(f64, PathBuf)],
+    gpu: impl FnOnce() -> Result<Gpu, RenderError>,
+) -> Result<String, RenderFrameError> {
     let camera = scenario.render.camera(camera_name).ok_or_else(|| RenderFrameError::UnknownCamera {
         name: camera_name.to_string(),
         known: scenario.render.camera_names(),
     })?;
     let last = (scenario.steps - 1) as f64 * scenario.dt;
-    let rounded = (t / scenario.dt).round();
-    if t.is_nan() || t < 0.0 || rounded > (scenario.steps - 1) as f64 {
-        return Err(RenderFrameError::TimeOutOfRange { time: t, last });
+    let mut targets = Vec::with_capacity(shots.len());
+    for (t, out) in shots {
+        let rounded = (t / scenario.dt).round();
+        if t.is_nan() || *t < 0.0 || rounded > (scenario.steps - 1) as f64 {
+            return Err(RenderFrameError::TimeOutOfRange { time: *t, last });
+        }
+        targets.push((rounded as u64, out.as_path()));
     }
-    let target_step = rounded as u64;
+    targets.sort_by_key(|(step, _)| *step);
     if let Some(reason) = scenario.render.rate_problem(scenario.dt) {
         return Err(RenderFrameError::Rate { path: scenario.path.clone(), reason });
     }
@@ -387,24 +418,36 @@ pub fn render_frame(
     let mut schedule = FrameSchedule::new(scenario.render.fps, scenario.dt);
     let mut overlays = OverlayState::default();
     let trail = scenario.render.overlays.trail_seconds;
-    for _ in 0..=target_step {
+    let pick_and_place = world.model().task().pick_place_config().is_some();
+    let (w, h) = (renderer.settings().width, renderer.settings().height);
+    let mut pixels = Vec::new();
+    let mut next = targets.iter().peekable();
+    while let Some(&&(target_step, _)) = next.peek() {
         world.step();
         let f = world.frame();
-        if schedule.take(f.step) && f.step != target_step {
-            overlays.push(f.time, f.tcp, trail);
+        let due = schedule.take(f.step);
+        if f.step != target_step {
+            if due {
+                overlays.push(f.time, f.tcp, trail);
+            }
+            continue;
+        }
+        // The target's frame: its trail ends at it (a later target's trail
+        // holds it as the frame it is).
+        let mut with_target = overlays.clone();
+        with_target.push(f.time, f.tcp, trail);
+        let text = hud_text(&scenario.name, camera_name, &f, world.params().d0, pick_and_place);
+        renderer.render(&f, &with_target, &camera, Some(&text), &mut pixels)?;
+        while let Some((_, out)) = next.next_if(|(s, _)| *s == target_step) {
+            if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+                crate::output::create_dir(dir)?;
+            }
+            write_png(out, w, h, &pixels)?;
+        }
+        if due {
+            overlays = with_target;
         }
     }
-    let frame = world.frame();
-    overlays.push(frame.time, frame.tcp, trail);
-    let pick_and_place = world.model().task().pick_place_config().is_some();
-    let text = hud_text(&scenario.name, camera_name, &frame, world.params().d0, pick_and_place);
-    let mut pixels = Vec::new();
-    renderer.render(&frame, &overlays, &camera, Some(&text), &mut pixels)?;
-    let (w, h) = (renderer.settings().width, renderer.settings().height);
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        crate::output::create_dir(dir)?;
-    }
-    write_png(out, w, h, &pixels)?;
     Ok(render::gpu::describe(renderer.adapter()))
 }
 

@@ -104,8 +104,10 @@ pub fn backend(chosen: Option<BackendSpec>, scenario: BackendSpec) -> BackendCho
 pub struct RenderRequest {
     /// Render at all (a headless run writes the same trace).
     pub render: bool,
-    /// Encode videos, whatever `output.video` says.
-    pub video: bool,
+    /// Videos on or off, over `output.video`; `None` keeps the scenario's.
+    pub video: Option<bool>,
+    /// Write PNG frames too, whatever `output.frames` says.
+    pub frames: bool,
     /// The backend, over `render.backend`.
     pub backend: Option<BackendSpec>,
 }
@@ -119,22 +121,27 @@ pub struct RecordingPlan {
     pub note: Option<String>,
 }
 
-/// The render policy: whether and how a run of `scenario` renders. Frames
-/// as `output.frames` says, videos as `output.video` or the request says,
-/// the backend by [`backend`]; a run with neither frames nor video draws
-/// nothing and says so.
+/// The render policy: whether and how a run of `scenario` renders. Videos
+/// as the request or `output.video` says (on by default), frames as
+/// `output.frames` or the request says (off by default), the backend by
+/// [`backend`]; a run with neither frames nor video draws nothing and says
+/// so.
 pub fn recording_plan(scenario: &Scenario, request: &RenderRequest) -> RecordingPlan {
     let r = &scenario.render;
-    let video = request.video || r.video;
-    let nothing = request.render && !r.frames && !video;
+    let video = request.video.unwrap_or(r.video);
+    let frames = request.frames || r.frames;
+    let nothing = request.render && !frames && !video;
     RecordingPlan {
         options: (request.render && !nothing).then(|| RecordingOptions {
-            frames: r.frames,
+            frames,
             video,
             backend: backend(request.backend, r.backend),
         }),
-        note: nothing
-            .then(|| "output.frames = false and no video asked for: nothing to draw, rendering skipped".into()),
+        note: nothing.then(|| {
+            "no video and no frames asked for (output.video = false or --no-video, and \
+             output.frames = false): nothing to draw, rendering skipped"
+                .into()
+        }),
     }
 }
 

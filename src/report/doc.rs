@@ -20,6 +20,9 @@ pub enum Block {
     Images(Vec<(String, String)>),
     /// A link: path or URL relative to the report, text.
     Link(String, String),
+    /// A video: path relative to the report, caption, and whether the HTML
+    /// page embeds it (else it plays from beside the page).
+    Video(String, String, bool),
 }
 
 fn escape(s: &str) -> String {
@@ -71,6 +74,7 @@ pub fn markdown(blocks: &[Block]) -> String {
                 }
             }
             Block::Link(path, text) => md.push_str(&format!("[{text}]({path})\n\n")),
+            Block::Video(path, caption, _) => md.push_str(&format!("[video: {caption}]({path})\n\n")),
         }
     }
     md
@@ -78,7 +82,13 @@ pub fn markdown(blocks: &[Block]) -> String {
 
 fn data_uri(base: &Path, rel: &str) -> String {
     let path = base.join(rel);
-    let mime = if rel.ends_with(".svg") { "image/svg+xml" } else { "image/png" };
+    let mime = if rel.ends_with(".svg") {
+        "image/svg+xml"
+    } else if rel.ends_with(".mp4") {
+        "video/mp4"
+    } else {
+        "image/png"
+    };
     match std::fs::read(&path) {
         Ok(bytes) => format!("data:{mime};base64,{}", base64::engine::general_purpose::STANDARD.encode(bytes)),
         // A missing image stays a relative link (and shows as broken).
@@ -95,7 +105,7 @@ pub fn html(title: &str, blocks: &[Block], base: &Path) -> String {
         "<style>\nbody{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:1180px;margin:2em auto;\
 padding:0 1em;color:#222;line-height:1.45}\ntable{border-collapse:collapse;margin:1em 0}\nth,td{border:1px solid \
 #ccc;padding:.35em .6em;text-align:left}\nth{background:#f2f2f2}\ntd.pass{color:#0a7d2c;font-weight:600}\n\
-td.fail{color:#c0261b;font-weight:600}\ntd.na{color:#777}\nimg{max-width:100%;border:1px solid #ddd}\n\
+td.fail{color:#c0261b;font-weight:600}\ntd.na{color:#777}\nimg,video{max-width:100%;border:1px solid #ddd}\n\
 figure{margin:1em 0}\nfigcaption{color:#555;font-size:.92em}\n.row{display:flex;gap:8px;flex-wrap:wrap}\n\
 .row figure{flex:1 1 45%;margin:.4em 0}\ncode{background:#f4f4f4;padding:0 .25em}\n</style>\n</head>\n<body>\n",
     );
@@ -144,6 +154,17 @@ figure{margin:1em 0}\nfigcaption{color:#555;font-size:.92em}\n.row{display:flex;
             }
             Block::Link(path, text) => {
                 h.push_str(&format!("<p><a href=\"{}\">{}</a></p>\n", escape(path), inline(text)))
+            }
+            Block::Video(path, caption, embed) => {
+                let src = if *embed { data_uri(base, path) } else { escape(path) };
+                h.push_str(&format!(
+                    "<figure><video controls muted playsinline preload=\"metadata\" src=\"{src}\" \
+                     title=\"{}\"></video><figcaption>{} (<a href=\"{}\">{}</a>)</figcaption></figure>\n",
+                    escape(caption),
+                    inline(caption),
+                    escape(path),
+                    escape(path)
+                ));
             }
         }
     }

@@ -44,6 +44,9 @@ pub enum ReportError {
     /// Writing failed.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Rendering a contact sheet's frames failed.
+    #[error(transparent)]
+    Frames(#[from] crate::recording::RenderFrameError),
 }
 
 impl crate::error::Kind for ReportError {
@@ -53,6 +56,7 @@ impl crate::error::Kind for ReportError {
             ReportError::Run(e) => e.kind(),
             ReportError::Plot(e) => e.kind(),
             ReportError::Output(e) => e.kind(),
+            ReportError::Frames(e) => e.kind(),
         }
     }
 
@@ -63,6 +67,10 @@ impl crate::error::Kind for ReportError {
         }
     }
 }
+
+/// report.html embeds the videos when together they are at most this
+/// large (bytes); otherwise it plays them from their files beside it.
+pub const EMBED_VIDEOS_BYTES: u64 = 20_000_000;
 
 /// The paper's tests.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,11 +120,12 @@ pub struct PaperOptions {
     pub scenarios: Option<PathBuf>,
     /// Graphics backend, over the scenarios' `render.backend`.
     pub backend: Option<crate::scenario::BackendSpec>,
-    /// Encode videos (when ffmpeg exists).
+    /// Encode videos (`output.encoder`: built in unless a scenario asks
+    /// for ffmpeg).
     pub video: bool,
-    /// Keep every PNG frame. Otherwise, for a test whose video was written,
-    /// only the frames of its contact sheet are kept (in `key_frames/`): the
-    /// full sequences of a report take over a gigabyte.
+    /// Also write every PNG frame (`TEST/frames/iso/`; over a gigabyte for
+    /// the full report). Otherwise only the frames of the contact sheets
+    /// are drawn, in a second simulation pass (`TEST/key_frames/`).
     pub keep_frames: bool,
 }
 
@@ -236,24 +245,6 @@ fn frame_path(dir: &Path, t: f64, fps: f64, frames: u64) -> PathBuf {
     dir.join(format!("{n:06}.png"))
 }
 
-/// Replace a frame folder by the few frames the contact sheet used, in
-/// `DIR/key_frames/`.
-fn keep_only(test_dir: &Path, frames_dir: &Path, shots: &[figures::Shot]) -> Result<(), OutputError> {
-    let keep = test_dir.join("key_frames");
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| OutputError::Io { path, source }
-    };
-    crate::output::create_dir(&keep)?;
-    for shot in shots {
-        if let Some(name) = shot.frame.file_name().filter(|_| shot.frame.is_file()) {
-            std::fs::copy(&shot.frame, keep.join(name)).map_err(io(&shot.frame))?;
-        }
-    }
-    let frames_root = frames_dir.parent().unwrap_or(frames_dir);
-    std::fs::remove_dir_all(frames_root).map_err(io(frames_root))
-}
-
 fn parameters(s: &Scenario) -> Vec<Vec<String>> {
     let c = &s.controller;
     let mut rows = vec![
@@ -314,8 +305,8 @@ pub fn run_paper(
     for (def, scenario) in TESTS.iter().zip(&scenarios) {
         let run_start = Instant::now();
         let options = RunOptions {
-            render: Some(RecordingOptions {
-                frames: true,
+            render: (opts.video || opts.keep_frames).then(|| RecordingOptions {
+                frames: opts.keep_frames,
                 video: opts.video,
                 backend: crate::recording::spec::backend(opts.backend, scenario.render.backend),
             }),
@@ -362,23 +353,32 @@ pub fn run_paper(
         };
         let moments = if def.key == "test3" { state_moments(&table) } else { key_moments(&table) };
         let moments = moments.map_err(trace_error)?;
-        let nframes = outcome.recording.as_ref().map_or(0, |r| r.frames);
-        let frames_dir = opts.out.join(def.key).join("frames").join("iso");
+        let key_frames = opts.out.join(def.key).join("key_frames");
+        let fps = scenario.render.fps;
+        let frames_in_run = (((scenario.steps - 1) as f64 * scenario.dt) * fps).floor() as u64 + 1;
         let shots: Vec<figures::Shot> = moments
             .iter()
             .map(|(t, caption)| figures::Shot {
-                frame: frame_path(&frames_dir, *t, scenario.render.fps, nframes),
+                frame: frame_path(&key_frames, *t, fps, frames_in_run),
                 caption: caption.clone(),
             })
             .collect();
+        // The frames the sheet shows, drawn as `render-frame` draws them
+        // (what the video shows at that frame).
+        let _ = std::fs::remove_dir_all(&key_frames);
+        let wanted: Vec<(f64, PathBuf)> = shots
+            .iter()
+            .filter_map(|shot| {
+                let n: u64 = shot.frame.file_stem()?.to_str()?.parse().ok()?;
+                Some((n as f64 / fps, shot.frame.clone()))
+            })
+            .collect();
+        let backend = crate::recording::spec::backend(opts.backend, scenario.render.backend);
+        crate::recording::render_frames_on(scenario, "iso", &wanted, backend)?;
         let sheet = opts.out.join(def.key).join("contact_sheet.png");
         let thumb = if opts.quick { 320 } else { 400 };
         let placed = figures::contact_sheet(&shots, 3, thumb, &sheet)?;
         sheets.push(placed > 0);
-        let has_video = outcome.recording.as_ref().is_some_and(|r| !r.videos.is_empty());
-        if has_video && !opts.keep_frames {
-            keep_only(&opts.out.join(def.key), &frames_dir, &shots)?;
-        }
         results.push(TestResult::measure(outcome.summary.clone(), &table, opts.quick).map_err(trace_error)?);
     }
     let switch = match &scenarios[2].task {
@@ -489,6 +489,32 @@ fn document(
             ("joint_speeds", "joint speeds against their limits"),
         ],
     ];
+    // The page embeds the videos while they are small together, else they
+    // play from beside it.
+    let video_bytes: u64 = outcomes
+        .iter()
+        .filter_map(|(o, _)| o.recording.as_ref())
+        .flat_map(|r| &r.videos)
+        .filter_map(|v| std::fs::metadata(v).ok())
+        .map(|m| m.len())
+        .sum();
+    let embed = video_bytes <= EMBED_VIDEOS_BYTES;
+    if video_bytes > 0 {
+        b.push(Block::Para(if embed {
+            format!(
+                "The videos ({:.1} MB together, under {} MB) are embedded in report.html; report.md links them.",
+                video_bytes as f64 / 1e6,
+                EMBED_VIDEOS_BYTES / 1_000_000
+            )
+        } else {
+            format!(
+                "The videos ({:.1} MB together, over {} MB) play from their files beside report.html \
+                 (TEST/iso.mp4): keep them with the page.",
+                video_bytes as f64 / 1e6,
+                EMBED_VIDEOS_BYTES / 1_000_000
+            )
+        }));
+    }
     for (i, ((def, scenario), (outcome, wall))) in TESTS.iter().zip(scenarios).zip(outcomes).enumerate() {
         b.push(Block::Heading(2, def.title.into()));
         b.push(Block::Para(format!("Scenario `{}`. {}", scenario.path.display(), scenario.description)));
@@ -510,9 +536,17 @@ fn document(
         if let Some(r) = &outcome.recording {
             for v in &r.videos {
                 if let Some(name) = v.file_name() {
-                    b.push(Block::Link(
+                    let mb = std::fs::metadata(v).map_or(0.0, |m| m.len() as f64 / 1e6);
+                    b.push(Block::Video(
                         format!("{}/{}", def.key, name.to_string_lossy()),
-                        format!("video: {} ({} frames)", name.to_string_lossy(), r.frames),
+                        format!(
+                            "{} from the {} camera: {} frames, {:.1} s, {mb:.1} MB",
+                            def.key,
+                            name.to_string_lossy().trim_end_matches(".mp4"),
+                            r.frames,
+                            r.frames as f64 / scenario.render.fps
+                        ),
+                        embed,
                     ));
                 }
             }

@@ -19,7 +19,7 @@ mod validate;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-pub use render_spec::{BackendSpec, CameraPreset, CameraSpec, OverlaySpec, RenderSpec, TableSpec};
+pub use render_spec::{BackendSpec, CameraPreset, CameraSpec, EncoderSpec, OverlaySpec, RenderSpec, TableSpec};
 pub use spec::{HomePose, HumanSpec, PerJoint, PerceptionSpec, RobotSpec, SafetySpec, SensorSpec, TaskSpec};
 
 use crate::control::{FieldParams, Strategy, StrategyKind, StrategyParams};

@@ -10,6 +10,17 @@ use super::schema::ScenarioFile;
 use super::validate::{Checker, fmt_value};
 use crate::math::{DVec2, DVec3};
 
+/// Which encoder writes the videos (`output.encoder`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EncoderSpec {
+    /// The built-in H.264 encoder (OpenH264), nothing to install.
+    #[default]
+    Builtin,
+    /// ffmpeg's libx264 on PATH.
+    Ffmpeg,
+}
+
 /// Which graphics API to render with (`render.backend`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -162,6 +173,8 @@ pub struct RenderSpec {
     pub backend: BackendSpec,
     /// Encode a video per camera.
     pub video: bool,
+    /// The encoder of the videos.
+    pub encoder: EncoderSpec,
     /// Write PNG frames.
     pub frames: bool,
 }
@@ -269,6 +282,7 @@ pub(crate) fn render(c: &mut Checker, file: &ScenarioFile) -> RenderSpec {
         custom,
         backend: r.backend,
         video: file.output.video,
+        encoder: file.output.encoder,
         frames: file.output.frames,
     }
 }

@@ -186,7 +186,9 @@ fn paper_quick_writes_a_self_contained_report() {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_safecell"))
         .current_dir(root())
-        .args(["paper", "--quick", "--no-video", "--out", dir.path().to_str().unwrap()])
+        .args(["paper", "--quick", "--out", dir.path().to_str().unwrap()])
+        // Nothing installed: the videos come from the built-in encoder.
+        .env("PATH", "/nonexistent")
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -223,7 +225,80 @@ fn paper_quick_writes_a_self_contained_report() {
     assert!(!html.contains("<img src=\"test"), "an image is not embedded");
     assert!(html.matches("<img src=\"data:image/png;base64,").count() >= 12);
     assert!(html.contains("<td class=\"pass\">pass</td>"));
+    // Three videos, embedded (small together), and only the contact sheets'
+    // frames drawn, not every frame.
+    for test in ["test1", "test2", "test3"] {
+        let mp4 = std::fs::read(dir.path().join(test).join("iso.mp4")).unwrap_or_else(|e| panic!("{test}: {e}"));
+        assert_eq!(&mp4[4..8], b"ftyp", "{test}/iso.mp4");
+        assert!(!dir.path().join(test).join("frames").exists(), "{test}: every frame was written");
+        let keys = std::fs::read_dir(dir.path().join(test).join("key_frames")).unwrap().count();
+        assert!((1..=9).contains(&keys), "{test}: {keys} key frames");
+    }
+    assert_eq!(
+        html.matches("<video controls muted playsinline preload=\"metadata\" src=\"data:video/mp4;base64,").count(),
+        3
+    );
+    assert!(md.contains("[video: test3 from the iso camera: "), "report.md links the videos");
+    assert!(md.contains("are embedded in report.html"), "the report says the videos are embedded");
+    chromium_plays_the_videos(dir.path(), 3);
 }
+
+/// Open `DIR/report.html` in headless Chromium (Debian's `chromium`), as a
+/// reader would: a page beside it loads the report in a frame and reads
+/// each `<video>` element's duration once its metadata has loaded, which
+/// `--dump-dom` prints; a screenshot of the report is taken too. Skips,
+/// saying so, without Chromium.
+fn chromium_plays_the_videos(dir: &std::path::Path, videos: usize) {
+    let Some(chromium) = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|c| Command::new(c).arg("--version").output().is_ok_and(|o| o.status.success()))
+    else {
+        eprintln!("SKIPPED: the report's videos in a browser: no chromium on PATH (apt-get install chromium)");
+        return;
+    };
+    let probe = dir.join("probe.html");
+    std::fs::write(&probe, PROBE_PAGE).unwrap();
+    let url = format!("file://{}", probe.display());
+    let out = Command::new(chromium)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--allow-file-access-from-files"])
+        .args(["--virtual-time-budget=20000", "--dump-dom", &url])
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let line = dom.split("<pre id=\"out\">").nth(1).and_then(|r| r.split('<').next()).unwrap_or("");
+    let durations: Vec<f64> =
+        line.split_whitespace().filter_map(|w| w.strip_prefix("duration:")).filter_map(|d| d.parse().ok()).collect();
+    assert_eq!(durations.len(), videos, "Chromium: {line:?}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(durations.iter().all(|d| *d > 0.0), "Chromium read {durations:?}");
+    let shot = dir.join("report_screenshot.png");
+    let out = Command::new(chromium)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=1280,2400"])
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("file://{}", dir.join("report.html").display()))
+        .output()
+        .unwrap();
+    let png = image::open(&shot).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)));
+    assert_eq!((png.width(), png.height()), (1280, 2400));
+}
+
+/// The page that reads the report's videos (see `chromium_plays_the_videos`).
+const PROBE_PAGE: &str = r#"<!DOCTYPE html><html><body><pre id="out">pending</pre>
+<iframe id="f" src="report.html" width="1200" height="800"></iframe>
+<script>
+const out = document.getElementById('out');
+document.getElementById('f').addEventListener('load', () => {
+  const doc = document.getElementById('f').contentDocument;
+  const videos = [...doc.querySelectorAll('video')];
+  const seen = videos.map(() => null);
+  const report = () => { if (seen.every(s => s !== null)) out.textContent = seen.join(' '); };
+  if (!videos.length) { out.textContent = 'no video'; return; }
+  videos.forEach((v, i) => {
+    const ok = () => { seen[i] = 'duration:' + v.duration; report(); };
+    const bad = () => { seen[i] = 'error:' + (v.error && v.error.code); report(); };
+    if (v.readyState >= 1) ok(); else { v.addEventListener('loadedmetadata', ok); v.addEventListener('error', bad); v.load(); }
+  });
+});
+</script></body></html>"#;
 
 #[test]
 fn paper_with_a_scenarios_folder_that_lacks_a_test_says_so() {

@@ -18,7 +18,7 @@ const SMALL: [&str; 8] =
 fn run_renders_numbered_frames_per_camera() {
     let dir = tempfile::tempdir().unwrap();
     let out = safecell()
-        .args(["run", "scenarios/test3.toml", "--out", dir.path().to_str().unwrap()])
+        .args(["run", "scenarios/test3.toml", "--frames", "--out", dir.path().to_str().unwrap()])
         .args(SMALL)
         .args(["--set", "render.cameras=[\"iso\", \"top\"]"])
         .output()
@@ -37,6 +37,7 @@ fn run_renders_numbered_frames_per_camera() {
         assert_eq!(names[9], "000009.png");
         let img = image::open(dir.path().join("frames").join(cam).join("000005.png")).unwrap();
         assert_eq!((img.width(), img.height()), (160, 120));
+        assert!(dir.path().join(format!("{cam}.mp4")).is_file(), "{cam}.mp4 beside the frames");
     }
 
     // A second, shorter run with one camera into the same folder replaces
@@ -56,7 +57,7 @@ fn run_renders_numbered_frames_per_camera() {
         names
     };
     let out = safecell()
-        .args(["run", "scenarios/test3.toml", "--no-plots", "--out", d.to_str().unwrap()])
+        .args(["run", "scenarios/test3.toml", "--frames", "--no-plots", "--out", d.to_str().unwrap()])
         .args(SMALL)
         .args(["--set", "sim.duration=0.5"])
         .output()
@@ -66,7 +67,7 @@ fn run_renders_numbered_frames_per_camera() {
     assert!(stderr.contains("removed 2 unfinished file(s) an interrupted run had left in"), "{stderr}");
     assert_eq!(listing("frames/iso").len(), 5, "{:?}", listing("frames/iso"));
     assert_eq!(listing("frames/top"), ["keep.txt"], "only what safecell did not write stays");
-    assert_eq!(listing(""), ["frames", "notes.txt", "plots", "summary.json", "trace.csv"]);
+    assert_eq!(listing(""), ["frames", "iso.mp4", "notes.txt", "plots", "summary.json", "trace.csv"]);
 }
 
 /// A run draws its frames on two renderers in turn on the software Vulkan
@@ -76,7 +77,7 @@ fn run_renders_numbered_frames_per_camera() {
 fn run_frames_equal_render_frame_whichever_lane_drew_them() {
     let dir = tempfile::tempdir().unwrap();
     let out = safecell()
-        .args(["run", "scenarios/test3.toml", "--no-plots", "--out", dir.path().to_str().unwrap()])
+        .args(["run", "scenarios/test3.toml", "--frames", "--no-plots", "--out", dir.path().to_str().unwrap()])
         .args(SMALL)
         .output()
         .unwrap();
@@ -104,51 +105,131 @@ fn run_frames_equal_render_frame_whichever_lane_drew_them() {
     }
 }
 
-#[test]
-fn video_with_ffmpeg_or_a_clear_message_without() {
-    let dir = tempfile::tempdir().unwrap();
-    let have_ffmpeg = Command::new("ffmpeg").arg("-version").output().is_ok_and(|o| o.status.success());
-    let out = safecell()
-        .args(["run", "scenarios/test1.toml", "--video", "--out", dir.path().to_str().unwrap()])
-        .args(SMALL)
+/// What ffprobe reads of a video: (width, height, frame rate, frames,
+/// duration in s); `None` without ffprobe on PATH.
+fn probe(mp4: &std::path::Path) -> Option<(u32, u32, String, u64, f64)> {
+    let out = Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0", "-count_frames", "-show_entries"])
+        .args(["stream=width,height,r_frame_rate,nb_read_frames:format=duration", "-of", "default=nw=1"])
+        .arg(mp4)
         .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    if have_ffmpeg {
-        let mp4 = std::fs::read(dir.path().join("iso.mp4")).expect("iso.mp4");
-        assert!(mp4.len() > 1000 && &mp4[4..8] == b"ftyp", "an MP4 file");
-        // An odd size: the video is cropped to even and says so; the
-        // frames keep the size asked for.
-        let odd = tempfile::tempdir().unwrap();
-        let out = safecell()
-            .args(["run", "scenarios/test1.toml", "--video", "--out", odd.path().to_str().unwrap()])
-            .args(SMALL)
-            .args(["--set", "render.width=161", "--set", "render.height=121"])
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{stderr}");
-        assert!(
-            stderr.contains("video: 161x121 is cropped to 160x120 (H.264 in yuv420p needs even sizes)"),
-            "{stderr}"
-        );
-        assert!(odd.path().join("iso.mp4").exists());
-        let frame = image::open(odd.path().join("frames/iso/000000.png")).unwrap();
-        assert_eq!((frame.width(), frame.height()), (161, 121));
-    }
-    // Without ffmpeg on PATH: a message, and the frames are still written.
-    let no_ffmpeg = tempfile::tempdir().unwrap();
+        .ok()?;
+    assert!(out.status.success(), "ffprobe {}: {}", mp4.display(), String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let field = |k: &str| {
+        text.lines().find_map(|l| l.strip_prefix(&format!("{k}="))).unwrap_or_else(|| panic!("{k}: {text}")).to_string()
+    };
+    Some((
+        field("width").parse().unwrap(),
+        field("height").parse().unwrap(),
+        field("r_frame_rate"),
+        field("nb_read_frames").parse().unwrap(),
+        field("duration").parse().unwrap(),
+    ))
+}
+
+/// With nothing on PATH (no ffmpeg), `run` writes the video by default with
+/// the built-in encoder and no PNG frames; an odd size is cropped to even
+/// and says so; a scenario asking for ffmpeg falls back with a note.
+#[test]
+fn videos_need_nothing_installed() {
+    let dir = tempfile::tempdir().unwrap();
     let out = safecell()
-        .args(["run", "scenarios/test1.toml", "--video", "--out", no_ffmpeg.path().to_str().unwrap()])
+        .args(["run", "scenarios/test1.toml", "--no-plots", "--out", dir.path().to_str().unwrap()])
         .args(SMALL)
         .env("PATH", "/nonexistent")
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mp4 = std::fs::read(dir.path().join("iso.mp4")).expect("iso.mp4");
+    assert!(mp4.len() > 1000 && &mp4[4..8] == b"ftyp", "an MP4 file");
+    assert!(!dir.path().join("frames").exists(), "no PNG frames unless asked for");
+    if let Some(probe) = probe(&dir.path().join("iso.mp4")) {
+        assert_eq!((probe.0, probe.1, probe.2.as_str(), probe.3), (160, 120, "10/1", 10), "{probe:?}");
+        assert!((probe.4 - 1.0).abs() < 1e-3, "{probe:?}");
+    }
+    // An odd size: the video is cropped to even and says so; the frames
+    // keep the size asked for.
+    let odd = tempfile::tempdir().unwrap();
+    let out = safecell()
+        .args(["run", "scenarios/test1.toml", "--frames", "--no-plots", "--out", odd.path().to_str().unwrap()])
+        .args(SMALL)
+        .args(["--set", "render.width=161", "--set", "render.height=121", "--set", "output.encoder=\"ffmpeg\""])
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("ffmpeg not found on PATH"), "{stderr}");
-    assert!(!no_ffmpeg.path().join("iso.mp4").exists());
-    assert_eq!(std::fs::read_dir(no_ffmpeg.path().join("frames/iso")).unwrap().count(), 10);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("video: 161x121 is cropped to 160x120 (H.264 in 4:2:0 needs even sizes)"), "{stderr}");
+    assert!(
+        stderr
+            .contains("output.encoder = \"ffmpeg\" but ffmpeg is not on PATH: the built-in encoder writes the videos"),
+        "{stderr}"
+    );
+    let frame = image::open(odd.path().join("frames/iso/000000.png")).unwrap();
+    assert_eq!((frame.width(), frame.height()), (161, 121));
+    if let Some(probe) = probe(&odd.path().join("iso.mp4")) {
+        assert_eq!((probe.0, probe.1, probe.3), (160, 120, 10), "{probe:?}");
+    }
+    // No video and no frames: nothing to draw, and it says so.
+    let none = tempfile::tempdir().unwrap();
+    let out = safecell()
+        .args(["run", "scenarios/test1.toml", "--no-video", "--no-plots", "--out", none.path().to_str().unwrap()])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("nothing to draw, rendering skipped"), "{stderr}");
+    assert!(!none.path().join("iso.mp4").exists());
+    // A bad encoder name is refused with the choices.
+    let out = safecell().args(["check", "scenarios/test1.toml", "--set", "output.encoder=\"x264\""]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("output.encoder = \"x264\": unknown variant `x264`, expected `builtin` or `ffmpeg`"),
+        "{stderr}"
+    );
+}
+
+/// ffmpeg stays an option where it is installed.
+#[test]
+fn ffmpeg_encodes_where_it_is_installed() {
+    if !Command::new("ffmpeg").arg("-version").output().is_ok_and(|o| o.status.success()) {
+        eprintln!("SKIPPED: no ffmpeg on PATH (output.encoder = \"ffmpeg\" then falls back, tested above)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = safecell()
+        .args(["run", "scenarios/test1.toml", "--no-plots", "--out", dir.path().to_str().unwrap()])
+        .args(SMALL)
+        .args(["--set", "output.encoder=\"ffmpeg\""])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("not on PATH"), "{stderr}");
+    let probe = probe(&dir.path().join("iso.mp4")).expect("ffprobe comes with ffmpeg");
+    assert_eq!((probe.0, probe.1, probe.3), (160, 120, 10), "{probe:?}");
+}
+
+/// The check: Test 3 as shipped (120 s at 30 frames/s, here drawn
+/// small) gives a video of 120 s and 3600 frames at 30/1.
+#[test]
+fn test3_video_is_120_s_at_30_fps() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = safecell()
+        .args(["run", "scenarios/test3.toml", "--no-plots", "--out", dir.path().to_str().unwrap()])
+        .args(["--set", "render.width=128", "--set", "render.height=72", "--set", "render.msaa=1"])
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let Some(probe) = probe(&dir.path().join("iso.mp4")) else {
+        eprintln!("SKIPPED: no ffprobe on PATH to read iso.mp4 back");
+        return;
+    };
+    assert_eq!((probe.2.as_str(), probe.3), ("30/1", 3600), "{probe:?}");
+    assert!((probe.4 - 120.0).abs() < 1e-3, "{probe:?}");
 }
 
 #[test]

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::render_spec::{BackendSpec, OverlaySpec};
+use crate::scenario::render_spec::{BackendSpec, EncoderSpec, OverlaySpec};
 
 /// A custom camera in `[render.camera.NAME]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -78,14 +78,16 @@ impl Default for RenderSection {
 pub struct OutputSection {
     /// Write every k-th control step to trace.csv. Default 1.
     pub trace_every: u32,
-    /// Encode DIR/CAMERA.mp4 with ffmpeg (when rendering). Default false.
+    /// Encode DIR/CAMERA.mp4 (when rendering). Default true.
     pub video: bool,
-    /// Write DIR/frames/CAMERA/NNNNNN.png (when rendering). Default true.
+    /// The encoder of the videos. Default the built-in one.
+    pub encoder: EncoderSpec,
+    /// Write DIR/frames/CAMERA/NNNNNN.png (when rendering). Default false.
     pub frames: bool,
 }
 
 impl Default for OutputSection {
     fn default() -> Self {
-        Self { trace_every: 1, video: false, frames: true }
+        Self { trace_every: 1, video: true, encoder: EncoderSpec::Builtin, frames: false }
     }
 }

@@ -1,4 +1,4 @@
-//! MP4 video through ffmpeg: raw RGBA frames are streamed to ffmpeg's
+//! MP4 video through ffmpeg (`output.encoder = "ffmpeg"`): raw RGBA frames are streamed to ffmpeg's
 //! standard input and encoded as H.264 (yuv420p, BT.709, even dimensions,
 //! so every player accepts it). The file appears under its final name only
 //! when ffmpeg has finished successfully. ffmpeg's error output is read on a
@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::thread::JoinHandle;
 
-use super::OutputError;
+use crate::output::OutputError;
 
 /// Whether an `ffmpeg` executable answers on PATH.
 pub fn ffmpeg_available() -> bool {
@@ -23,7 +23,7 @@ pub fn ffmpeg_available() -> bool {
 
 /// One video being encoded.
 #[derive(Debug)]
-pub struct VideoWriter {
+pub struct FfmpegWriter {
     child: Option<Child>,
     stdin: Option<ChildStdin>,
     stderr: Option<JoinHandle<String>>,
@@ -31,7 +31,7 @@ pub struct VideoWriter {
     target: PathBuf,
 }
 
-impl VideoWriter {
+impl FfmpegWriter {
     /// Start ffmpeg for `width × height` RGBA frames at `fps`.
     pub fn start(target: &Path, width: u32, height: u32, fps: f64) -> Result<Self, OutputError> {
         let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -112,7 +112,7 @@ impl VideoWriter {
     }
 }
 
-impl Drop for VideoWriter {
+impl Drop for FfmpegWriter {
     fn drop(&mut self) {
         // An abandoned video (an error elsewhere): stop ffmpeg, leave no file.
         drop(self.stdin.take());
