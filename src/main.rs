@@ -30,25 +30,27 @@ struct Cli {
 enum Command {
     /// Re-run the paper's Tests 1-3 and write out/paper/report.html and report.md.
     #[command(
-        long_about = "Run Tests 1-3 of Safeea & Neto (frames, video where ffmpeg exists, plots) and write \
-DIR/report.md and DIR/report.html (images embedded, videos linked beside it): the paper's values beside safecell's with tolerances \
+        long_about = "Run Tests 1-3 of Safeea & Neto (videos by the built-in encoder, plots) and write \
+DIR/report.md and DIR/report.html (images embedded, the videos too while under 20 MB together): the paper's values beside safecell's with tolerances \
 and pass/fail, the parameters, the plots (Figs. 2-6), contact sheets of frames at key moments (Fig. 8), \
 the state machine (Fig. 7), timings and the graphics adapter. Exit status 1 when a check fails. \
-The scenarios are read from scenarios/test1.toml ... (built-in copies when missing), or from --scenarios DIR.",
+Only the contact sheets' frames are drawn as PNG (TEST/key_frames/; --keep-frames writes every frame, \
+about 1.6 GB). The scenarios are read from scenarios/test1.toml ... (built-in copies when missing), or from --scenarios DIR.",
         after_help = "Examples:\n  safecell paper                 # the full report, a few minutes\n  \
 safecell paper --quick         # short runs and small frames, under a minute"
     )]
     Paper(cli::paper::PaperArgs),
-    /// Run a scenario: trace, summary, rendered frames and (with --video) MP4s.
+    /// Run a scenario: trace, summary, plots and a video per camera (PNG frames with --frames).
     #[command(
         long_about = "Run a scenario at its fixed control step. Writes DIR/trace.csv (one row per step, \
 or per output.trace_every steps), DIR/summary.json (minimum distance, collisions, speeds, time per task \
-state, ...) and, unless --no-render, the cell rendered offscreen from each camera of [render] as \
-DIR/frames/CAMERA/NNNNNN.png, plus DIR/CAMERA.mp4 with --video when ffmpeg is installed. Files appear \
+state, ...), DIR/plots/ and, unless --no-render, the cell rendered offscreen from each camera of \
+[render] as DIR/CAMERA.mp4 (H.264 by the built-in encoder, nothing to install; 2-5 MB a minute at \
+1280x720), plus DIR/frames/CAMERA/NNNNNN.png with --frames (about 0.4 MB a frame). Files appear \
 only when complete. Rendering needs a GPU or Mesa's software drivers; the trace is the same with or \
 without it.",
         after_help = "Examples:\n  safecell run scenarios/test1.toml\n  \
-safecell run scenarios/test3.toml --video --set render.cameras='[\"iso\",\"top\"]'\n  \
+safecell run scenarios/test3.toml --frames --set render.cameras='[\"iso\",\"top\"]'\n  \
 safecell run scenarios/test1.toml --no-render --set sim.dt=0.005 --out out/test1-5ms\n  \
 safecell run scenarios/test3.toml --set render.width=640 --set render.height=360 --backend gl"
     )]
