@@ -45,7 +45,7 @@ safecell paper --quick         # short runs and small frames, under a minute"
         long_about = "Run a scenario at its fixed control step. Writes DIR/trace.csv (one row per step, \
 or per output.trace_every steps), DIR/summary.json (minimum distance, collisions, speeds, time per task \
 state, ...), DIR/plots/ and, unless --no-render, the cell rendered offscreen from each camera of \
-[render] as DIR/CAMERA.mp4 (H.264 by the built-in encoder, nothing to install; 2-5 MB a minute at \
+[render] as DIR/CAMERA.mp4 (H.264 by the built-in encoder, nothing to install; about 4 MB a minute at \
 1280x720), plus DIR/frames/CAMERA/NNNNNN.png with --frames (about 0.4 MB a frame). Files appear \
 only when complete. Rendering needs a GPU or Mesa's software drivers; the trace is the same with or \
 without it.",

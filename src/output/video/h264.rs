@@ -9,7 +9,8 @@
 //! stream's VUI says so, so players convert back with the same matrix),
 //! cropped to even sizes (4:2:0 needs them), encoded in the Constrained
 //! Baseline profile every player decodes, one IDR frame every
-//! [`KEYFRAME_S`] seconds for seeking, at [`bitrate`] bits per second, and
+//! [`KEYFRAME_S`] seconds for seeking, with the quantiser in [`QP_RANGE`]
+//! (no frame skipped: a sample per rendered frame), and
 //! muxed as an `avc1` track (AVCC samples, SPS/PPS in `avcC`) with a
 //! 90 kHz timescale: frame k starts at round(k · 90000 / fps).
 //!
@@ -25,7 +26,7 @@ use std::thread::JoinHandle;
 
 use openh264::OpenH264API;
 use openh264::encoder::{
-    BitRate, Complexity, Encoder, EncoderConfig, FrameRate, IntraFramePeriod, Profile, RateControlMode, UsageType,
+    Complexity, Encoder, EncoderConfig, FrameRate, IntraFramePeriod, Profile, QpRange, RateControlMode, UsageType,
     VuiConfig,
 };
 use openh264::formats::{RgbaSliceU8, YUVBuffer};
@@ -38,18 +39,13 @@ pub const QUEUE: usize = 4;
 pub const KEYFRAME_S: f64 = 2.0;
 /// The MP4 track's timescale (ticks per second).
 pub const TIMESCALE: u32 = 90_000;
-/// Bits per pixel and frame the rate control aims at (see [`bitrate`]).
-pub const BITS_PER_PIXEL: f64 = 0.024;
-
-/// The target bit rate for `width × height` at `fps` (bits/s):
-/// [`BITS_PER_PIXEL`] per pixel and frame, at least 200 kbit/s: at
-/// 1280×720 and 30 frames/s 0.66 Mbit/s, about 5 MB a minute at most (the
-/// rate control stays under it on a cell that is mostly still; the HUD's
-/// text stays sharp, BENCHMARKS.md).
-pub fn bitrate(width: u32, height: u32, fps: f64) -> u32 {
-    let bits = BITS_PER_PIXEL * f64::from(width) * f64::from(height) * fps;
-    bits.clamp(200_000.0, 50_000_000.0) as u32
-}
+/// The quantiser range (H.264 QP, 0–51, lower is finer). The encoder's
+/// buffer-based rate control picks each frame's QP in it: at 31 the HUD's
+/// 13 px text stays sharp in a decoded frame, and a rendered cell at
+/// 1280×720 and 30 frames/s takes about 3.7 MB a minute (BENCHMARKS.md). The
+/// bit-rate modes would not hold a rate without dropping frames, which a
+/// video of a simulation must not.
+pub const QP_RANGE: (u8, u8) = (31, 42);
 
 /// One video being encoded by the built-in encoder.
 #[derive(Debug)]
@@ -168,11 +164,13 @@ impl Job {
         let config = EncoderConfig::new()
             .usage_type(UsageType::ScreenContentRealTime)
             .profile(Profile::Baseline)
-            .rate_control_mode(RateControlMode::Bitrate)
-            .bitrate(BitRate::from_bps(bitrate(w, h, self.fps)))
+            .rate_control_mode(RateControlMode::Bufferbased)
             .max_frame_rate(FrameRate::from_hz(self.fps as f32))
             .skip_frames(false)
             .complexity(Complexity::Low)
+            .qp(QpRange::new(QP_RANGE.0, QP_RANGE.1))
+            .adaptive_quantization(false)
+            .background_detection(false)
             .intra_frame_period(IntraFramePeriod::from_num_frames(keyframes))
             .num_threads(1)
             .vui(VuiConfig::bt601());
