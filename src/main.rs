@@ -126,7 +126,7 @@ scenarios/README.md, `safecell falsify`.",
 safecell falsify scenarios/test3_crowded.toml --budget 300 --compare --seed 2\n  \
 safecell falsify scenarios/test3.toml --bound speed=0.2:1.6 --objective d_min\n  \
 safecell falsify scenarios/test3_crowded.toml --set controller.strategy=ssm_scaling --out out/falsify/ssm\n  \
-safecell run out/falsify/test3_crowded/worst.toml --video   # watch the worst case"
+safecell run out/falsify/test3_crowded/worst.toml           # watch the worst case (iso.mp4)"
     )]
     Falsify(cli::falsify::FalsifyArgs),
     /// Redraw the plots of an existing trace (no simulation).
