@@ -99,15 +99,16 @@ impl Camera {
         // last target.
         for _ in 0..8 {
             let distance = fit(target);
-            let (mut lo, mut hi) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
+            // The corners of the balls' projection, as slopes from the axis.
+            let (mut low, mut high) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
             for &(c, r) in &balls {
                 let v = c - target;
                 let z = distance + v.dot(dir) - r;
                 let p = glam::Vec2::new(v.dot(right), v.dot(up));
-                lo = lo.min((p - glam::Vec2::splat(r)) / z);
-                hi = hi.max((p + glam::Vec2::splat(r)) / z);
+                low = low.min((p - glam::Vec2::splat(r)) / z);
+                high = high.max((p + glam::Vec2::splat(r)) / z);
             }
-            let off = (lo + hi) * 0.5 - glam::Vec2::new(0.0, centre);
+            let off = (low + high) * 0.5 - glam::Vec2::new(0.0, centre);
             target += (right * off.x + up * off.y) * distance;
         }
         let distance = fit(target);

@@ -240,11 +240,6 @@ fn state_moments(table: &TraceTable) -> Result<Vec<(f64, String)>, MissingColumn
         .collect())
 }
 
-fn frame_path(dir: &Path, t: f64, fps: f64, frames: u64) -> PathBuf {
-    let n = ((t * fps).round() as u64).min(frames.saturating_sub(1));
-    dir.join(format!("{n:06}.png"))
-}
-
 fn parameters(s: &Scenario) -> Vec<Vec<String>> {
     let c = &s.controller;
     let mut rows = vec![
@@ -353,26 +348,20 @@ pub fn run_paper(
         };
         let moments = if def.key == "test3" { state_moments(&table) } else { key_moments(&table) };
         let moments = moments.map_err(trace_error)?;
+        // The frames the sheet shows (the video's frame nearest each
+        // moment), drawn as `render-frame` draws them.
         let key_frames = opts.out.join(def.key).join("key_frames");
-        let fps = scenario.render.fps;
-        let frames_in_run = (((scenario.steps - 1) as f64 * scenario.dt) * fps).floor() as u64 + 1;
-        let shots: Vec<figures::Shot> = moments
-            .iter()
-            .map(|(t, caption)| figures::Shot {
-                frame: frame_path(&key_frames, *t, fps, frames_in_run),
-                caption: caption.clone(),
-            })
-            .collect();
-        // The frames the sheet shows, drawn as `render-frame` draws them
-        // (what the video shows at that frame).
+        let schedule = crate::recording::FrameSchedule::new(scenario.render.fps, scenario.dt);
+        let last = schedule.frames_in(scenario.steps).saturating_sub(1);
+        let mut wanted: Vec<(f64, PathBuf)> = Vec::new();
+        let mut shots: Vec<figures::Shot> = Vec::new();
+        for (t, caption) in &moments {
+            let n = ((t * scenario.render.fps).round() as u64).min(last);
+            let frame = key_frames.join(format!("{n:06}.png"));
+            wanted.push((schedule.step_of(n) as f64 * scenario.dt, frame.clone()));
+            shots.push(figures::Shot { frame, caption: caption.clone() });
+        }
         let _ = std::fs::remove_dir_all(&key_frames);
-        let wanted: Vec<(f64, PathBuf)> = shots
-            .iter()
-            .filter_map(|shot| {
-                let n: u64 = shot.frame.file_stem()?.to_str()?.parse().ok()?;
-                Some((n as f64 / fps, shot.frame.clone()))
-            })
-            .collect();
         let backend = crate::recording::spec::backend(opts.backend, scenario.render.backend);
         crate::recording::render_frames_on(scenario, "iso", &wanted, backend)?;
         let sheet = opts.out.join(def.key).join("contact_sheet.png");

@@ -34,8 +34,7 @@ pub struct FfmpegWriter {
 impl FfmpegWriter {
     /// Start ffmpeg for `width × height` RGBA frames at `fps`.
     pub fn start(target: &Path, width: u32, height: u32, fps: f64) -> Result<Self, OutputError> {
-        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let partial = target.with_file_name(format!(".{name}.{}.partial.mp4", std::process::id()));
+        let partial = super::partial_path(target);
         let io = |source| OutputError::Io { path: target.to_path_buf(), source };
         let mut child = Command::new("ffmpeg")
             .args(["-y", "-hide_banner", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgba", "-s"])

@@ -63,8 +63,7 @@ pub struct H264Writer {
 impl H264Writer {
     /// Start encoding `width × height` RGBA frames at `fps` into `target`.
     pub fn start(target: &Path, width: u32, height: u32, fps: f64) -> Result<Self, OutputError> {
-        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let partial = target.with_file_name(format!(".{name}.{}.partial.mp4", std::process::id()));
+        let partial = super::partial_path(target);
         let file = File::create(&partial).map_err(|source| OutputError::Io { path: target.to_path_buf(), source })?;
         let (frames, incoming) = sync_channel::<Vec<u8>>(QUEUE);
         let (give_back, spare) = sync_channel::<Vec<u8>>(QUEUE + 2);

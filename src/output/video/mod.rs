@@ -18,6 +18,14 @@ pub use h264::H264Writer;
 
 use super::OutputError;
 
+/// Where a video is written until it is complete: `.NAME.PID.partial.mp4`
+/// beside `target` (what `output::remove_stale_partials` clears after a
+/// killed run).
+pub(crate) fn partial_path(target: &Path) -> PathBuf {
+    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    target.with_file_name(format!(".{name}.{}.partial.mp4", std::process::id()))
+}
+
 /// Which encoder writes the videos.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Encoder {
