@@ -11,6 +11,7 @@ use parry3d_f64::query::{self, ClosestPoints};
 use parry3d_f64::shape::Capsule as ParryCapsule;
 
 use super::capsule::{Capsule, distance_capsule_capsule};
+use super::mesh_tree::{MeshHit, MeshTree, PRUNE_SLACK};
 use super::shapes::RobotGeometry;
 use crate::human::{BODY_PARTS, Body, BodyPart};
 use crate::math::{DAffine3, DVec3, ParryPose, to_parry};
@@ -67,7 +68,23 @@ pub struct DistanceQuery {
     slots: usize,
     /// Scratch of [`DistanceQuery::per_link`]: the best pair per slot.
     per_link_best: Vec<Best>,
+    /// Exact level: the (lower bound, element × part) pairs still to
+    /// search.
+    pairs: Vec<(f64, usize)>,
+    /// Exact level: the (element, part, triangle) of recent answers, tried
+    /// first so the search starts from a tight bound (one per co-worker
+    /// queried in turn, up to [`HINTS`]). A hint only speeds the search:
+    /// the answer is the minimum over every triangle whatever it holds.
+    hints: [Option<(usize, usize, u32)>; HINTS],
+    /// The slot the next new hint replaces.
+    next_hint: usize,
 }
+
+/// Recent exact answers kept as starting points.
+const HINTS: usize = 4;
+
+/// [`Best::triangle`] of an answer that is not a mesh triangle.
+const NO_TRIANGLE: u32 = u32::MAX;
 
 impl DistanceQuery {
     /// Scratch space for `geometry` at `level`.
@@ -84,6 +101,9 @@ impl DistanceQuery {
             slot_of,
             slots: links.len(),
             per_link_best: Vec::with_capacity(links.len()),
+            pairs: Vec::with_capacity(n * BODY_PARTS),
+            hints: [None; HINTS],
+            next_hint: 0,
         }
     }
 
@@ -105,6 +125,23 @@ impl DistanceQuery {
             GeometryLevel::Capsules => self.capsules(geometry, body),
             GeometryLevel::Exact => self.exact(geometry, link_poses, body),
         }
+    }
+
+    /// [`DistanceQuery::min_distance`] at the exact level by the previous
+    /// algorithm: every element × part pair whose capsule bound is below
+    /// the best so far searched on its own through parry's trimesh query,
+    /// with no shared bound across pairs and no starting point. Kept as
+    /// the reference the tests and the `distance` benches compare the
+    /// branch and bound against; the distance agrees to within parry's
+    /// tolerance.
+    pub fn min_distance_pairwise(
+        &mut self,
+        geometry: &RobotGeometry,
+        link_poses: &[DAffine3],
+        body: &Body,
+    ) -> Proximity {
+        self.place(geometry, link_poses, body);
+        self.pairwise(geometry, link_poses, body)
     }
 
     /// The closest pair of every robot link (that holds collision
@@ -141,7 +178,7 @@ impl DistanceQuery {
                         let b = &mut best[self.slot_of[i]];
                         let (lb, _, _) = distance_capsule_capsule(&self.world[i], &body.parts[j]);
                         if lb < b.distance {
-                            self.exact_pair(geometry, link_poses, body, i, j, b);
+                            self.search_pair(geometry, link_poses, body, i, j, b);
                         }
                     }
                 }
@@ -179,10 +216,11 @@ impl DistanceQuery {
                     GeometryLevel::Capsules => {
                         let (d, p, q) = distance_capsule_capsule(&self.world[i], &body.parts[j]);
                         if d < best.distance {
-                            best = Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, exact: None };
+                            best =
+                                Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, ..Best::new() };
                         }
                     }
-                    GeometryLevel::Exact => self.exact_pair(geometry, link_poses, body, i, j, &mut best),
+                    GeometryLevel::Exact => self.search_pair(geometry, link_poses, body, i, j, &mut best),
                 }
             }
         }
@@ -255,12 +293,57 @@ impl DistanceQuery {
             }
             let (d, p, q) = distance_capsule_capsule(w, part);
             if d < best.distance {
-                *best = Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, exact: None };
+                *best = Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, ..Best::new() };
             }
         }
     }
 
+    /// The exact level: one branch and bound over every element × body
+    /// part pair. The recent answers' triangles give a first bound; the
+    /// pairs whose capsule bound is below it are searched nearest first,
+    /// each through its mesh tree with the best distance so far as its
+    /// limit, until the next pair's bound exceeds the best.
     fn exact(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) -> Proximity {
+        let mut best = Best::new();
+        for (i, j, triangle) in self.hints.into_iter().flatten() {
+            self.hinted(geometry, link_poses, body, i, j, triangle, &mut best);
+        }
+        let mut pairs = std::mem::take(&mut self.pairs);
+        pairs.clear();
+        for (i, w) in self.world.iter().enumerate() {
+            let (c, r) = self.spheres[i];
+            for (j, part) in body.parts.iter().enumerate() {
+                let (pc, pr) = self.parts[j];
+                if (c - pc).length() - r - pr > best.distance + PRUNE_SLACK {
+                    continue;
+                }
+                let (lb, _, _) = distance_capsule_capsule(w, part);
+                if lb <= best.distance + PRUNE_SLACK {
+                    pairs.push((lb, i * BODY_PARTS + j));
+                }
+            }
+        }
+        pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(lb, k) in &pairs {
+            if lb > best.distance + PRUNE_SLACK {
+                break;
+            }
+            self.search_pair(geometry, link_poses, body, k / BODY_PARTS, k % BODY_PARTS, &mut best);
+        }
+        self.pairs = pairs;
+        if best.triangle != NO_TRIANGLE {
+            let key = (best.element, best.part, best.triangle);
+            if !self.hints.contains(&Some(key)) {
+                self.hints[self.next_hint] = Some(key);
+                self.next_hint = (self.next_hint + 1) % HINTS;
+            }
+        }
+        best.finish(geometry, &self.world, body)
+    }
+
+    /// The previous exact algorithm (see
+    /// [`DistanceQuery::min_distance_pairwise`]).
+    fn pairwise(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) -> Proximity {
         // Capsule distances of every pair: lower bounds of the exact ones.
         let mut first = (0, 0);
         let mut first_lb = f64::INFINITY;
@@ -286,6 +369,74 @@ impl DistanceQuery {
         best.finish(geometry, &self.world, body)
     }
 
+    /// The part's axis in the frame of element `i`'s mesh tree, with the
+    /// tree and that frame's pose (world); `None` for an element without a
+    /// tree (a primitive shape).
+    fn in_mesh_frame<'g>(
+        geometry: &'g RobotGeometry,
+        link_poses: &[DAffine3],
+        part: &Capsule,
+        i: usize,
+    ) -> Option<(&'g MeshTree, DAffine3, DVec3, DVec3)> {
+        let e = &geometry.elements()[i];
+        let tree = e.tree.as_deref()?;
+        let pose = link_poses[e.link.0] * e.exact_origin;
+        let inverse = pose.inverse();
+        Some((tree, pose, inverse.transform_point3(part.a), inverse.transform_point3(part.b)))
+    }
+
+    /// Offer the hinted triangle of a recent answer as a candidate (a
+    /// contact is left to the search, which measures its depth).
+    #[allow(clippy::too_many_arguments)]
+    fn hinted(
+        &self,
+        geometry: &RobotGeometry,
+        link_poses: &[DAffine3],
+        body: &Body,
+        i: usize,
+        j: usize,
+        triangle: u32,
+        best: &mut Best,
+    ) {
+        let part = &body.parts[j];
+        let Some((tree, pose, a, b)) = Self::in_mesh_frame(geometry, link_poses, part, i) else {
+            return;
+        };
+        if let Some(hit) = tree.to_triangle(a, b, part.radius, triangle)
+            && hit.surface > 0.0
+        {
+            best.offer(mesh_candidate(&hit, &pose, part.radius, i, j));
+        }
+    }
+
+    /// Search the pair (element `i`, part `j`) for anything nearer than
+    /// `best`: through the element's mesh tree when it has one, else
+    /// through parry. A mesh the part's capsule overlaps goes to parry's
+    /// contact query, for the penetration depth.
+    fn search_pair(
+        &self,
+        geometry: &RobotGeometry,
+        link_poses: &[DAffine3],
+        body: &Body,
+        i: usize,
+        j: usize,
+        best: &mut Best,
+    ) {
+        let part = &body.parts[j];
+        let Some((tree, pose, a, b)) = Self::in_mesh_frame(geometry, link_poses, part, i) else {
+            self.exact_pair(geometry, link_poses, body, i, j, best);
+            return;
+        };
+        let Some(hit) = tree.nearest(a, b, part.radius, best.distance) else {
+            return;
+        };
+        if hit.surface <= 0.0 {
+            self.exact_pair(geometry, link_poses, body, i, j, best);
+        } else {
+            best.offer(mesh_candidate(&hit, &pose, part.radius, i, j));
+        }
+    }
+
     fn exact_pair(
         &self,
         geometry: &RobotGeometry,
@@ -307,10 +458,16 @@ impl DistanceQuery {
         match result {
             ClosestPoints::WithinMargin(pr, po) => {
                 let d = (pr - po).length();
-                if d < best.distance {
-                    let dir = if d > 1e-12 { (pr - po) / d } else { fallback_direction(&self.world[i], part) };
-                    *best = Best { distance: d, element: i, part: j, axis_robot: pr, axis_human: po, exact: Some(dir) };
-                }
+                let dir = if d > 1e-12 { (pr - po) / d } else { fallback_direction(&self.world[i], part) };
+                best.offer(Best {
+                    distance: d,
+                    element: i,
+                    part: j,
+                    axis_robot: pr,
+                    axis_human: po,
+                    exact: Some(dir),
+                    ..Best::new()
+                });
             }
             ClosestPoints::Intersecting => {
                 let (d, pr, po, dir) = match query::contact(&pose, e.exact.as_ref(), &identity, &capsule, 0.0) {
@@ -337,12 +494,35 @@ impl DistanceQuery {
                         (0.0, p, q, dir)
                     }
                 };
-                if d < best.distance {
-                    *best = Best { distance: d, element: i, part: j, axis_robot: pr, axis_human: po, exact: Some(dir) };
-                }
+                best.offer(Best {
+                    distance: d,
+                    element: i,
+                    part: j,
+                    axis_robot: pr,
+                    axis_human: po,
+                    exact: Some(dir),
+                    ..Best::new()
+                });
             }
             ClosestPoints::Disjoint => {}
         }
+    }
+}
+
+/// The candidate of a mesh triangle `hit` (mesh frame at `pose`) against a
+/// body part of `radius` that it does not touch (`hit.surface > 0`).
+fn mesh_candidate(hit: &MeshHit, pose: &DAffine3, radius: f64, element: usize, part: usize) -> Best {
+    let robot = pose.transform_point3(hit.on_mesh);
+    let axis = pose.transform_point3(hit.on_segment);
+    let direction = (robot - axis) / hit.distance;
+    Best {
+        distance: hit.surface,
+        element,
+        part,
+        axis_robot: robot,
+        axis_human: axis + direction * radius,
+        exact: Some(direction),
+        triangle: hit.triangle,
     }
 }
 
@@ -364,6 +544,9 @@ struct Best {
     axis_human: DVec3,
     /// Exact level: the repulsion direction.
     exact: Option<DVec3>,
+    /// Exact level: the mesh triangle that holds the robot point
+    /// ([`NO_TRIANGLE`] for a primitive shape, or at the capsule level).
+    triangle: u32,
 }
 
 impl Best {
@@ -375,6 +558,18 @@ impl Best {
             axis_robot: DVec3::ZERO,
             axis_human: DVec3::ZERO,
             exact: None,
+            triangle: NO_TRIANGLE,
+        }
+    }
+
+    /// Take `candidate` if it is nearer, or as near with a lower (element,
+    /// part, triangle): the exact level's answer is then the same whatever
+    /// order the pairs and triangles were searched in.
+    #[inline]
+    fn offer(&mut self, candidate: Best) {
+        let key = |b: &Best| (b.element, b.part, b.triangle);
+        if candidate.distance < self.distance || (candidate.distance == self.distance && key(&candidate) < key(self)) {
+            *self = candidate;
         }
     }
 

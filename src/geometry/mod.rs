@@ -5,11 +5,14 @@
 //! * [`shapes`]: robot collision elements as enclosing capsules and as exact
 //!   parry shapes.
 //! * [`distance`]: the minimum distance query with witness points.
+//! * [`mesh_tree`]: exact segment–triangle-mesh distance over an
+//!   oriented-box tree (the `exact` level's meshes).
 //! * [`fixture`]: the fixed cell (conveyors, tables) as boxes.
 
 pub mod capsule;
 pub mod distance;
 pub mod fixture;
+pub mod mesh_tree;
 pub mod shapes;
 
 pub use capsule::{Capsule, distance_capsule_capsule};

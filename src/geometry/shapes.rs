@@ -16,6 +16,7 @@ use std::sync::Arc;
 
 use parry3d_f64::shape::{SharedShape, TriMeshFlags};
 
+use super::mesh_tree::MeshTree;
 use super::{Capsule, GeometryError};
 use crate::math::{DAffine3, DMat3, DVec3};
 use crate::robot::model::TriangleMesh;
@@ -36,6 +37,9 @@ pub struct Element {
     pub exact_origin: DAffine3,
     /// The exact shape.
     pub exact: SharedShape,
+    /// For a triangle mesh: its oriented-box tree (in the frame of
+    /// `exact_origin`), over the same triangles as `exact`.
+    pub tree: Option<Arc<MeshTree>>,
 }
 
 /// The collision geometry of a whole robot.
@@ -52,7 +56,8 @@ impl RobotGeometry {
             for (index, shape) in link.collisions.iter().enumerate() {
                 let (proxy, exact_origin, exact) = fit(&shape.origin, &shape.geometry)
                     .map_err(|message| GeometryError::BadShape { link: link.name.clone(), index, message })?;
-                elements.push(Element { link: LinkId(li), index, proxy, exact_origin, exact });
+                let tree = exact.as_trimesh().and_then(|m| MeshTree::new(m.vertices(), m.indices())).map(Arc::new);
+                elements.push(Element { link: LinkId(li), index, proxy, exact_origin, exact, tree });
             }
         }
         if elements.is_empty() {

@@ -83,6 +83,7 @@ mod tests {
             proxy: Capsule::new(DVec3::ZERO, DVec3::X, 1.0),
             exact_origin: DAffine3::IDENTITY,
             exact: SharedShape::trimesh(vertices, triangles).expect("mesh"),
+            tree: None,
         }
     }
 

@@ -16,6 +16,7 @@ mod distance;
 mod kinematics;
 mod layers;
 mod perception;
+mod real_mesh;
 mod safety;
 mod scenario_errors;
 mod urdf;
