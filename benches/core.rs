@@ -53,6 +53,11 @@ fn distance(c: &mut Criterion) {
                 b.iter(|| black_box(q.min_distance(&geometry, black_box(kin.link_poses()), black_box(&body))))
             });
         }
+        // The previous exact algorithm, for the comparison (issue 25).
+        let mut q = DistanceQuery::new(&geometry, GeometryLevel::Exact);
+        group.bench_function(format!("fanuc_exact_pairwise_{label}"), |b| {
+            b.iter(|| black_box(q.min_distance_pairwise(&geometry, black_box(kin.link_poses()), black_box(&body))))
+        });
     }
     // Triangle meshes with their BVH (STL, OBJ, DAE links).
     let mut packages = PackageMap::new();
@@ -74,7 +79,82 @@ fn distance(c: &mut Criterion) {
     group.bench_function("mesh_arm_exact", |b| {
         b.iter(|| black_box(q.min_distance(&arm_geometry, black_box(kin.link_poses()), black_box(&body))))
     });
+    group.bench_function("mesh_arm_exact_pairwise", |b| {
+        b.iter(|| black_box(q.min_distance_pairwise(&arm_geometry, black_box(kin.link_poses()), black_box(&body))))
+    });
+    xarm7(&mut group);
     group.finish();
+}
+
+/// example-robot-data's xArm7 (41 096 collision triangles) at three moments
+/// of tests/fixtures/xarm7_approach.toml.in: capsules, the previous exact
+/// algorithm (each pair through parry), and the branch and bound, cold (no
+/// recent answer) and warm (as in a run: the previous step's answer
+/// first). Needs `SAFECELL_ROBOT_DATA` (example-robot-data's share folder);
+/// without it these are left out with a note.
+fn xarm7(group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+    let Some(data) = std::env::var_os("SAFECELL_ROBOT_DATA") else {
+        eprintln!("note: SAFECELL_ROBOT_DATA is unset: the distance/xarm7_* benches are left out");
+        return;
+    };
+    let template = std::fs::read_to_string(root().join("tests/fixtures/xarm7_approach.toml.in")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("xarm7.toml");
+    std::fs::write(&path, template.replace("@ERD@", &data.to_string_lossy())).unwrap();
+    let scenario = Scenario::load(&path, &[]).unwrap();
+    let mut world = World::from_scenario(&scenario).unwrap();
+    let model = world.shared_model().clone();
+    let geometry = model.geometry();
+    // (d_min, on a mesh, the poses before and at the step, the bodies).
+    let mut steps = Vec::new();
+    let mut previous = (world.frame().link_poses.to_vec(), world.frame().bodies[0]);
+    for _ in 0..scenario.steps {
+        world.step();
+        let f = world.frame();
+        let now = (f.link_poses.to_vec(), f.bodies[0]);
+        let on_mesh = geometry.elements()[f.proximity.element].tree.is_some();
+        steps.push((f.proximity.distance, on_mesh, std::mem::replace(&mut previous, now.clone()), now));
+    }
+    let pick = |lo: f64, hi: f64| {
+        steps
+            .iter()
+            .filter(|s| s.1 && s.0 >= lo && s.0 < hi)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("the approach has a step in range")
+    };
+    // Near: the closest approach to a mesh; mid: inside d0 = 0.7 m; far:
+    // beyond it.
+    for (label, (d, _, before, (poses, body))) in
+        [("near", pick(0.0, 1.0)), ("mid", pick(0.4, 1.0)), ("far", pick(1.4, 9.0))]
+    {
+        eprintln!("distance/xarm7_*_{label}: d_min {d:.3} m");
+        let mut q = DistanceQuery::new(geometry, GeometryLevel::Capsules);
+        group.bench_function(format!("xarm7_capsules_{label}"), |b| {
+            b.iter(|| black_box(q.min_distance(geometry, black_box(poses), black_box(body))))
+        });
+        let mut q = DistanceQuery::new(geometry, GeometryLevel::Exact);
+        group.bench_function(format!("xarm7_exact_pairwise_{label}"), |b| {
+            b.iter(|| black_box(q.min_distance_pairwise(geometry, black_box(poses), black_box(body))))
+        });
+        group.bench_function(format!("xarm7_exact_cold_{label}"), |b| {
+            b.iter_batched_ref(
+                || DistanceQuery::new(geometry, GeometryLevel::Exact),
+                |q| black_box(q.min_distance(geometry, black_box(poses), black_box(body))),
+                BatchSize::SmallInput,
+            )
+        });
+        group.bench_function(format!("xarm7_exact_warm_{label}"), |b| {
+            b.iter_batched_ref(
+                || {
+                    let mut q = DistanceQuery::new(geometry, GeometryLevel::Exact);
+                    q.min_distance(geometry, &before.0, &before.1);
+                    q
+                },
+                |q| black_box(q.min_distance(geometry, black_box(poses), black_box(body))),
+                BatchSize::SmallInput,
+            )
+        });
+    }
 }
 
 fn world_at(name: &str, t: f64, overrides: &[&str]) -> World {

@@ -73,8 +73,9 @@ pub struct DistanceQuery {
     pairs: Vec<(f64, usize)>,
     /// Exact level: the (element, part, triangle) of recent answers, tried
     /// first so the search starts from a tight bound (one per co-worker
-    /// queried in turn, up to [`HINTS`]). A hint only speeds the search:
-    /// the answer is the minimum over every triangle whatever it holds.
+    /// queried in turn, up to [`HINTS`]; the triangle is [`NO_TRIANGLE`]
+    /// for a primitive shape). A hint only speeds the search: the answer
+    /// is the minimum over every triangle whatever it holds.
     hints: [Option<(usize, usize, u32)>; HINTS],
     /// The slot the next new hint replaces.
     next_hint: usize,
@@ -323,15 +324,22 @@ impl DistanceQuery {
                 }
             }
         }
-        pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for &(lb, k) in &pairs {
-            if lb > best.distance + PRUNE_SLACK {
-                break;
+        // Nearest bound first, picked by a scan rather than a sort: few
+        // pairs are searched before the best prunes the rest.
+        loop {
+            let cut = best.distance + PRUNE_SLACK;
+            let mut pick: Option<(usize, f64, usize)> = None;
+            for (n, &(lb, k)) in pairs.iter().enumerate() {
+                if lb <= cut && pick.is_none_or(|(_, plb, pk)| lb < plb || (lb == plb && k < pk)) {
+                    pick = Some((n, lb, k));
+                }
             }
+            let Some((n, _, k)) = pick else { break };
+            pairs.swap_remove(n);
             self.search_pair(geometry, link_poses, body, k / BODY_PARTS, k % BODY_PARTS, &mut best);
         }
         self.pairs = pairs;
-        if best.triangle != NO_TRIANGLE {
+        if best.distance.is_finite() {
             let key = (best.element, best.part, best.triangle);
             if !self.hints.contains(&Some(key)) {
                 self.hints[self.next_hint] = Some(key);
@@ -386,7 +394,8 @@ impl DistanceQuery {
     }
 
     /// Offer the hinted triangle of a recent answer as a candidate (a
-    /// contact is left to the search, which measures its depth).
+    /// contact is left to the search, which measures its depth); a hint
+    /// on a primitive shape searches its pair through parry.
     #[allow(clippy::too_many_arguments)]
     fn hinted(
         &self,
@@ -400,6 +409,7 @@ impl DistanceQuery {
     ) {
         let part = &body.parts[j];
         let Some((tree, pose, a, b)) = Self::in_mesh_frame(geometry, link_poses, part, i) else {
+            self.exact_pair(geometry, link_poses, body, i, j, best);
             return;
         };
         if let Some(hit) = tree.to_triangle(a, b, part.radius, triangle)

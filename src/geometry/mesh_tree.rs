@@ -13,18 +13,19 @@
 //! principal axes of its triangles' vertices (or the mesh frame's, when
 //! that box is smaller). On a curved surface an oriented box is thin
 //! (its thickness is the surface's sagitta over the node), so its distance
-//! to the segment is close to the triangles' own: the tree prunes far
-//! better than axis-aligned boxes, most of all for distant segments, where
-//! many triangles are almost equally near. A node's bound is the exact
-//! segment–box distance (a convex piecewise quadratic, minimised in closed
-//! form).
+//! to the segment is close to the triangles' own. Measured on a real arm
+//! (BENCHMARKS.md, issue 25), the same tree with axis-aligned boxes was
+//! 15–35 % slower. A node's bound is the exact segment–box distance (a
+//! convex piecewise quadratic, minimised in closed form), after a cheaper
+//! bounding-sphere test.
 
 use crate::math::{DMat3, DVec3};
 
 use super::capsule::closest_points_segment_segment;
 
 /// Triangles per leaf. Measured on a 41 000-triangle arm (the
-/// `distance/xarm7_*` benches): 4 was the fastest of 2, 4 and 8.
+/// `distance/xarm7_*` benches): 2 and 4 within noise of each other, 8 up
+/// to 25 % slower.
 const LEAF: usize = 4;
 
 /// Slack (m) added to every pruning bound, so that rounding in a bound can

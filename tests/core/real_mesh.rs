@@ -99,7 +99,7 @@ fn exact_distance_on_a_public_arm_matches_brute_force_over_an_approach() {
     for _ in 0..scenario.steps {
         world.step();
         let f = world.frame();
-        steps.push((f.proximity, f.link_poses.to_vec(), f.bodies[0].clone()));
+        steps.push((f.proximity, f.link_poses.to_vec(), f.bodies[0]));
     }
     assert_eq!(steps.len(), 20_000);
     // Every 100th step, and the 20 closest.
@@ -130,6 +130,7 @@ fn exact_distance_on_a_public_arm_matches_brute_force_over_an_approach() {
             on_meshes += 1;
         }
     }
+    eprintln!("{} steps checked, the nearest element a mesh at {on_meshes}", sampled.len());
     // Both kinds of nearest element were checked: meshes, and the pedestal.
     assert!(on_meshes >= 100 && on_meshes < sampled.len(), "{on_meshes} of {} on meshes", sampled.len());
     let closest = steps[by_distance[0]].0.distance;
