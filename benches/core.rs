@@ -230,6 +230,20 @@ fn episode(c: &mut Criterion) {
             )
         })
     });
+    // The same run writing trace.parquet (issue 24).
+    let mut parquet = scenario.clone();
+    parquet.trace_format = safecell::scenario::TraceFormatSpec::Parquet;
+    let dir_parquet = tempfile::tempdir().unwrap();
+    group.bench_function("test1_60s_parquet_written", |b| {
+        b.iter(|| {
+            black_box(
+                run_to_dir(&parquet, dir_parquet.path(), Default::default(), &mut |_| {}, &mut |_| {})
+                    .unwrap()
+                    .summary
+                    .min_distance_m,
+            )
+        })
+    });
     // What a sweep runs per episode: 120 s of Test 3, summary only.
     let t3 = Scenario::load(&root().join("scenarios/test3.toml"), &[]).unwrap();
     group.bench_function("test3_120s_summary_only", |b| {

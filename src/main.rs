@@ -43,7 +43,8 @@ safecell paper --quick         # short runs and small frames, under a minute"
     /// Run a scenario: trace, summary, plots and a video per camera (PNG frames with --frames).
     #[command(
         long_about = "Run a scenario at its fixed control step. Writes DIR/trace.csv (one row per step, \
-or per output.trace_every steps), DIR/summary.json (minimum distance, collisions, speeds, time per task \
+or per output.trace_every steps; DIR/trace.parquet, the same columns as Apache Parquet, with \
+--set output.trace_format=parquet), DIR/summary.json (minimum distance, collisions, speeds, time per task \
 state, ...), DIR/plots/ and, unless --no-render, the cell rendered offscreen from each camera of \
 [render] as DIR/CAMERA.mp4 (H.264 by the built-in encoder, nothing to install; about 4 MB a minute at \
 1280x720), plus DIR/frames/CAMERA/NNNNNN.png with --frames (about 0.4 MB a frame). Files appear \
@@ -131,7 +132,7 @@ safecell run out/falsify/test3_crowded/worst.toml           # watch the worst ca
     Falsify(cli::falsify::FalsifyArgs),
     /// Redraw the plots of an existing trace (no simulation).
     #[command(
-        long_about = "Draw the plots of a trace.csv into DIR (PNG and SVG): TCP and co-worker along X and Y, \
+        long_about = "Draw the plots of a trace.csv or trace.parquet into DIR (PNG and SVG): TCP and co-worker along X and Y, \
 minimum distance with d0, TCP velocity, top view, task states, joint speeds. summary.json beside the trace, \
 when present, supplies the title, joint limits and conveyor outlines.",
         after_help = "Example:\n  safecell plot out/test1/trace.csv --out out/test1/plots"

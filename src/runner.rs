@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::output::{AtomicFile, OutputError, TraceWriter};
+use crate::output::{AtomicFile, OutputError, TraceFormat, TraceWriter};
 use crate::recording::{Recording, RecordingError, RecordingOptions, RecordingOutcome};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, TraceFormatSpec};
 use crate::sim::{self, CellModel, FrameSink, SimError, Summary, SummaryBuilder, World};
 
 /// Why a run failed.
@@ -129,7 +129,7 @@ pub fn run_to_dir(
     let created = !out_dir.exists();
     crate::output::create_dir(out_dir)?;
     // What an interrupted run into this folder left half-written.
-    let ours = |name: &str| matches!(name, "trace.csv" | "summary.json") || name.ends_with(".mp4");
+    let ours = |name: &str| matches!(name, "trace.csv" | "trace.parquet" | "summary.json") || name.ends_with(".mp4");
     let stale = crate::output::remove_stale_partials(out_dir, &ours)?
         + crate::output::remove_stale_partials(&out_dir.join("plots"), &|name| {
             crate::plots::figures::NAMES.iter().any(|n| name == format!("{n}.png") || name == format!("{n}.svg"))
@@ -155,7 +155,7 @@ pub fn run_to_dir(
         None => None,
     };
     let total_frames = recording.as_ref().map_or(0, |r| r.frames_for(scenario.steps));
-    let mut files = RunFiles::create(out_dir, world.model(), scenario.trace_every)?;
+    let mut files = RunFiles::create(out_dir, world.model(), scenario.trace_every, trace_format(scenario))?;
     // Only depth cameras have images.
     let depth_dirs = match (options.depth_images, world.model().perception()) {
         (true, Some(p)) => {
@@ -216,27 +216,38 @@ pub fn run_to_dir(
     Ok(RunOutcome { summary, trace_path, summary_path, recording, plots, timings })
 }
 
-/// A run's `trace.csv` and `summary.json`: frames stream into both, and
-/// [`RunFiles::finish`] publishes them together (never a new trace beside an
-/// old summary).
+/// The trace format a scenario asks for (`output.trace_format`).
+pub fn trace_format(scenario: &Scenario) -> TraceFormat {
+    match scenario.trace_format {
+        TraceFormatSpec::Csv => TraceFormat::Csv,
+        TraceFormatSpec::Parquet => TraceFormat::Parquet,
+    }
+}
+
+/// A run's trace (`trace.csv` or `trace.parquet`) and `summary.json`:
+/// frames stream into both, and [`RunFiles::finish`] publishes them
+/// together (never a new trace beside an old summary, nor beside an old
+/// trace of the other format).
 #[derive(Debug)]
 pub struct RunFiles {
     trace: TraceWriter,
     summary: SummaryBuilder,
     dir: PathBuf,
+    format: TraceFormat,
 }
 
 impl RunFiles {
     /// Start both files in `dir` (which must exist) for a run of `model`,
-    /// the trace keeping every `trace_every`-th step.
-    pub fn create(dir: &Path, model: &CellModel, trace_every: u32) -> Result<Self, OutputError> {
+    /// the trace in `format` keeping every `trace_every`-th step.
+    pub fn create(dir: &Path, model: &CellModel, trace_every: u32, format: TraceFormat) -> Result<Self, OutputError> {
         let robot = model.robot();
         let link_names = robot.links().iter().map(|l| l.name.clone()).collect();
         let sensors = model.perception().is_some();
         let coworkers = model.humans().len();
-        let trace =
-            TraceWriter::create(&dir.join("trace.csv"), robot.dof(), sensors, coworkers, link_names, trace_every)?;
-        Ok(Self { trace, summary: SummaryBuilder::new(sim::summary_context(model)), dir: dir.to_path_buf() })
+        let path = dir.join(format.file_name());
+        let trace = TraceWriter::create(&path, format, robot.dof(), sensors, coworkers, link_names, trace_every)?;
+        let summary = SummaryBuilder::new(sim::summary_context(model));
+        Ok(Self { trace, summary, dir: dir.to_path_buf(), format })
     }
 
     /// Record one frame in both.
@@ -263,6 +274,16 @@ impl RunFiles {
         if let Err(e) = summary_file.commit() {
             let _ = std::fs::remove_file(&trace_path);
             return Err(e);
+        }
+        // A trace of the other format from an earlier run would now sit
+        // beside a summary it does not belong to.
+        let other = match self.format {
+            TraceFormat::Csv => TraceFormat::Parquet,
+            TraceFormat::Parquet => TraceFormat::Csv,
+        };
+        let stale = self.dir.join(other.file_name());
+        if stale.is_file() {
+            std::fs::remove_file(&stale).map_err(|source| OutputError::Io { path: stale, source })?;
         }
         Ok((summary, trace_path, summary_path))
     }

@@ -105,6 +105,24 @@ pub fn remedy_text(remedy: Remedy, command: &str) -> Option<&'static str> {
     }
 }
 
+/// `--trace-format`: the trace's file format (`output.trace_format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TraceFormatArg {
+    /// trace.csv: text, one line a row.
+    Csv,
+    /// trace.parquet: Apache Parquet, the same columns, typed and compressed.
+    Parquet,
+}
+
+impl From<TraceFormatArg> for safecell::scenario::TraceFormatSpec {
+    fn from(f: TraceFormatArg) -> Self {
+        match f {
+            TraceFormatArg::Csv => Self::Csv,
+            TraceFormatArg::Parquet => Self::Parquet,
+        }
+    }
+}
+
 /// `--backend`: the graphics API (the scenario's `render.backend` values).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum BackendArg {

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use clap::Args;
 
-use super::{BackendArg, Outcome, Progress};
+use super::{BackendArg, Outcome, Progress, TraceFormatArg};
 
 /// `safecell paper`.
 #[derive(Args, Debug)]
@@ -31,6 +31,10 @@ pub struct PaperArgs {
     /// Graphics backend [default: render.backend, then WGPU_BACKEND, then auto].
     #[arg(long, value_enum)]
     backend: Option<BackendArg>,
+    /// Each run's trace: TEST/trace.parquet (the default here: a third of
+    /// the CSV's size) or TEST/trace.csv.
+    #[arg(long, value_enum, value_name = "FORMAT", default_value = "parquet")]
+    trace_format: TraceFormatArg,
 }
 
 /// `safecell paper`.
@@ -42,6 +46,7 @@ pub fn cmd_paper(args: PaperArgs) -> Outcome {
         backend: args.backend.map(Into::into),
         video: !args.no_video,
         keep_frames: args.keep_frames,
+        trace_format: args.trace_format.into(),
     };
     let mut progress = Progress::new(1, true, "{spinner} [{bar:30}] {percent:>3}%  {msg}  {elapsed_precise} ETA {eta}");
     let start = Instant::now();

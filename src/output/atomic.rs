@@ -54,6 +54,18 @@ impl AtomicFile {
     }
 }
 
+/// Writes go to the temporary file (for writers that take a `Write`, such
+/// as Parquet's); [`AtomicFile::commit`] publishes it.
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writer.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.writer.flush()
+    }
+}
+
 /// Remove the temporaries that interrupted writes (a killed run, Ctrl-C)
 /// left in `dir`: hidden `.NAME.*.partial` files of [`AtomicFile`] and
 /// `.NAME.*.partial.mp4` files of the video writer, for every `NAME` that

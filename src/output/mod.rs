@@ -4,6 +4,7 @@ pub mod atomic;
 pub mod columns;
 pub mod compare;
 pub mod frames;
+pub mod parquet;
 pub mod trace;
 pub mod video;
 
@@ -11,6 +12,27 @@ use std::path::{Path, PathBuf};
 
 pub use atomic::{AtomicFile, remove_stale_partials, write_atomic};
 pub use trace::TraceWriter;
+
+/// The trace's file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TraceFormat {
+    /// `trace.csv`: text, one line a row (the default).
+    #[default]
+    Csv,
+    /// `trace.parquet`: Apache Parquet, the same columns typed and
+    /// compressed ([`parquet`]).
+    Parquet,
+}
+
+impl TraceFormat {
+    /// The trace's file name in a run's folder.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Self::Csv => "trace.csv",
+            Self::Parquet => "trace.parquet",
+        }
+    }
+}
 
 /// Output failures.
 #[derive(Debug, thiserror::Error)]

@@ -1,6 +1,8 @@
 //! `trace.csv`: one row per control step (or per `output.trace_every`
 //! steps). Floats are written in their shortest exact form, so the file
 //! round-trips bit for bit; time is rounded to the nanosecond for display.
+//! `output.trace_format = "parquet"` writes the same rows and columns as
+//! `trace.parquet` instead ([`super::parquet`]).
 //!
 //! Columns (n = number of actuated joints, named in [`super::columns`]):
 //! `t, q1..qn, qd1..qdn, tcp_x, tcp_y, tcp_z, tcp_vx, tcp_vy, tcp_vz,
@@ -24,8 +26,9 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
-use super::OutputError;
 use super::atomic::AtomicFile;
+use super::parquet::{Cell, ParquetTrace};
+use super::{OutputError, TraceFormat};
 use crate::control::{ObjectState, TaskState};
 use crate::human::BodyPart;
 use crate::sim::{Frame, FrameSink};
@@ -74,7 +77,7 @@ struct Batch {
     coworkers: Vec<f64>,
 }
 
-/// Streams frames into `trace.csv`, published atomically on
+/// Streams frames into `trace.csv` (or `trace.parquet`), published atomically on
 /// [`TraceWriter::commit`].
 #[derive(Debug)]
 pub struct TraceWriter {
@@ -89,11 +92,13 @@ pub struct TraceWriter {
 }
 
 impl TraceWriter {
-    /// Create the file, write the header (with the perception columns
-    /// when `sensors`, the co-workers' when `coworkers` ≥ 2) and start the
-    /// writer thread.
+    /// Create the file in `format`, write the header (with the
+    /// perception columns when `sensors`, the co-workers' when `coworkers`
+    /// ≥ 2; a Parquet file's schema) and start the writer thread.
+    #[allow(clippy::too_many_arguments)]
     pub fn create(
         path: &Path,
+        format: TraceFormat,
         dof: usize,
         sensors: bool,
         coworkers: usize,
@@ -101,9 +106,16 @@ impl TraceWriter {
         every: u32,
     ) -> Result<Self, OutputError> {
         let mut file = AtomicFile::create(path)?;
-        let mut header = columns(dof, sensors, coworkers).join(",");
-        header.push('\n');
-        file.write_all(header.as_bytes())?;
+        let names = columns(dof, sensors, coworkers);
+        let sink = match format {
+            TraceFormat::Csv => {
+                let mut header = names.join(",");
+                header.push('\n');
+                file.write_all(header.as_bytes())?;
+                Sink::Csv(file)
+            }
+            TraceFormat::Parquet => Sink::Parquet(Box::new(ParquetTrace::create(file, &names)?)),
+        };
         let width = head_width(dof);
         let extra = coworker_width(coworkers);
         let batch = || Batch {
@@ -119,7 +131,7 @@ impl TraceWriter {
         }
         let worker = std::thread::Builder::new()
             .name("trace-writer".into())
-            .spawn(move || write_batches(file, (width, extra), link_names, full_rx, empty_tx))
+            .spawn(move || write_batches(sink, (width, extra), link_names, full_rx, empty_tx))
             .map_err(|source| OutputError::Io { path: path.to_path_buf(), source })?;
         Ok(Self {
             every: u64::from(every.max(1)),
@@ -226,8 +238,45 @@ impl FrameSink for TraceWriter {
     }
 }
 
+/// Where the writer thread puts the rows.
+enum Sink {
+    Csv(AtomicFile),
+    Parquet(Box<ParquetTrace>),
+}
+
+/// The cells of one row in column order (the one place that order is
+/// written down for both formats).
+fn row_cells<'a>(
+    row: &[f64],
+    tags: &Tags,
+    coworkers: Option<&[f64]>,
+    link_names: &'a [String],
+    out: &mut Vec<Cell<'a>>,
+) {
+    out.clear();
+    out.extend(row.iter().map(|x| Cell::Number(*x)));
+    out.push(Cell::Text(link_names.get(tags.link).map_or("", String::as_str)));
+    out.push(Cell::Text(tags.part.map_or("", |p| p.name())));
+    out.push(Cell::Number(tags.f_rep));
+    out.push(Cell::Text(tags.state.name()));
+    out.push(Cell::Integer(u64::from(tags.cycles)));
+    match tags.object {
+        Some(p) => out.extend(p.map(Cell::Number)),
+        None => out.extend([Cell::Blank; 3]),
+    }
+    if let Some([d, m, age, points, seen]) = tags.perception {
+        out.extend([Cell::Number(d), Cell::Number(m)]);
+        out.push(if age.is_nan() { Cell::Blank } else { Cell::Number(age) });
+        out.extend([Cell::Integer(points as u64), Cell::Integer(seen as u64)]);
+    }
+    if let Some(c) = coworkers {
+        out.push(Cell::Integer(c[0] as u64));
+        out.extend(c[1..].iter().map(|x| Cell::Number(*x)));
+    }
+}
+
 fn write_batches(
-    mut file: AtomicFile,
+    mut sink: Sink,
     (width, extra): (usize, usize),
     link_names: Vec<String>,
     full: Receiver<Batch>,
@@ -236,73 +285,46 @@ fn write_batches(
     let mut float = ryu::Buffer::new();
     let mut int = itoa::Buffer::new();
     let mut out: Vec<u8> = Vec::with_capacity(1 << 20);
-    let mut f = |out: &mut Vec<u8>, x: f64| {
-        if x.is_finite() {
-            out.extend_from_slice(float.format_finite(x).as_bytes());
-        } else if x.is_nan() {
-            out.extend_from_slice(b"NaN");
-        } else {
-            out.extend_from_slice(if x > 0.0 { b"inf" } else { b"-inf" });
-        }
-    };
     while let Ok(mut batch) = full.recv() {
         out.clear();
         let mut coworkers = batch.coworkers.chunks_exact(extra.max(1));
+        let mut cells = Vec::with_capacity(width + 16 + extra);
         for (row, tags) in batch.values.chunks_exact(width).zip(&batch.tags) {
-            for x in row {
-                f(&mut out, *x);
-                out.push(b',');
-            }
-            out.extend_from_slice(link_names.get(tags.link).map_or("", String::as_str).as_bytes());
-            out.push(b',');
-            out.extend_from_slice(tags.part.map_or("", |p| p.name()).as_bytes());
-            out.push(b',');
-            f(&mut out, tags.f_rep);
-            out.push(b',');
-            out.extend_from_slice(tags.state.name().as_bytes());
-            out.push(b',');
-            out.extend_from_slice(int.format(tags.cycles).as_bytes());
-            match tags.object {
-                Some(p) => {
-                    for x in p {
-                        out.push(b',');
-                        f(&mut out, x);
+            let c = if extra > 0 { coworkers.next() } else { None };
+            row_cells(row, tags, c, &link_names, &mut cells);
+            match &mut sink {
+                Sink::Csv(_) => {
+                    for (i, cell) in cells.iter().enumerate() {
+                        if i > 0 {
+                            out.push(b',');
+                        }
+                        match *cell {
+                            Cell::Number(x) if x.is_finite() => {
+                                out.extend_from_slice(float.format_finite(x).as_bytes())
+                            }
+                            Cell::Number(x) if x.is_nan() => out.extend_from_slice(b"NaN"),
+                            Cell::Number(x) => out.extend_from_slice(if x > 0.0 { b"inf" } else { b"-inf" }),
+                            Cell::Blank => {}
+                            Cell::Integer(n) => out.extend_from_slice(int.format(n).as_bytes()),
+                            Cell::Text(t) => out.extend_from_slice(t.as_bytes()),
+                        }
                     }
+                    out.push(b'\n');
                 }
-                None => out.extend_from_slice(b",,,"),
+                Sink::Parquet(p) => p.push_row(cells.iter().copied())?,
             }
-            if let Some([d, m, age, points, seen]) = tags.perception {
-                for x in [d, m] {
-                    out.push(b',');
-                    f(&mut out, x);
-                }
-                out.push(b',');
-                if !age.is_nan() {
-                    f(&mut out, age);
-                }
-                for x in [points, seen] {
-                    out.push(b',');
-                    out.extend_from_slice(int.format(x as u64).as_bytes());
-                }
-            }
-            if extra > 0
-                && let Some(c) = coworkers.next()
-            {
-                out.push(b',');
-                out.extend_from_slice(int.format(c[0] as u64).as_bytes());
-                for x in &c[1..] {
-                    out.push(b',');
-                    f(&mut out, *x);
-                }
-            }
-            out.push(b'\n');
         }
-        file.write_all(&out)?;
+        if let Sink::Csv(file) = &mut sink {
+            file.write_all(&out)?;
+        }
         batch.values.clear();
         batch.tags.clear();
         batch.coworkers.clear();
         // The simulation side may already be gone (it stopped early).
         let _ = empty.send(batch);
     }
-    Ok(file)
+    match sink {
+        Sink::Csv(file) => Ok(file),
+        Sink::Parquet(p) => p.finish(),
+    }
 }

@@ -35,16 +35,25 @@ impl From<MissingColumn> for String {
     }
 }
 
+/// Whether `path` names a Parquet trace (by its extension).
+fn is_parquet(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
+}
+
 /// The most rows the plots read ([`TraceTable::read_at_most`]): every row
 /// of a run of up to 200 s at 1 ms, about 75 MB for the 46 columns of the
 /// FANUC's trace.
 pub const PLOT_ROWS: usize = 200_000;
 
 impl TraceTable {
-    /// Read a trace file.
+    /// Read a trace file: `trace.csv`, or a Parquet trace (a `.parquet`
+    /// file name), to the same columns and values.
     pub fn read(path: &Path) -> Result<Self, PlotError> {
-        let io = |source| PlotError::Read { path: path.to_path_buf(), source };
         let format = |reason| PlotError::Trace { path: path.to_path_buf(), reason };
+        if is_parquet(path) {
+            return crate::output::parquet::read(path).and_then(Self::from_columns).map_err(format);
+        }
+        let io = |source| PlotError::Read { path: path.to_path_buf(), source };
         let mut reader = std::io::BufReader::new(std::fs::File::open(path).map_err(io)?);
         let mut line = String::new();
         let mut table: Option<Self> = None;
@@ -73,7 +82,13 @@ impl TraceTable {
     /// `d_min` is blank), so the closest approach survives exactly. Two
     /// passes over the file; memory is bounded by `max_rows`, not by the
     /// length of the run.
+    ///
+    /// A Parquet trace is read whole and then thinned the same way (its
+    /// columns are compact; the thinning bounds what the plots draw).
     pub fn read_at_most(path: &Path, max_rows: usize) -> Result<Self, PlotError> {
+        if is_parquet(path) {
+            return Ok(Self::read(path)?.thinned(max_rows));
+        }
         let io = |source| PlotError::Read { path: path.to_path_buf(), source };
         let format = |reason| PlotError::Trace { path: path.to_path_buf(), reason };
         let open = || std::fs::File::open(path).map(std::io::BufReader::new).map_err(io);
@@ -130,6 +145,78 @@ impl TraceTable {
             }
         }
         table.ok_or_else(|| "the file is empty".to_string()).and_then(Self::finish).map_err(format)
+    }
+
+    /// The table of columns read from a Parquet trace.
+    fn from_columns(columns: Vec<(String, crate::output::parquet::Column)>) -> Result<Self, String> {
+        use crate::output::parquet::Column;
+        let names: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
+        let mut table = Self::with_header(&names.join(","))?;
+        let rows = columns.first().map_or(0, |(_, c)| match c {
+            Column::Numeric(v) => v.len(),
+            Column::Text(v) => v.len(),
+        });
+        for (i, (name, column)) in columns.into_iter().enumerate() {
+            match (column, table.is_text[i]) {
+                (Column::Numeric(v), false) if v.len() == rows => table.numeric[i] = v,
+                (Column::Text(v), true) if v.len() == rows => {
+                    let (values, codes) = &mut table.text[i];
+                    for field in v {
+                        let code = match values.iter().position(|x| *x == field) {
+                            Some(k) => k,
+                            None => {
+                                values.push(field);
+                                values.len() - 1
+                            }
+                        };
+                        codes.push(code as u32);
+                    }
+                }
+                (Column::Numeric(v), _) if v.len() != rows => {
+                    return Err(format!("column \"{name}\" has {} rows, the first column {rows}", v.len()));
+                }
+                (Column::Text(v), _) if v.len() != rows => {
+                    return Err(format!("column \"{name}\" has {} rows, the first column {rows}", v.len()));
+                }
+                (Column::Numeric(_), _) => return Err(format!("column \"{name}\" should be text, not numbers")),
+                (Column::Text(_), _) => return Err(format!("column \"{name}\" should be numbers, not text")),
+            }
+        }
+        table.finish()
+    }
+
+    /// At most `max_rows` rows (≥ 1), chosen as [`TraceTable::read_at_most`]
+    /// chooses them from a file: each group of `⌈rows / max_rows⌉`
+    /// consecutive rows kept as its row of smallest `d_min`.
+    fn thinned(self, max_rows: usize) -> Self {
+        let group = self.len().div_ceil(max_rows.max(1)).max(1);
+        if group == 1 {
+            return self;
+        }
+        let d = self.index(col::D_MIN).filter(|&i| !self.is_text[i]).map(|i| &self.numeric[i]);
+        let keep: Vec<usize> = (0..self.len())
+            .step_by(group)
+            .map(|start| {
+                let end = (start + group).min(self.len());
+                let Some(d) = d else { return start };
+                // The first of the smallest; a NaN d_min never beats a number.
+                (start..end).fold(start, |best, r| {
+                    let (a, b) = (d[r], d[best]);
+                    if !a.is_nan() && (b.is_nan() || a < b) { r } else { best }
+                })
+            })
+            .collect();
+        let mut out = self;
+        for (i, text) in out.is_text.iter().enumerate() {
+            if *text {
+                let codes = &mut out.text[i].1;
+                *codes = keep.iter().map(|&r| codes[r]).collect();
+            } else {
+                let values = &mut out.numeric[i];
+                *values = keep.iter().map(|&r| values[r]).collect();
+            }
+        }
+        out
     }
 
     /// Parse CSV text in the trace's format.
@@ -203,6 +290,11 @@ impl TraceTable {
 
     fn index(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
+    }
+
+    /// The column names, in file order.
+    pub fn names(&self) -> &[String] {
+        &self.names
     }
 
     /// A numeric column.

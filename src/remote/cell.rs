@@ -85,6 +85,7 @@ pub struct RemoteCell {
     pub(super) stepping: u32,
     out_dir: PathBuf,
     trace_every: u32,
+    trace_format: crate::output::TraceFormat,
     files: Option<(RunFiles, Instant)>,
     realtime: Option<(Instant, f64)>,
     published: Vec<Summary>,
@@ -110,6 +111,7 @@ impl RemoteCell {
             stepping: 0,
             out_dir: out_dir.to_path_buf(),
             trace_every: scenario.trace_every,
+            trace_format: crate::runner::trace_format(scenario),
             files: None,
             realtime: None,
             published: Vec::new(),
@@ -167,9 +169,10 @@ impl RemoteCell {
             SimulationState::Paused => self.simulation = SimulationState::Running,
             SimulationState::Stopped => {
                 crate::output::create_dir(&self.out_dir)?;
-                let ours = |name: &str| matches!(name, "trace.csv" | "summary.json");
+                let ours = |name: &str| matches!(name, "trace.csv" | "trace.parquet" | "summary.json");
                 crate::output::remove_stale_partials(&self.out_dir, &ours)?;
-                self.files = Some((RunFiles::create(&self.out_dir, &self.model, self.trace_every)?, Instant::now()));
+                let files = RunFiles::create(&self.out_dir, &self.model, self.trace_every, self.trace_format)?;
+                self.files = Some((files, Instant::now()));
                 self.simulation = SimulationState::Running;
             }
         }

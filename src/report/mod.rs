@@ -127,6 +127,9 @@ pub struct PaperOptions {
     /// the full report). Otherwise only the frames of the contact sheets
     /// are drawn, in a second simulation pass (`TEST/key_frames/`).
     pub keep_frames: bool,
+    /// Every run's trace format, over the scenarios' `output.trace_format`
+    /// (the sensed re-runs' too).
+    pub trace_format: crate::scenario::TraceFormatSpec,
 }
 
 /// How far the report has got.
@@ -285,7 +288,8 @@ pub fn run_paper(
     let start = Instant::now();
     let mut scenarios = Vec::new();
     for def in &TESTS {
-        let (s, embedded) = load_test(def, opts.scenarios.as_deref(), &overrides(def, opts.quick))?;
+        let (mut s, embedded) = load_test(def, opts.scenarios.as_deref(), &overrides(def, opts.quick))?;
+        s.trace_format = opts.trace_format;
         if embedded {
             notes(&format!("{}: scenarios/{}.toml not found, using the built-in copy", def.key, def.key));
         }

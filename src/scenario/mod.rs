@@ -19,7 +19,9 @@ mod validate;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-pub use render_spec::{BackendSpec, CameraPreset, CameraSpec, EncoderSpec, OverlaySpec, RenderSpec, TableSpec};
+pub use render_spec::{
+    BackendSpec, CameraPreset, CameraSpec, EncoderSpec, OverlaySpec, RenderSpec, TableSpec, TraceFormatSpec,
+};
 pub use spec::{HomePose, HumanSpec, PerJoint, PerceptionSpec, RobotSpec, SafetySpec, SensorSpec, TaskSpec};
 
 use crate::control::{FieldParams, Strategy, StrategyKind, StrategyParams};
@@ -67,6 +69,8 @@ pub struct Scenario {
     pub task: TaskSpec,
     /// Trace decimation (every k-th step).
     pub trace_every: u32,
+    /// The trace's file format (`output.trace_format`).
+    pub trace_format: TraceFormatSpec,
     /// Rendering.
     pub render: RenderSpec,
     /// Tables and stands to draw (`[[cell.tables]]`).

@@ -21,6 +21,17 @@ pub enum EncoderSpec {
     Ffmpeg,
 }
 
+/// The trace's file format (`output.trace_format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceFormatSpec {
+    /// `trace.csv`.
+    #[default]
+    Csv,
+    /// `trace.parquet` (Apache Parquet, the same columns).
+    Parquet,
+}
+
 /// Which graphics API to render with (`render.backend`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -161,6 +161,7 @@ pub(crate) fn validate(file: ScenarioFile, path: &Path) -> Result<Scenario, Vec<
         humans,
         task,
         trace_every: file.output.trace_every,
+        trace_format: file.output.trace_format,
         render,
         tables,
         sensors,

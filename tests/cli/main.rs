@@ -9,6 +9,7 @@ mod cli;
 mod exit_status;
 mod falsify;
 mod paper;
+mod parquet;
 mod plots;
 mod report;
 mod sensed;

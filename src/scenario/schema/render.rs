@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::render_spec::{BackendSpec, EncoderSpec, OverlaySpec};
+use crate::scenario::render_spec::{BackendSpec, EncoderSpec, OverlaySpec, TraceFormatSpec};
 
 /// A custom camera in `[render.camera.NAME]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -76,8 +76,11 @@ impl Default for RenderSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputSection {
-    /// Write every k-th control step to trace.csv. Default 1.
+    /// Write every k-th control step to the trace. Default 1.
     pub trace_every: u32,
+    /// The trace's format: `csv` (trace.csv) or `parquet`
+    /// (trace.parquet). Default csv.
+    pub trace_format: TraceFormatSpec,
     /// Encode DIR/CAMERA.mp4 (when rendering). Default true.
     pub video: bool,
     /// The encoder of the videos. Default the built-in one.
@@ -88,6 +91,12 @@ pub struct OutputSection {
 
 impl Default for OutputSection {
     fn default() -> Self {
-        Self { trace_every: 1, video: true, encoder: EncoderSpec::Builtin, frames: false }
+        Self {
+            trace_every: 1,
+            trace_format: TraceFormatSpec::Csv,
+            video: true,
+            encoder: EncoderSpec::Builtin,
+            frames: false,
+        }
     }
 }
