@@ -179,7 +179,7 @@ impl DistanceQuery {
                         let b = &mut best[self.slot_of[i]];
                         let (lb, _, _) = distance_capsule_capsule(&self.world[i], &body.parts[j]);
                         if lb < b.distance {
-                            self.search_pair(geometry, link_poses, body, i, j, b);
+                            self.search_pair(geometry, link_poses, body, i, j, None, b);
                         }
                     }
                 }
@@ -221,7 +221,7 @@ impl DistanceQuery {
                                 Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, ..Best::new() };
                         }
                     }
-                    GeometryLevel::Exact => self.search_pair(geometry, link_poses, body, i, j, &mut best),
+                    GeometryLevel::Exact => self.search_pair(geometry, link_poses, body, i, j, None, &mut best),
                 }
             }
         }
@@ -307,7 +307,7 @@ impl DistanceQuery {
     fn exact(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) -> Proximity {
         let mut best = Best::new();
         for (i, j, triangle) in self.hints.into_iter().flatten() {
-            self.hinted(geometry, link_poses, body, i, j, triangle, &mut best);
+            self.search_pair(geometry, link_poses, body, i, j, Some(triangle), &mut best);
         }
         let mut pairs = std::mem::take(&mut self.pairs);
         pairs.clear();
@@ -336,7 +336,7 @@ impl DistanceQuery {
             }
             let Some((n, _, k)) = pick else { break };
             pairs.swap_remove(n);
-            self.search_pair(geometry, link_poses, body, k / BODY_PARTS, k % BODY_PARTS, &mut best);
+            self.search_pair(geometry, link_poses, body, k / BODY_PARTS, k % BODY_PARTS, None, &mut best);
         }
         self.pairs = pairs;
         if best.distance.is_finite() {
@@ -393,36 +393,13 @@ impl DistanceQuery {
         Some((tree, pose, inverse.transform_point3(part.a), inverse.transform_point3(part.b)))
     }
 
-    /// Offer the hinted triangle of a recent answer as a candidate (a
-    /// contact is left to the search, which measures its depth); a hint
-    /// on a primitive shape searches its pair through parry.
-    #[allow(clippy::too_many_arguments)]
-    fn hinted(
-        &self,
-        geometry: &RobotGeometry,
-        link_poses: &[DAffine3],
-        body: &Body,
-        i: usize,
-        j: usize,
-        triangle: u32,
-        best: &mut Best,
-    ) {
-        let part = &body.parts[j];
-        let Some((tree, pose, a, b)) = Self::in_mesh_frame(geometry, link_poses, part, i) else {
-            self.exact_pair(geometry, link_poses, body, i, j, best);
-            return;
-        };
-        if let Some(hit) = tree.to_triangle(a, b, part.radius, triangle)
-            && hit.surface > 0.0
-        {
-            best.offer(mesh_candidate(&hit, &pose, part.radius, i, j));
-        }
-    }
-
     /// Search the pair (element `i`, part `j`) for anything nearer than
     /// `best`: through the element's mesh tree when it has one, else
     /// through parry. A mesh the part's capsule overlaps goes to parry's
-    /// contact query, for the penetration depth.
+    /// contact query, for the penetration depth. With `hint`, a recent
+    /// answer's triangle, only that triangle is measured (a contact is then
+    /// left to the search proper).
+    #[allow(clippy::too_many_arguments)]
     fn search_pair(
         &self,
         geometry: &RobotGeometry,
@@ -430,6 +407,7 @@ impl DistanceQuery {
         body: &Body,
         i: usize,
         j: usize,
+        hint: Option<u32>,
         best: &mut Best,
     ) {
         let part = &body.parts[j];
@@ -437,13 +415,14 @@ impl DistanceQuery {
             self.exact_pair(geometry, link_poses, body, i, j, best);
             return;
         };
-        let Some(hit) = tree.nearest(a, b, part.radius, best.distance) else {
-            return;
+        let hit = match hint {
+            Some(triangle) => tree.to_triangle(a, b, part.radius, triangle).filter(|h| h.surface > 0.0),
+            None => tree.nearest(a, b, part.radius, best.distance),
         };
-        if hit.surface <= 0.0 {
-            self.exact_pair(geometry, link_poses, body, i, j, best);
-        } else {
-            best.offer(mesh_candidate(&hit, &pose, part.radius, i, j));
+        match hit {
+            Some(hit) if hit.surface > 0.0 => best.offer(mesh_candidate(&hit, &pose, part.radius, i, j)),
+            Some(_) => self.exact_pair(geometry, link_poses, body, i, j, best),
+            None => {}
         }
     }
 
