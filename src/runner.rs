@@ -277,11 +277,7 @@ impl RunFiles {
         }
         // A trace of the other format from an earlier run would now sit
         // beside a summary it does not belong to.
-        let other = match self.format {
-            TraceFormat::Csv => TraceFormat::Parquet,
-            TraceFormat::Parquet => TraceFormat::Csv,
-        };
-        let stale = self.dir.join(other.file_name());
+        let stale = self.dir.join(self.format.other().file_name());
         if stale.is_file() {
             std::fs::remove_file(&stale).map_err(|source| OutputError::Io { path: stale, source })?;
         }

@@ -444,22 +444,14 @@ impl DistanceQuery {
         let Ok(result) = query::closest_points(&pose, e.exact.as_ref(), &identity, &capsule, margin) else {
             return;
         };
-        match result {
+        let (d, pr, po, dir) = match result {
             ClosestPoints::WithinMargin(pr, po) => {
                 let d = (pr - po).length();
                 let dir = if d > 1e-12 { (pr - po) / d } else { fallback_direction(&self.world[i], part) };
-                best.offer(Best {
-                    distance: d,
-                    element: i,
-                    part: j,
-                    axis_robot: pr,
-                    axis_human: po,
-                    exact: Some(dir),
-                    ..Best::new()
-                });
+                (d, pr, po, dir)
             }
             ClosestPoints::Intersecting => {
-                let (d, pr, po, dir) = match query::contact(&pose, e.exact.as_ref(), &identity, &capsule, 0.0) {
+                match query::contact(&pose, e.exact.as_ref(), &identity, &capsule, 0.0) {
                     Ok(Some(c)) if c.dist.is_finite() => {
                         let dir = -c.normal1;
                         let dir = if dir.is_finite() && dir.length() > 0.5 {
@@ -482,19 +474,19 @@ impl DistanceQuery {
                         };
                         (0.0, p, q, dir)
                     }
-                };
-                best.offer(Best {
-                    distance: d,
-                    element: i,
-                    part: j,
-                    axis_robot: pr,
-                    axis_human: po,
-                    exact: Some(dir),
-                    ..Best::new()
-                });
+                }
             }
-            ClosestPoints::Disjoint => {}
-        }
+            ClosestPoints::Disjoint => return,
+        };
+        best.offer(Best {
+            distance: d,
+            element: i,
+            part: j,
+            axis_robot: pr,
+            axis_human: po,
+            exact: Some(dir),
+            ..Best::new()
+        });
     }
 }
 

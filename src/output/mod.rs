@@ -25,6 +25,14 @@ pub enum TraceFormat {
 }
 
 impl TraceFormat {
+    /// The other format.
+    pub fn other(self) -> Self {
+        match self {
+            Self::Csv => Self::Parquet,
+            Self::Parquet => Self::Csv,
+        }
+    }
+
     /// The trace's file name in a run's folder.
     pub fn file_name(self) -> &'static str {
         match self {

@@ -154,13 +154,8 @@ impl ParquetTrace {
                     values.push(x);
                     defined.push(1);
                 }
-                (Buffer::Float { values, defined }, Cell::Integer(x)) => {
-                    values.push(x as f64);
-                    defined.push(1);
-                }
-                (Buffer::Float { defined, .. }, Cell::Blank | Cell::Text("")) => defined.push(0),
+                (Buffer::Float { defined, .. }, Cell::Blank) => defined.push(0),
                 (Buffer::Integer(values), Cell::Integer(x)) => values.push(x as i64),
-                (Buffer::Integer(values), Cell::Number(x)) => values.push(x as i64),
                 (Buffer::Text { defined, .. }, Cell::Blank | Cell::Text("")) => defined.push(0),
                 (Buffer::Text { values, defined }, Cell::Text(s)) => {
                     let known = self.texts.iter().find(|t| t.data() == s.as_bytes());
@@ -261,9 +256,11 @@ pub fn read(path: &Path) -> Result<Vec<(String, Column)>, String> {
             Ok((name, column))
         })
         .collect::<Result<_, String>>()?;
+    let mut total = 0;
     for g in 0..reader.num_row_groups() {
         let group = reader.get_row_group(g).map_err(|e| e.to_string())?;
         let rows = group.metadata().num_rows() as usize;
+        total += rows;
         for (i, (name, column)) in columns.iter_mut().enumerate() {
             let bad = |e: parquet::errors::ParquetError| format!("column \"{name}\": {e}");
             let optional = schema.column(i).max_def_level() > 0;
@@ -299,7 +296,7 @@ pub fn read(path: &Path) -> Result<Vec<(String, Column)>, String> {
                 Column::Numeric(v) => v.len(),
                 Column::Text(v) => v.len(),
             };
-            if len != columns_rows(g, &reader)? {
+            if len != total {
                 return Err(format!("column \"{name}\" has {len} values where the row groups hold more"));
             }
         }
@@ -327,11 +324,6 @@ fn read_all<T: DataType>(
         total += read;
     }
     Ok((total, optional.then_some(defined), values))
-}
-
-/// Rows in row groups 0..=g.
-fn columns_rows(g: usize, reader: &SerializedFileReader<std::fs::File>) -> Result<usize, String> {
-    Ok((0..=g).map(|k| reader.metadata().row_group(k).num_rows() as usize).sum())
 }
 
 /// Append `read` rows to `out`: `values` in order where `defined` is 1

@@ -35,6 +35,16 @@ impl From<MissingColumn> for String {
     }
 }
 
+/// The index of `field` among a text column's distinct `values`, added
+/// when new.
+fn code_of(values: &mut Vec<String>, field: &str) -> u32 {
+    let k = values.iter().position(|v| v == field).unwrap_or_else(|| {
+        values.push(field.to_string());
+        values.len() - 1
+    });
+    k as u32
+}
+
 /// Whether `path` names a Parquet trace (by its extension).
 fn is_parquet(path: &Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
@@ -147,39 +157,21 @@ impl TraceTable {
         table.ok_or_else(|| "the file is empty".to_string()).and_then(Self::finish).map_err(format)
     }
 
-    /// The table of columns read from a Parquet trace.
+    /// The table of columns read from a Parquet trace (all of one length:
+    /// [`crate::output::parquet::read`] checks).
     fn from_columns(columns: Vec<(String, crate::output::parquet::Column)>) -> Result<Self, String> {
         use crate::output::parquet::Column;
         let names: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
         let mut table = Self::with_header(&names.join(","))?;
-        let rows = columns.first().map_or(0, |(_, c)| match c {
-            Column::Numeric(v) => v.len(),
-            Column::Text(v) => v.len(),
-        });
         for (i, (name, column)) in columns.into_iter().enumerate() {
             match (column, table.is_text[i]) {
-                (Column::Numeric(v), false) if v.len() == rows => table.numeric[i] = v,
-                (Column::Text(v), true) if v.len() == rows => {
+                (Column::Numeric(v), false) => table.numeric[i] = v,
+                (Column::Text(v), true) => {
                     let (values, codes) = &mut table.text[i];
-                    for field in v {
-                        let code = match values.iter().position(|x| *x == field) {
-                            Some(k) => k,
-                            None => {
-                                values.push(field);
-                                values.len() - 1
-                            }
-                        };
-                        codes.push(code as u32);
-                    }
+                    codes.extend(v.iter().map(|field| code_of(values, field)));
                 }
-                (Column::Numeric(v), _) if v.len() != rows => {
-                    return Err(format!("column \"{name}\" has {} rows, the first column {rows}", v.len()));
-                }
-                (Column::Text(v), _) if v.len() != rows => {
-                    return Err(format!("column \"{name}\" has {} rows, the first column {rows}", v.len()));
-                }
-                (Column::Numeric(_), _) => return Err(format!("column \"{name}\" should be text, not numbers")),
-                (Column::Text(_), _) => return Err(format!("column \"{name}\" should be numbers, not text")),
+                (Column::Numeric(_), true) => return Err(format!("column \"{name}\" should be text, not numbers")),
+                (Column::Text(_), false) => return Err(format!("column \"{name}\" should be numbers, not text")),
             }
         }
         table.finish()
@@ -257,14 +249,7 @@ impl TraceTable {
             }
             if self.is_text[i] {
                 let (values, codes) = &mut self.text[i];
-                let code = match values.iter().position(|v| v == field) {
-                    Some(k) => k,
-                    None => {
-                        values.push(field.to_string());
-                        values.len() - 1
-                    }
-                };
-                codes.push(code as u32);
+                codes.push(code_of(values, field));
             } else if field.is_empty() {
                 self.numeric[i].push(f64::NAN);
             } else {
