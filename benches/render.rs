@@ -21,13 +21,14 @@ fn bench_frames(c: &mut Criterion) {
     group.sample_size(10);
     group.measurement_time(std::time::Duration::from_secs(4));
     let variants: &[(&str, &[&str])] = &[
-        ("test3_1280x720_msaa4_shadows", &[]),
-        ("test3_1280x720_msaa4_shadows_from_scratch", &[]),
-        ("test3_640x480_msaa4_shadows", &["render.width=640", "render.height=480"]),
-        ("test3_1280x720_msaa1_shadows", &["render.msaa=1"]),
-        ("test3_1280x720_msaa4_noshadows", &["render.shadows=false"]),
-        ("test3_1280x720_msaa4_no_envelope", &["render.overlays.envelope=false"]),
-        ("test3_1280x720_msaa4_no_hud", &["render.overlays.hud=false"]),
+        ("test3_1280x720_fxaa_shadows", &[]),
+        ("test3_1280x720_fxaa_shadows_from_scratch", &[]),
+        ("test3_640x480_fxaa_shadows", &["render.width=640", "render.height=480"]),
+        ("test3_1280x720_msaa4_shadows", &["render.msaa=4"]),
+        ("test3_1280x720_noaa_shadows", &["render.fxaa=false"]),
+        ("test3_1280x720_fxaa_noshadows", &["render.shadows=false"]),
+        ("test3_1280x720_fxaa_no_envelope", &["render.overlays.envelope=false"]),
+        ("test3_1280x720_fxaa_no_hud", &["render.overlays.hud=false"]),
     ];
     for (label, overrides) in variants {
         let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -69,7 +70,7 @@ fn bench_frames(c: &mut Criterion) {
                 black_box(pixels.len())
             })
         });
-        if *label == "test3_1280x720_msaa4_shadows" {
+        if *label == "test3_1280x720_fxaa_shadows" {
             let (w, h) = (scenario.render.width, scenario.render.height);
             let rgba = pixels.clone();
             group.bench_function("png_encode_1280x720", |b| {

@@ -245,3 +245,17 @@ fn fs_shell_over(in: ShellOut) -> @location(0) vec4<f32> {
     return in.color * seen;
 }
 
+// The single-sample pass's depth, for the shell over an FXAA-resolved image
+// (bindings 1 and 2: a pipeline reads these or `scene_depth`, never both),
+// compared by a sampler (`Less`, nearest, at the pixel's centre, which is
+// its texel): GLSL reads a depth texture by no `textureLoad`.
+@group(1) @binding(1) var scene_depth_1: texture_depth_2d;
+@group(1) @binding(2) var behind: sampler_comparison;
+
+// As fs_shell_over, for a single-sample pass: blended where the scene's
+// depth is behind it.
+@fragment
+fn fs_shell_over_1(in: ShellOut) -> @location(0) vec4<f32> {
+    let uv = in.clip.xy / vec2<f32>(textureDimensions(scene_depth_1));
+    return in.color * textureSampleCompareLevel(scene_depth_1, behind, uv, in.clip.z);
+}

@@ -73,6 +73,7 @@ pub fn settings(spec: &RenderSpec) -> RenderSettings {
         width: spec.width,
         height: spec.height,
         msaa: spec.msaa,
+        fxaa: spec.fxaa,
         shadows: spec.shadows,
         overlays: overlays(&spec.overlays),
     }

@@ -232,14 +232,16 @@ pub fn shadow_rects(
 /// `view_proj`, outside which a frame drawn over its background leaves
 /// every sample as the background had it: the boxes of every instance
 /// drawn over the background (everything but [`Pass::is_background`]) and
-/// the re-shaded `shadows` rectangles, merged like [`shadow_rects`]. This
-/// is where [`super::resolve`] resolves (the envelope is drawn after the
-/// resolve, over the resolved image). The whole image when a box reaches
-/// behind the camera.
+/// the re-shaded `shadows` rectangles, each grown by `margin` px (the
+/// reach of a resolve that reads around a pixel, [`super::resolve`]) and
+/// merged like [`shadow_rects`]. This is where [`super::resolve`] resolves
+/// (the envelope is drawn after the resolve, over the resolved image). The
+/// whole image when a box reaches behind the camera.
 pub fn drawn_rects(
     items: &[(Pass, MeshId, InstanceRaw)],
     bounds: &[(Vec3, Vec3)],
     shadows: &[Rect],
+    margin: u32,
     view_proj: Mat4,
     size: [u32; 2],
 ) -> Vec<Rect> {
@@ -257,7 +259,9 @@ pub fn drawn_rects(
             None => return full,
         }
     }
-    merge(rects, size)
+    let m = margin as f32;
+    // Grown beyond the image, a rectangle is clamped to it by `merge`.
+    merge(rects.into_iter().map(|r| [r[0] - m, r[1] - m, r[2] + m, r[3] + m]).collect(), size)
 }
 
 /// The world box of an instance of `mesh` (its own box transformed); `None`
@@ -524,7 +528,7 @@ mod tests {
         let line = cube_at(Pass::Overlay, Vec3::new(1.5, 1.0, 0.5), 0.1);
         let floor = cube_at(Pass::Receiver, Vec3::ZERO, 8.0);
         let shadows = [[10, 300, 20, 20]];
-        let rects = drawn_rects(&[robot, line, floor], &UNIT, &shadows, vp, size);
+        let rects = drawn_rects(&[robot, line, floor], &UNIT, &shadows, 0, vp, size);
         let covered = |x: f32, y: f32| rects.iter().any(|r| inside(r, x, y));
         for (centre, half) in [(Vec3::new(0.0, 0.0, 1.0), 0.2), (Vec3::new(1.5, 1.0, 0.5), 0.05)] {
             for k in 0..8 {
@@ -538,9 +542,17 @@ mod tests {
         assert!(area < 640 * 360 / 2, "{rects:?}");
         // Something drawn behind the camera: all of it.
         let behind = cube_at(Pass::Caster, cam.eye + (cam.eye - cam.target).normalize() * 0.5, 0.2);
-        assert_eq!(drawn_rects(&[behind], &UNIT, &[], vp, size), vec![[0, 0, 640, 360]]);
+        assert_eq!(drawn_rects(&[behind], &UNIT, &[], 0, vp, size), vec![[0, 0, 640, 360]]);
         // Nothing drawn over the background: nothing to resolve.
-        assert!(drawn_rects(&[floor], &UNIT, &[], vp, size).is_empty());
+        assert!(drawn_rects(&[floor], &UNIT, &[], 5, vp, size).is_empty());
+        // A margin grows each rectangle by as much on every side, within
+        // the image.
+        let one = drawn_rects(&[line], &UNIT, &[], 0, vp, size);
+        let grown = drawn_rects(&[line], &UNIT, &[], 5, vp, size);
+        assert_eq!(one.len(), 1);
+        let [x, y, w, h] = one[0];
+        assert_eq!(grown, vec![[x - 5, y - 5, w + 10, h + 10]]);
+        assert_eq!(drawn_rects(&[], &UNIT, &[[0, 0, 20, 20]], 5, vp, size), vec![[0, 0, 25, 25]]);
     }
 
     #[test]

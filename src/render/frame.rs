@@ -355,7 +355,8 @@ impl Renderer {
                     Some(resolved) => {
                         self.target.copy_resolved_background(&mut encoder, resolved);
                         let view_proj = Mat4::from_cols_array_2d(&globals.view_proj);
-                        background::drawn_rects(&self.list.items, &self.meshes.bounds, &rects, view_proj, size)
+                        let margin = resolver.margin();
+                        background::drawn_rects(&self.list.items, &self.meshes.bounds, &rects, margin, view_proj, size)
                     }
                     _ => vec![[0, 0, size[0], size[1]]],
                 };

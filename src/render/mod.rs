@@ -131,6 +131,8 @@ pub struct RenderSettings {
     pub height: u32,
     /// MSAA samples (1 or 4).
     pub msaa: u32,
+    /// FXAA over a single-sample image (with `msaa` 1; ignored at 4).
+    pub fxaa: bool,
     /// Shadow mapping of the key light.
     pub shadows: bool,
     /// Overlays.
@@ -156,7 +158,8 @@ pub struct Renderer {
     backgrounds: BackgroundCache,
     /// Whether this adapter allows background copies ([`backgrounds_supported`]).
     cacheable: bool,
-    /// The shader resolve, where backgrounds are cached and MSAA is on.
+    /// The shader resolve: MSAA's where backgrounds are cached and MSAA is
+    /// on, FXAA's wherever it is on.
     resolver: Option<resolve::Resolver>,
     /// The fixed casters' shadow map, where backgrounds are cached.
     fixed_shadow: Option<FixedShadow>,
@@ -195,7 +198,12 @@ impl Renderer {
         }
         let device = &gpu.device;
         let cacheable = backgrounds_supported(&gpu.info);
-        let resolver = (cacheable && settings.msaa == resolve::SAMPLES).then(|| resolve::Resolver::new(device));
+        let kind = match settings.msaa {
+            resolve::SAMPLES if cacheable => Some(resolve::Resolve::Msaa),
+            1 if settings.fxaa => Some(resolve::Resolve::Fxaa),
+            _ => None,
+        };
+        let resolver = kind.map(|k| resolve::Resolver::new(device, k));
         // Sized for the first image: a resize keeps it.
         let shadow_size = pipelines::shadow_size(settings.height);
         let pipelines = Pipelines::new(device, settings.msaa, resolver.is_some(), shadow_size);

@@ -135,28 +135,41 @@ impl Surfaces {
 /// and covers the share of them it is in front of.
 #[derive(Debug)]
 pub struct ShellOver {
-    /// The pipeline (`fs_shell_over`).
+    /// The pipeline (`fs_shell_over`, or `fs_shell_over_1` for a
+    /// single-sample pass).
     pub pipeline: wgpu::RenderPipeline,
-    /// Group 1: the 3-D pass's multisampled depth.
+    /// Group 1: the 3-D pass's depth.
     pub depth_layout: wgpu::BindGroupLayout,
+    /// The depth's binding in group 1 (0 multisampled, 1 single-sample).
+    binding: u32,
+    /// The single-sample depth's comparison sampler (binding 2): `Less`,
+    /// nearest, read at texel centres (GLSL reads no depth texture by
+    /// `textureLoad`).
+    sampler: Option<wgpu::Sampler>,
 }
 
 impl ShellOver {
-    /// Group 1 reading `depth`, the 3-D pass's multisampled depth
-    /// (`TEXTURE_BINDING` usage).
+    /// Group 1 reading `depth`, the 3-D pass's depth (`TEXTURE_BINDING`
+    /// usage, the sample count the pipelines were built for).
     pub fn bind(&self, device: &wgpu::Device, depth: &wgpu::Texture) -> wgpu::BindGroup {
         let view = depth.create_view(&Default::default());
+        let mut entries =
+            vec![wgpu::BindGroupEntry { binding: self.binding, resource: wgpu::BindingResource::TextureView(&view) }];
+        if let Some(s) = &self.sampler {
+            entries.push(wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(s) });
+        }
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("envelope over: scene depth"),
             layout: &self.depth_layout,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&view) }],
+            entries: &entries,
         })
     }
 }
 
 impl Pipelines {
     /// Compile the shaders and build every pipeline for `samples`-sample
-    /// targets; with `shell_over` (4 samples), also [`ShellOver`]. The
+    /// targets; with `shell_over`, also [`ShellOver`] (for a shader
+    /// resolve: MSAA's at 4 samples, FXAA's at 1). The
     /// shadow map is `shadow_size` texels per side ([`shadow_size`]).
     pub fn new(device: &wgpu::Device, samples: u32, shell_over: bool, shadow_size: u32) -> Self {
         let shader = device.create_shader_module(wgpu::include_wgsl!("../../shaders/scene.wgsl"));
@@ -300,18 +313,38 @@ impl Pipelines {
             less,
         );
         let shell_over = shell_over.then(|| {
+            let multisampled = samples > 1;
+            let (binding, entry) = if multisampled { (0, "fs_shell_over") } else { (1, "fs_shell_over_1") };
+            let mut entries = vec![wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled,
+                },
+                count: None,
+            }];
+            if !multisampled {
+                entries.push(wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                });
+            }
             let depth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("envelope over: scene depth layout"),
-                entries: &[wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: true,
-                    },
-                    count: None,
-                }],
+                entries: &entries,
+            });
+            let sampler = (!multisampled).then(|| {
+                device.create_sampler(&wgpu::SamplerDescriptor {
+                    label: Some("envelope over: in front of the scene"),
+                    address_mode_u: wgpu::AddressMode::ClampToEdge,
+                    address_mode_v: wgpu::AddressMode::ClampToEdge,
+                    compare: Some(wgpu::CompareFunction::Less),
+                    ..Default::default()
+                })
             });
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("envelope over layout"),
@@ -332,7 +365,7 @@ impl Pipelines {
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &shader,
-                    entry_point: Some("fs_shell_over"),
+                    entry_point: Some(entry),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: COLOR_FORMAT,
@@ -343,7 +376,7 @@ impl Pipelines {
                 multiview_mask: None,
                 cache: None,
             });
-            ShellOver { pipeline, depth_layout }
+            ShellOver { pipeline, depth_layout, binding, sampler }
         });
         let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow"),

@@ -9,9 +9,10 @@
 //! A frame either starts from a clear or from a copy of a view's cached
 //! background (colour and depth at the same size and sample count).
 //!
-//! With a shader resolve ([`super::resolve`]) the pass keeps its samples
-//! instead, and a second, single-sample pass resolves them into the
-//! resolved texture, over a copy of the background's resolved image.
+//! With a shader resolve ([`super::resolve`]) the pass keeps its colour
+//! instead (its samples, or under FXAA its single-sample image), and a
+//! second, single-sample pass resolves it into the resolved texture, over a
+//! copy of the background's resolved image.
 
 use super::RenderError;
 
@@ -43,27 +44,28 @@ pub struct Target {
     pub height: u32,
     /// MSAA sample count (1 or 4).
     pub samples: u32,
-    msaa: Option<(wgpu::Texture, wgpu::TextureView)>,
+    /// The 3-D pass's colour where it is not `resolved` itself:
+    /// multisampled, or single-sample for a shader resolve (FXAA).
+    pass_color: Option<(wgpu::Texture, wgpu::TextureView)>,
     resolved: wgpu::Texture,
     resolved_view: wgpu::TextureView,
     depth: wgpu::Texture,
     depth_view: wgpu::TextureView,
     readback: wgpu::Buffer,
     padded_row: u32,
-    /// The multisampled colour as the resolve shader reads it, when the
-    /// target is resolved so.
+    /// The pass's colour as the resolve shader reads it, when the target is
+    /// resolved so.
     resolve_source: Option<wgpu::BindGroup>,
-    /// The multisampled depth as the envelope drawn over the resolved image
-    /// reads it, when it is drawn so.
+    /// The pass's depth as the envelope drawn over the resolved image reads
+    /// it, when it is drawn so.
     shell_depth: Option<wgpu::BindGroup>,
 }
 
 impl Target {
     /// Allocate the textures and the readback buffer; with `copyable`, the
     /// colour and depth drawn into accept copies (of a background); with a
-    /// `resolver` and several samples, they are resolved by its shader, and
-    /// with `shell_over` too the depth is bound for it
-    /// ([`Target::shell_depth`]).
+    /// `resolver` for `samples`, they are resolved by its shader, and with
+    /// `shell_over` too the depth is bound for it ([`Target::shell_depth`]).
     pub fn new(
         device: &wgpu::Device,
         width: u32,
@@ -91,15 +93,15 @@ impl Target {
         } else {
             wgpu::TextureUsages::RENDER_ATTACHMENT
         };
-        let resolver = resolver.filter(|_| samples > 1);
-        let msaa_usage =
+        let resolver = resolver.filter(|r| r.samples() == samples);
+        let pass_usage =
             if resolver.is_some() { attachment | wgpu::TextureUsages::TEXTURE_BINDING } else { attachment };
-        let msaa = (samples > 1).then(|| {
-            let t = texture("msaa colour", COLOR_FORMAT, samples, msaa_usage);
+        let pass_color = (samples > 1 || resolver.is_some()).then(|| {
+            let t = texture("pass colour", COLOR_FORMAT, samples, pass_usage);
             let v = t.create_view(&Default::default());
             (t, v)
         });
-        let resolve_source = resolver.zip(msaa.as_ref()).map(|(r, (t, _))| r.bind(device, t));
+        let resolve_source = resolver.zip(pass_color.as_ref()).map(|(r, (t, _))| r.bind(device, t));
         let resolved = texture("resolved colour", COLOR_FORMAT, 1, attachment | wgpu::TextureUsages::COPY_SRC);
         let resolved_view = resolved.create_view(&Default::default());
         // With a shader resolve, the envelope drawn over the resolved image
@@ -120,7 +122,7 @@ impl Target {
             width,
             height,
             samples,
-            msaa,
+            pass_color,
             resolved,
             resolved_view,
             depth,
@@ -132,7 +134,7 @@ impl Target {
         }
     }
 
-    /// The multisampled colour for the resolve shader, when this target is
+    /// The pass's colour for the resolve shader, when this target is
     /// resolved by it rather than by its pass.
     pub fn resolve_source(&self) -> Option<&wgpu::BindGroup> {
         self.resolve_source.as_ref()
@@ -178,20 +180,21 @@ impl Target {
     /// into the colour and depth this target draws into; the pass then
     /// loads them instead of clearing.
     pub fn copy_background(&self, encoder: &mut wgpu::CommandEncoder, color: &wgpu::Texture, depth: &wgpu::Texture) {
-        let dst = self.msaa.as_ref().map_or(&self.resolved, |(t, _)| t);
+        let dst = self.pass_color.as_ref().map_or(&self.resolved, |(t, _)| t);
         encoder.copy_texture_to_texture(color.as_image_copy(), dst.as_image_copy(), self.extent());
         encoder.copy_texture_to_texture(depth.as_image_copy(), self.depth.as_image_copy(), self.extent());
     }
 
-    /// The colour attachment of the 3-D pass (MSAA resolving into the
-    /// single-sample texture, or that texture directly), cleared to `clear`
-    /// or, with `None`, loaded (after [`Target::copy_background`]).
+    /// The colour attachment of the 3-D pass (the pass's own colour for a
+    /// shader resolve, MSAA resolving into the single-sample texture, or
+    /// that texture directly), cleared to `clear` or, with `None`, loaded
+    /// (after [`Target::copy_background`]).
     pub fn color_attachment(&self, clear: Option<wgpu::Color>) -> wgpu::RenderPassColorAttachment<'_> {
         let load = clear.map_or(wgpu::LoadOp::Load, wgpu::LoadOp::Clear);
         let ops = wgpu::Operations { load, store: wgpu::StoreOp::Store };
-        match self.msaa.as_ref().map(|(_, v)| v) {
-            Some(msaa) if self.resolve_source.is_some() => {
-                wgpu::RenderPassColorAttachment { view: msaa, depth_slice: None, resolve_target: None, ops }
+        match self.pass_color.as_ref().map(|(_, v)| v) {
+            Some(own) if self.resolve_source.is_some() => {
+                wgpu::RenderPassColorAttachment { view: own, depth_slice: None, resolve_target: None, ops }
             }
             Some(msaa) => wgpu::RenderPassColorAttachment {
                 view: msaa,

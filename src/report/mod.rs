@@ -279,6 +279,9 @@ fn parameters(s: &Scenario) -> Vec<Vec<String>> {
     rows
 }
 
+/// A run and its wall time (s).
+type Timed = (RunOutcome, f64);
+
 /// Make the report.
 pub fn run_paper(
     opts: &PaperOptions,
@@ -388,7 +391,8 @@ pub fn run_paper(
     let results: [TestResult; 3] = [results[0].clone(), results[1].clone(), results[2].clone()];
     let table = rows(&results);
     let beyond = sensed::blocks(&sensed, &table, &opts.out);
-    let blocks = document(opts, &scenarios, &outcomes, (&table, beyond), &sheets, &adapter, report_start, start);
+    let runs = (&outcomes[..], &sensed.outcomes[..]);
+    let blocks = document(opts, &scenarios, runs, (&table, beyond), &sheets, &adapter, report_start, start);
     let md = doc::markdown(&blocks);
     let md_path = opts.out.join("report.md");
     write_atomic(&md_path, md.as_bytes())?;
@@ -443,7 +447,7 @@ impl PaperReport {
 fn document(
     opts: &PaperOptions,
     scenarios: &[Scenario],
-    outcomes: &[(RunOutcome, f64)],
+    (outcomes, sensed): (&[Timed], &[Timed]),
     (table, beyond): (&[Row], Vec<Block>),
     sheets: &[bool],
     adapter: &str,
@@ -571,6 +575,19 @@ fn document(
             ]
         })
         .collect();
+    // The headless re-runs through the depth cameras: their simulation
+    // holds the ray casting and the perception pipeline.
+    timing.extend(TESTS.iter().zip(sensed).map(|(d, (o, wall))| {
+        let t = &o.timings;
+        vec![
+            format!("{} seen by the cameras", d.key),
+            format!("{wall:.1} s"),
+            format!("{:.1} s", t.simulate_s),
+            "—".into(),
+            format!("{:.1} s", t.plots_s),
+            format!("{} steps, headless", o.summary.steps),
+        ]
+    }));
     let blank = || vec![String::new(); 3];
     let mut row =
         vec!["report (contact sheets, Fig. 7, pages)".into(), format!("{:.1} s", report_start.elapsed().as_secs_f64())];

@@ -170,6 +170,8 @@ pub struct RenderSpec {
     pub height: u32,
     /// MSAA samples (1 or 4).
     pub msaa: u32,
+    /// FXAA over a single-sample image (with `msaa` 1).
+    pub fxaa: bool,
     /// Shadow of the key light.
     pub shadows: bool,
     /// Overlays.
@@ -286,6 +288,7 @@ pub(crate) fn render(c: &mut Checker, file: &ScenarioFile) -> RenderSpec {
         width: r.width,
         height: r.height,
         msaa: r.msaa,
+        fxaa: r.fxaa,
         shadows: r.shadows,
         overlays: r.overlays,
         fps,

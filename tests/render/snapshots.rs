@@ -368,13 +368,15 @@ fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<u8> {
 /// A run reuses each camera's background between frames
 /// (`safecell::render::background`); every frame must still equal the one
 /// drawn from scratch, sample for sample, while the robot, the co-worker,
-/// the objects and their shadows move — with shadows and MSAA, through two
-/// cameras alternating as in a multi-camera run, and at 1× MSAA.
+/// the objects and their shadows move — with shadows, FXAA (the default:
+/// its rectangles grown by its reach) and MSAA, through two cameras
+/// alternating as in a multi-camera run, and single-sample without FXAA.
 #[test]
 fn frames_over_a_cached_background_equal_frames_drawn_from_scratch() {
     for (file, cameras, extra, seconds) in [
+        ("test3.toml", ["iso", "top"], "render.fxaa=true", 40.0),
         ("test3.toml", ["iso", "top"], "render.msaa=4", 40.0),
-        ("test1.toml", ["front", "side"], "render.msaa=1", 12.0),
+        ("test1.toml", ["front", "side"], "render.fxaa=false", 12.0),
     ] {
         let scenario = Scenario::load(
             &root().join("scenarios").join(file),

@@ -41,8 +41,11 @@ pub struct RenderSection {
     pub height: u32,
     /// Frames per simulated second. Default 30.
     pub fps: f64,
-    /// MSAA samples, 1 or 4. Default 4.
+    /// MSAA samples, 1 or 4. Default 1 (anti-aliased by FXAA).
     pub msaa: u32,
+    /// FXAA over the single-sample image (with `msaa = 1`; 4× MSAA
+    /// anti-aliases by itself). Default true.
+    pub fxaa: bool,
     /// Shadow of the key light. Default true.
     pub shadows: bool,
     /// Cameras to render, presets (`iso`, `front`, `side`, `top`) or names
@@ -62,7 +65,8 @@ impl Default for RenderSection {
             width: 1280,
             height: 720,
             fps: 30.0,
-            msaa: 4,
+            msaa: 1,
+            fxaa: true,
             shadows: true,
             cameras: vec!["iso".to_string()],
             camera: BTreeMap::new(),
