@@ -304,51 +304,102 @@ pub fn run_paper(
     let mut frames = 0;
     let mut outcomes: Vec<(RunOutcome, f64)> = Vec::new();
     let mut adapter = String::from("(none)");
-    for (def, scenario) in TESTS.iter().zip(&scenarios) {
-        let run_start = Instant::now();
-        let options = RunOptions {
-            render: (opts.video || opts.keep_frames).then(|| RecordingOptions {
-                frames: opts.keep_frames,
-                video: opts.video,
-                backend: crate::recording::spec::backend(opts.backend, scenario.render.backend),
-            }),
-            plots: true,
-            depth_images: false,
-        };
-        let phase = format!("{} ({})", def.key, scenario.name);
-        let outcome = runner::run_to_dir(
-            scenario,
-            &opts.out.join(def.key),
-            options,
-            &mut |n| {
-                if !n.starts_with("renderer: ") || adapter == "(none)" {
-                    notes(n);
-                }
-                if let Some(a) = n.strip_prefix("renderer: ") {
-                    adapter = a.to_string();
-                }
-            },
-            &mut |p| {
-                progress(&PaperProgress {
-                    phase: phase.clone(),
-                    steps: done_steps + p.steps,
-                    total_steps,
-                    frames: frames + p.frames,
+    let scenarios = &scenarios;
+    // The re-runs through the depth cameras are headless and independent
+    // of the rendered runs: they run on their own thread beside them, from
+    // Test 1's first frame on (a renderer that fails does so before), and
+    // fill the cores the renderers leave idle. Their results do not depend
+    // on it.
+    let (phase_tx, phases) = std::sync::mpsc::channel::<String>();
+    let sensed = std::thread::scope(|scope| -> Result<sensed::Sensed, ReportError> {
+        let mut beside: Option<std::thread::ScopedJoinHandle<'_, Result<sensed::Sensed, ReportError>>> = None;
+        let mut sender = Some(phase_tx);
+        // Start the re-runs' thread (once); without a thread, they run
+        // after the rendered runs.
+        let mut unthreaded = None;
+        let mut start_sensed = || {
+            let Some(tx) = sender.take() else { return };
+            let spawned = std::thread::Builder::new().name("sensed-runs".into()).spawn_scoped(scope, move || {
+                sensed::run(opts, scenarios, &mut |phase| {
+                    let _ = tx.send(phase.to_string());
                 })
-            },
-        )?;
-        done_steps += scenario.steps;
-        frames += outcome.recording.as_ref().map_or(0, |r| r.frames);
-        outcomes.push((outcome, run_start.elapsed().as_secs_f64()));
-    }
-    let sensed = sensed::run(opts, &scenarios, &mut |phase| {
-        progress(&PaperProgress { phase: phase.into(), steps: total_steps, total_steps, frames })
+            });
+            match spawned {
+                Ok(handle) => beside = Some(handle),
+                Err(e) => unthreaded = Some(e),
+            }
+        };
+        let mut sensed_phase = String::new();
+        for (i, (def, scenario)) in TESTS.iter().zip(scenarios).enumerate() {
+            // Without frames (no video, no PNGs), once Test 1 has run.
+            if i == 1 {
+                start_sensed();
+            }
+            let run_start = Instant::now();
+            let options = RunOptions {
+                render: (opts.video || opts.keep_frames).then(|| RecordingOptions {
+                    frames: opts.keep_frames,
+                    video: opts.video,
+                    backend: crate::recording::spec::backend(opts.backend, scenario.render.backend),
+                }),
+                plots: true,
+                depth_images: false,
+            };
+            let phase = format!("{} ({})", def.key, scenario.name);
+            let outcome = runner::run_to_dir(
+                scenario,
+                &opts.out.join(def.key),
+                options,
+                &mut |n| {
+                    if !n.starts_with("renderer: ") || adapter == "(none)" {
+                        notes(n);
+                    }
+                    if let Some(a) = n.strip_prefix("renderer: ") {
+                        adapter = a.to_string();
+                    }
+                },
+                &mut |p| {
+                    // Once Test 1 has drawn a frame: rendering works.
+                    if p.frames > 0 {
+                        start_sensed();
+                    }
+                    if let Some(latest) = phases.try_iter().last() {
+                        sensed_phase = format!("; beside it {latest}");
+                    }
+                    progress(&PaperProgress {
+                        phase: format!("{phase}{sensed_phase}"),
+                        steps: done_steps + p.steps,
+                        total_steps,
+                        frames: frames + p.frames,
+                    })
+                },
+            )?;
+            done_steps += scenario.steps;
+            frames += outcome.recording.as_ref().map_or(0, |r| r.frames);
+            outcomes.push((outcome, run_start.elapsed().as_secs_f64()));
+        }
+        let mut report = |phase: String| {
+            progress(&PaperProgress { phase, steps: total_steps, total_steps, frames });
+        };
+        if let Some(e) = unthreaded {
+            notes(&format!("the sensed re-runs run after the rendered ones (no thread: {e})"));
+        }
+        match beside {
+            Some(handle) => {
+                // Until the thread ends (and drops its sender).
+                for phase in phases.iter() {
+                    report(format!("rendered; {phase}"));
+                }
+                handle.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            }
+            None => sensed::run(opts, scenarios, &mut |phase| report(phase.into())),
+        }
     })?;
     progress(&PaperProgress { phase: "report".into(), steps: total_steps, total_steps, frames });
     let report_start = Instant::now();
     let mut results = Vec::new();
     let mut sheets = Vec::new();
-    for ((def, scenario), (outcome, _)) in TESTS.iter().zip(&scenarios).zip(&outcomes) {
+    for ((def, scenario), (outcome, _)) in TESTS.iter().zip(scenarios).zip(&outcomes) {
         let table = TraceTable::read(&outcome.trace_path).map_err(ReportError::Plot)?;
         let trace_error = |e: MissingColumn| {
             ReportError::Plot(PlotError::Trace { path: outcome.trace_path.clone(), reason: e.to_string() })
@@ -392,7 +443,7 @@ pub fn run_paper(
     let table = rows(&results);
     let beyond = sensed::blocks(&sensed, &table, &opts.out);
     let runs = (&outcomes[..], &sensed.outcomes[..]);
-    let blocks = document(opts, &scenarios, runs, (&table, beyond), &sheets, &adapter, report_start, start);
+    let blocks = document(opts, scenarios, runs, (&table, beyond), &sheets, &adapter, report_start, start);
     let md = doc::markdown(&blocks);
     let md_path = opts.out.join("report.md");
     write_atomic(&md_path, md.as_bytes())?;
@@ -602,6 +653,9 @@ fn document(
         ["part", "wall time", "simulation", "rendering", "plots", "work"].map(String::from).to_vec(),
         timing,
     ));
-    b.push(Block::Para(format!("Rendered on: {adapter}.")));
+    b.push(Block::Para(format!(
+        "Rendered on: {adapter}. The re-runs through the cameras run headless on a thread of their own beside \
+         the rendered runs, so their rows overlap those; the total is the wall time of the whole report."
+    )));
     b
 }
