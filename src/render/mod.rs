@@ -2,7 +2,8 @@
 //! texture the viewer shows); it never needs a window itself.
 //!
 //! * [`gpu`]: adapter choice and device.
-//! * [`target`]: MSAA colour + depth targets, resolve, padded readback.
+//! * [`target`]: colour (single-sample or MSAA) + depth targets, resolve,
+//!   padded readback.
 //! * `frame`: one frame's work, the draw list uploaded and each view's
 //!   passes recorded, submitted and read back.
 //! * [`mesh`]: unit primitives and robot meshes in shared buffers.
@@ -12,8 +13,8 @@
 //! * [`shell`]: the d0 envelope as one convex mesh.
 //! * [`sensed`]: the perception overlay (frusta, points by sensor, the
 //!   perceived co-worker).
-//! * [`resolve`]: the MSAA resolve as a draw, limited to what changed; the
-//!   envelope drawn after it, single-sample.
+//! * [`resolve`]: FXAA or the MSAA resolve as a draw, limited to what
+//!   changed; the envelope drawn after it, single-sample.
 //! * [`pipelines`]: shaders (`shaders/scene.wgsl`), pipelines, group 0.
 //! * [`camera`]: presets and custom cameras.
 //! * [`hud`]: the egui text overlay.
