@@ -4,11 +4,8 @@
 //! follow the shapes the renderer draws (`render::props`): a conveyor is
 //! its belt-and-rails slab and four legs, a table its top and four legs.
 
-use parry3d_f64::query;
-use parry3d_f64::shape::{Capsule as ParryCapsule, Cuboid};
-
 use super::capsule::Capsule;
-use crate::math::{DQuat, DVec2, DVec3, ParryPose};
+use crate::math::{DVec2, DVec3};
 
 /// An upright box: `center` ± `half` in a frame turned by `yaw` about Z
 /// (world frame, m, rad).
@@ -54,12 +51,13 @@ impl Obb {
     }
 
     /// Distance from a capsule to the box (m; 0 when they touch or
-    /// overlap): parry's GJK between the capsule and the cuboid.
+    /// overlap): the exact distance from its axis segment, in the box's
+    /// frame, to the box (in closed form, [`super::mesh_tree`]), less its
+    /// radius.
     pub fn distance_to_capsule(&self, c: &Capsule) -> f64 {
-        let pose = ParryPose::from_parts(self.center, DQuat::from_rotation_z(self.axis.y.atan2(self.axis.x)));
-        let cuboid = Cuboid::new(self.half);
-        let capsule = ParryCapsule::new(c.a, c.b, c.radius);
-        query::distance(&pose, &cuboid, &ParryPose::IDENTITY, &capsule).map_or(0.0, |d| d.distance)
+        let a = self.to_local(c.a);
+        let d = self.rotate_in(c.b - c.a);
+        (super::mesh_tree::segment_box_sq(a, d, self.half).sqrt() - c.radius).max(0.0)
     }
 }
 
@@ -207,6 +205,56 @@ mod tests {
         // Turned a quarter: its 2 m length now runs along world Y.
         assert!(b.distance_to(DVec3::new(1.0, 0.99, 0.5)) == 0.0);
         assert!((b.distance_to(DVec3::new(1.6, 0.0, 0.5)) - 0.1).abs() < 1e-12);
+    }
+
+    /// The closed form against parry's GJK between the cuboid and the
+    /// capsule (what it replaced), on turned boxes and capsules all around
+    /// them: apart, touching and through; and against sampling.
+    #[test]
+    fn the_closed_form_agrees_with_parry() {
+        use crate::math::{DQuat, ParryPose};
+        use parry3d_f64::query;
+        use parry3d_f64::shape::{Capsule as ParryCapsule, Cuboid};
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
+        let mut apart = 0;
+        for _ in 0..2000 {
+            let mut v = |lo: f64, hi: f64| {
+                DVec3::new(rng.random_range(lo..hi), rng.random_range(lo..hi), rng.random_range(lo..hi))
+            };
+            let (center, size) = (v(-1.0, 1.0), v(0.05, 1.5));
+            let (a, b) = (v(-2.0, 2.0), v(-2.0, 2.0));
+            let yaw: f64 = rng.random_range(-3.2..3.2);
+            let radius: f64 = rng.random_range(0.0..0.3);
+            let obb = Obb::new(center, size, yaw);
+            let pose = ParryPose::from_parts(center, DQuat::from_rotation_z(yaw));
+            let gjk = query::distance(
+                &pose,
+                &Cuboid::new(size * 0.5),
+                &ParryPose::IDENTITY,
+                &ParryCapsule::new(a, b, radius),
+            )
+            .expect("distance")
+            .distance;
+            let d = obb.distance_to_capsule(&Capsule::new(a, b, radius));
+            // GJK stops within its tolerance, at points no nearer than the
+            // true pair: never below the exact distance, and up to ~1e-5
+            // over it (sampling, below, sides with the closed form).
+            assert!(
+                d <= gjk + 1e-12 && gjk - d < 1e-4,
+                "{d} against {gjk}: box {center} {size} {yaw}, capsule {a} {b} {radius}"
+            );
+            apart += usize::from(d > 0.0);
+            if d > 0.0 {
+                let n = 20_000;
+                let brute =
+                    (0..=n).map(|k| obb.distance_to(a.lerp(b, k as f64 / n as f64))).fold(f64::INFINITY, f64::min)
+                        - radius;
+                // Sampling only ever finds a point as near or farther.
+                assert!(d <= brute + 1e-12 && brute - d < 2e-4, "{d} against sampled {brute}");
+            }
+        }
+        assert!(apart > 1000 && apart < 2000, "{apart} of 2000 apart");
     }
 
     #[test]

@@ -288,7 +288,7 @@ fn point_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
 /// `[−h, h]` (box frame). The squared distance along the segment is convex
 /// and quadratic between the parameters where the segment crosses a face
 /// plane; it is minimised in closed form on each such piece.
-fn segment_box_sq(p: DVec3, d: DVec3, h: DVec3) -> f64 {
+pub(crate) fn segment_box_sq(p: DVec3, d: DVec3, h: DVec3) -> f64 {
     let mut ts = [0.0f64; 8];
     ts[1] = 1.0;
     let mut n = 2;
