@@ -387,8 +387,9 @@ pub fn run_paper(
         match beside {
             Some(handle) => {
                 // Until the thread ends (and drops its sender).
+                let done = if opts.video || opts.keep_frames { "rendered; " } else { "" };
                 for phase in phases.iter() {
-                    report(format!("rendered; {phase}"));
+                    report(format!("{done}{phase}"));
                 }
                 handle.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
             }
