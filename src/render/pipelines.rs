@@ -140,21 +140,28 @@ pub struct ShellOver {
     pub pipeline: wgpu::RenderPipeline,
     /// Group 1: the 3-D pass's depth.
     pub depth_layout: wgpu::BindGroupLayout,
-    /// The depth's binding in group 1 (0 multisampled, 1 single-sample).
-    binding: u32,
-    /// The single-sample depth's comparison sampler (binding 2): `Less`,
+    /// The single-sample depth's comparison sampler (binding 2; the depth
+    /// is then binding 1, multisampled binding 0): `Less`,
     /// nearest, read at texel centres (GLSL reads no depth texture by
     /// `textureLoad`).
     sampler: Option<wgpu::Sampler>,
 }
 
 impl ShellOver {
+    /// The depth's binding in group 1: 1 beside the single-sample depth's
+    /// sampler, 0 multisampled (`shaders/scene.wgsl`).
+    fn depth_binding(&self) -> u32 {
+        u32::from(self.sampler.is_some())
+    }
+
     /// Group 1 reading `depth`, the 3-D pass's depth (`TEXTURE_BINDING`
     /// usage, the sample count the pipelines were built for).
     pub fn bind(&self, device: &wgpu::Device, depth: &wgpu::Texture) -> wgpu::BindGroup {
         let view = depth.create_view(&Default::default());
-        let mut entries =
-            vec![wgpu::BindGroupEntry { binding: self.binding, resource: wgpu::BindingResource::TextureView(&view) }];
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: self.depth_binding(),
+            resource: wgpu::BindingResource::TextureView(&view),
+        }];
         if let Some(s) = &self.sampler {
             entries.push(wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(s) });
         }
@@ -376,7 +383,7 @@ impl Pipelines {
                 multiview_mask: None,
                 cache: None,
             });
-            ShellOver { pipeline, depth_layout, binding, sampler }
+            ShellOver { pipeline, depth_layout, sampler }
         });
         let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow"),

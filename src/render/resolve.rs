@@ -131,11 +131,6 @@ impl Resolver {
         Self { kind, pipeline, layout, sampler }
     }
 
-    /// Which resolve this is.
-    pub fn kind(&self) -> Resolve {
-        self.kind
-    }
-
     /// The sample count of the pass colour it reads.
     pub fn samples(&self) -> u32 {
         match self.kind {
