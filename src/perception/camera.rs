@@ -116,11 +116,51 @@ impl Primitive {
         }
     }
 
-    #[inline]
+    /// A lower bound on the entry of any ray from `origin` into the
+    /// primitive (m): its distance from `origin` (0 inside), less 1 nm so
+    /// that it stays below the entry a ray computes in floating point.
+    fn nearest_entry(&self, origin: DVec3) -> f64 {
+        let distance = match self {
+            Primitive::Capsule(c) => {
+                let ab = c.b - c.a;
+                let l2 = ab.length_squared();
+                let s = if l2 > 0.0 { ((origin - c.a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+                ((origin - (c.a + ab * s)).length() - c.radius).max(0.0)
+            }
+            Primitive::Box(b) => b.distance_to(origin),
+        };
+        distance - 1e-9
+    }
+
+    #[cfg(test)]
     fn hit(&self, origin: DVec3, dir: DVec3) -> Option<f64> {
+        self.seen_from(origin).hit(dir)
+    }
+
+    /// The primitive seen from a camera at `origin`.
+    fn seen_from(&self, origin: DVec3) -> Seen {
         match self {
-            Primitive::Capsule(c) => ray::capsule(origin, dir, c),
-            Primitive::Box(b) => ray::obb(origin, dir, b),
+            Primitive::Capsule(c) => Seen::Capsule(ray::CapsuleFrom::new(origin, c)),
+            Primitive::Box(b) => Seen::Box(b.to_local(origin), *b),
+        }
+    }
+}
+
+/// A primitive seen from one ray origin: the terms of its entry test that
+/// do not depend on the ray's direction, computed once per capture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Seen {
+    Capsule(ray::CapsuleFrom),
+    /// The origin in the box's frame, and the box.
+    Box(DVec3, Obb),
+}
+
+impl Seen {
+    #[inline]
+    fn hit(&self, dir: DVec3) -> Option<f64> {
+        match self {
+            Seen::Capsule(c) => c.hit(dir),
+            Seen::Box(o, b) => ray::obb_from(*o, dir, b),
         }
     }
 }
@@ -142,6 +182,10 @@ pub struct Caster {
     /// frame and the length of [`Intrinsics::ray`], for `rays_for`.
     rays: Vec<(DVec3, f64)>,
     rays_for: Option<Intrinsics>,
+    /// The primitives of the capture seen from the camera, and a lower
+    /// bound on each one's entry ([`Primitive::nearest_entry`]).
+    seen: Vec<Seen>,
+    near: Vec<f64>,
 }
 
 impl Caster {
@@ -172,38 +216,52 @@ impl Caster {
                 .collect();
             self.rays_for = Some(*intrinsics);
         }
+        self.seen.clear();
+        self.seen.extend(primitives.iter().map(|p| p.seen_from(pose.translation)));
+        self.near.clear();
+        self.near.extend(primitives.iter().map(|p| p.nearest_entry(pose.translation)));
         self.bin(intrinsics, pose, primitives);
         out.width = w;
         out.height = h;
         out.depth.resize(w as usize * h as usize, 0.0);
         let tiles_x = w.div_ceil(TILE);
-        let (starts, items, rays) = (&self.starts, &self.items, &self.rays);
+        let (starts, items, rays, seen, near) = (&self.starts, &self.items, &self.rays, &self.seen, &self.near);
         out.depth.par_chunks_mut(w as usize).enumerate().for_each(|(v, row)| {
             let v = v as u32;
-            for (u, z) in row.iter_mut().enumerate() {
-                let u = u as u32;
-                let i = (v * w + u) as usize;
-                let (unit, norm) = rays[i];
-                let tile = ((v / TILE) * tiles_x + u / TILE) as usize;
+            // Tile by tile along the row.
+            for (tx, span) in row.chunks_mut(TILE as usize).enumerate() {
+                let tile = ((v / TILE) * tiles_x) as usize + tx;
                 let candidates = &items[starts[tile] as usize..starts[tile + 1] as usize];
+                let first = (v * w) as usize + tx * TILE as usize;
+                let rays = &rays[first..first + span.len()];
                 if let (Some(bg), true) = (background, candidates.is_empty()) {
-                    // Nothing that moves can cover this pixel.
-                    *z = if bg[i].is_finite() { (f64::from(bg[i]) / norm) as f32 } else { 0.0 };
+                    // Nothing that moves can cover this span.
+                    for ((z, (_, norm)), bg) in span.iter_mut().zip(rays).zip(&bg[first..]) {
+                        *z = if bg.is_finite() { (f64::from(*bg) / norm) as f32 } else { 0.0 };
+                    }
                     continue;
                 }
-                let dir = pose.matrix3 * unit;
-                let mut best = match background {
-                    Some(bg) => f64::from(bg[i]),
-                    None => ray::floor(pose.translation, dir).unwrap_or(f64::INFINITY),
-                };
-                for &k in candidates {
-                    if let Some(t) = primitives[k as usize].hit(pose.translation, dir)
-                        && t < best
-                    {
-                        best = t;
+                for (j, (z, (unit, norm))) in span.iter_mut().zip(rays).enumerate() {
+                    let dir = pose.matrix3 * *unit;
+                    let mut best = match background {
+                        Some(bg) => f64::from(bg[first + j]),
+                        None => ray::floor(pose.translation, dir).unwrap_or(f64::INFINITY),
+                    };
+                    // Nearest first: a primitive that cannot be entered
+                    // before the best entry so far ends the search, and so
+                    // do all after it.
+                    for &k in candidates {
+                        if near[k as usize] >= best {
+                            break;
+                        }
+                        if let Some(t) = seen[k as usize].hit(dir)
+                            && t < best
+                        {
+                            best = t;
+                        }
                     }
+                    *z = if best.is_finite() { (best / norm) as f32 } else { 0.0 };
                 }
-                *z = if best.is_finite() { (best / norm) as f32 } else { 0.0 };
             }
         });
     }
@@ -277,6 +335,12 @@ impl Caster {
                     *slot += 1;
                 }
             }
+        }
+        // Each tile's primitives nearest first (by index among equals).
+        let near = &self.near;
+        for t in 0..tiles {
+            let list = &mut self.items[self.starts[t] as usize..self.starts[t + 1] as usize];
+            list.sort_unstable_by(|a, b| near[*a as usize].total_cmp(&near[*b as usize]).then(a.cmp(b)));
         }
     }
 }
@@ -370,6 +434,29 @@ mod tests {
         assert_eq!(image.depth, brute(&k, &pose, &prims));
         let returns = image.depth.iter().filter(|z| **z > 0.0).count();
         assert!(returns > image.depth.len() / 2 && returns < image.depth.len(), "floor below, sky above");
+    }
+
+    #[test]
+    fn nearest_first_changes_nothing_in_a_crowd() {
+        // Forty capsules overlapping in the image at every depth: the
+        // search stops early in most pixels, and must give brute force's
+        // image bit for bit.
+        let (k, pose, mut prims) = cell();
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..40 {
+            let a = DVec3::new(next() * 2.0 - 0.5, next() * 2.0 - 1.0, next() * 1.8);
+            let b = a + DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.6;
+            prims.push(Primitive::Capsule(Capsule::new(a, b, 0.03 + next() * 0.1)));
+        }
+        let mut image = DepthImage::new(1, 1);
+        Caster::default().cast(&k, &pose, &prims, None, &mut image);
+        assert_eq!(image.depth, brute(&k, &pose, &prims));
     }
 
     #[test]

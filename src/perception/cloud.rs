@@ -57,6 +57,42 @@ fn order((x, y, z): (i64, i64, i64)) -> [i64; 6] {
     [x >> BLOCK, y >> BLOCK, z >> BLOCK, x, y, z]
 }
 
+/// The keys' [`order`] packed into 32-bit integers that sort the same way
+/// (with each key's index): the block indices less their least over
+/// `keys`, in as many bits as their spread needs, then the cell's place in
+/// its block (`BLOCK` bits an axis). `None` when that needs more than 32
+/// bits: a cloud more than about 2^(26/3) blocks (40 m) across.
+fn packed_orders(keys: &[(i64, i64, i64)]) -> Option<Vec<(u32, u32)>> {
+    let blocks = |k: &(i64, i64, i64)| [k.0 >> BLOCK, k.1 >> BLOCK, k.2 >> BLOCK];
+    let (mut lo, mut hi) = ([i64::MAX; 3], [i64::MIN; 3]);
+    for k in keys {
+        for (axis, b) in blocks(k).into_iter().enumerate() {
+            lo[axis] = lo[axis].min(b);
+            hi[axis] = hi[axis].max(b);
+        }
+    }
+    let bits = |axis: usize| (hi[axis].abs_diff(lo[axis])).checked_ilog2().map_or(0, |l| l + 1);
+    let (bx, by, bz) = (bits(0), bits(1), bits(2));
+    if bx + by + bz + 3 * BLOCK > 32 {
+        return None;
+    }
+    let low = |v: i64| (v & ((1 << BLOCK) - 1)) as u32;
+    Some(
+        keys.iter()
+            .enumerate()
+            .map(|(i, k)| {
+                let [x, y, z] = blocks(k);
+                let block = |v: i64, axis: usize| v.abs_diff(lo[axis]) as u32;
+                let packed = (((block(x, 0) << by | block(y, 1)) << bz | block(z, 2)) << (3 * BLOCK))
+                    | (low(k.0) << (2 * BLOCK))
+                    | (low(k.1) << BLOCK)
+                    | low(k.2);
+                (packed, i as u32)
+            })
+            .collect(),
+    )
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Chunk {
     center: DVec3,
@@ -126,11 +162,12 @@ impl Cloud {
 
     fn key(&self, p: DVec3) -> (i64, i64, i64) {
         // floor(v / size) without libm's `floor` (a call on baseline
-        // x86-64): truncate, then step down for negative fractions.
+        // x86-64): truncate, then step down for negative fractions
+        // (saturating: `as` saturates, beyond ±9.2e17 m).
         let k = |v: f64| {
             let q = v / self.size;
             let t = q as i64;
-            if (t as f64) > q { t - 1 } else { t }
+            if (t as f64) > q { t.saturating_sub(1) } else { t }
         };
         (k(p.x), k(p.y), k(p.z))
     }
@@ -138,10 +175,23 @@ impl Cloud {
     /// Sort the points by cell (a stable sort: equal cells keep their
     /// order) and find the cells.
     fn index(&mut self) {
-        let mut keyed: Vec<((i64, i64, i64), DVec3)> = self.points.iter().map(|p| (self.key(*p), *p)).collect();
-        keyed.sort_by_key(|(k, _)| order(*k));
-        self.points.clear();
-        self.points.extend(keyed.iter().map(|(_, p)| *p));
+        let keys: Vec<(i64, i64, i64)> = self.points.iter().map(|p| self.key(*p)).collect();
+        let permutation: Vec<u32> = match packed_orders(&keys) {
+            // A stable radix sort: points of a cell keep their order.
+            Some(mut packed) => {
+                radsort::sort_by_key(&mut packed, |(key, _)| *key);
+                packed.into_iter().map(|(_, i)| i).collect()
+            }
+            // A cloud too wide to pack (only absurd coordinates): compare
+            // the keys themselves.
+            None => {
+                let mut permutation: Vec<u32> = (0..keys.len() as u32).collect();
+                permutation.sort_by_key(|i| order(keys[*i as usize]));
+                permutation
+            }
+        };
+        let points: Vec<DVec3> = permutation.iter().map(|i| self.points[*i as usize]).collect();
+        self.points = points;
         self.find_cells();
     }
 
@@ -247,32 +297,48 @@ impl Cloud {
         let mut keep = vec![true; self.points.len()];
         let mut removed = 0;
         let mut near: Vec<usize> = Vec::with_capacity(27);
-        for cell in &self.cells {
-            near.clear();
-            let (x, y, z) = cell.key;
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        if let Ok(j) =
-                            self.cells.binary_search_by_key(&order((x + dx, y + dy, z + dz)), |c| order(c.key))
-                        {
-                            near.push(j);
-                        }
-                    }
-                }
-            }
+        for (own, cell) in self.cells.iter().enumerate() {
+            // The neighbouring cells, found when a point needs them: most
+            // points have their neighbours in their own cell.
+            let mut found = false;
             let range = cell.start as usize..cell.end as usize;
             for (i, (p, kept)) in self.points[range.clone()].iter().zip(&mut keep[range]).enumerate() {
                 let (i, p) = (cell.start as usize + i, *p);
-                let mut count = 0;
-                'cells: for &j in &near {
-                    let c = &self.cells[j];
+                let count_in = |c: &Cell, count: &mut usize| {
                     for (k, q) in self.points[c.start as usize..c.end as usize].iter().enumerate() {
                         if c.start as usize + k != i && (*q - p).length_squared() <= r2 {
-                            count += 1;
-                            if count >= min_neighbors {
-                                break 'cells;
+                            *count += 1;
+                            if *count >= min_neighbors {
+                                return;
                             }
+                        }
+                    }
+                };
+                let mut count = 0;
+                count_in(cell, &mut count);
+                if count < min_neighbors && !found {
+                    near.clear();
+                    let (x, y, z) = cell.key;
+                    for dx in -1..=1 {
+                        for dy in -1..=1 {
+                            for dz in -1..=1 {
+                                let key = (x + dx, y + dy, z + dz);
+                                if key != cell.key
+                                    && let Ok(j) = self.cells.binary_search_by_key(&order(key), |c| order(c.key))
+                                {
+                                    near.push(j);
+                                }
+                            }
+                        }
+                    }
+                    found = true;
+                }
+                if count < min_neighbors {
+                    for &j in &near {
+                        debug_assert_ne!(j, own);
+                        count_in(&self.cells[j], &mut count);
+                        if count >= min_neighbors {
+                            break;
                         }
                     }
                 }
@@ -473,6 +539,76 @@ mod tests {
         assert_eq!(cloud.len(), 9);
         assert!(cloud.points().iter().all(|p| p.x < 2.0 && p.x > 0.0));
         assert_eq!(cloud.remove_isolated(0.03, 0), 0, "0 disables it");
+    }
+
+    /// A deterministic stream in [0, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut x = seed;
+        move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn the_isolated_points_are_those_brute_force_finds() {
+        // Sparse enough that many points lack neighbours, across many cells
+        // and blocks (negative coordinates included).
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
+        let points: Vec<DVec3> =
+            (0..1500).map(|_| DVec3::new(next() - 0.3, next() * 0.8 - 0.4, next() * 0.6 + 0.2)).collect();
+        let (radius, min) = (0.05, 3);
+        let expected: Vec<DVec3> = points
+            .iter()
+            .enumerate()
+            .filter(|(i, p)| {
+                points
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, q)| j != i && (**q - **p).length_squared() <= radius * radius)
+                    .count()
+                    >= min
+            })
+            .map(|(_, p)| *p)
+            .collect();
+        let mut cloud = Cloud::new(points.clone(), CELL);
+        let removed = cloud.remove_isolated(radius, min);
+        assert!(removed > 100 && removed < 1400, "a test with both outcomes ({removed})");
+        let mut kept = cloud.points().to_vec();
+        let mut expected = expected;
+        let by = |a: &DVec3, b: &DVec3| a.to_array().partial_cmp(&b.to_array()).unwrap();
+        kept.sort_by(by);
+        expected.sort_by(by);
+        assert_eq!(kept, expected);
+    }
+
+    #[test]
+    fn the_packed_cell_order_sorts_as_the_keys_do() {
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
+        let mut keys: Vec<(i64, i64, i64)> = (0..400)
+            .map(|_| {
+                let mut k = || (next() * 80.0 - 40.0) as i64;
+                (k(), k(), k())
+            })
+            .collect();
+        keys.extend([(0, 0, 0), (-1, -1, -1), (3, 4, -4), (39, -40, 7)]);
+        let packed = packed_orders(&keys).expect("20 blocks a side pack");
+        for (a, pa) in keys.iter().zip(&packed) {
+            for (b, pb) in keys.iter().zip(&packed) {
+                assert_eq!(pa.0.cmp(&pb.0), order(*a).cmp(&order(*b)), "{a:?} {b:?}");
+            }
+        }
+        assert!(packed_orders(&[(0, 0, 0), (1 << 12, 1 << 12, 1 << 12)]).is_none(), "too wide to pack");
+        assert!(packed_orders(&[(i64::MIN, 0, 0), (i64::MAX, 0, 0)]).is_none());
+        // Such clouds still sort, by the keys themselves.
+        let far = Cloud::new(vec![DVec3::new(1e300, 0.0, 0.0), DVec3::ZERO, DVec3::new(-1e300, 0.0, 0.0)], CELL);
+        assert_eq!(far.points()[0].x, -1e300);
+        assert_eq!(far.cells(), 3);
+        // Equal cells keep their points' order (the sort is stable).
+        let pair = Cloud::new(vec![DVec3::new(0.05, 0.0, 0.0), DVec3::new(0.01, 0.0, 0.0)], CELL);
+        assert_eq!(pair.points()[0].x, 0.05);
     }
 
     #[test]

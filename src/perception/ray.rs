@@ -13,17 +13,39 @@ use crate::math::DVec3;
 /// Entry into the sphere of `center` and `radius`.
 #[inline]
 pub fn sphere(origin: DVec3, dir: DVec3, center: DVec3, radius: f64) -> Option<f64> {
-    let oc = origin - center;
-    let b = oc.dot(dir);
-    let c = oc.length_squared() - radius * radius;
-    if c <= 0.0 {
-        return None;
+    SphereFrom::new(origin, center, radius).hit(dir)
+}
+
+/// A sphere seen from a fixed ray origin: the part of the entry test that
+/// does not depend on the ray's direction, computed once for a bundle of
+/// rays (a camera's pixels).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SphereFrom {
+    /// The origin less the centre (m).
+    oc: DVec3,
+    /// |oc|² − radius² (m²; ≤ 0 with the origin inside).
+    c: f64,
+}
+
+impl SphereFrom {
+    #[inline]
+    fn new(origin: DVec3, center: DVec3, radius: f64) -> Self {
+        let oc = origin - center;
+        Self { oc, c: oc.length_squared() - radius * radius }
     }
-    let h = b * b - c;
-    if h < 0.0 || b > 0.0 {
-        return None;
+
+    #[inline]
+    fn hit(&self, dir: DVec3) -> Option<f64> {
+        if self.c <= 0.0 {
+            return None;
+        }
+        let b = self.oc.dot(dir);
+        let h = b * b - self.c;
+        if h < 0.0 || b > 0.0 {
+            return None;
+        }
+        Some(-b - h.sqrt())
     }
-    Some(-b - h.sqrt())
 }
 
 /// Entry into a capsule: the nearest of its cylinder's side (where the
@@ -31,60 +53,105 @@ pub fn sphere(origin: DVec3, dir: DVec3, center: DVec3, radius: f64) -> Option<f
 /// spheres.
 #[inline]
 pub fn capsule(origin: DVec3, dir: DVec3, c: &Capsule) -> Option<f64> {
-    let r2 = c.radius * c.radius;
-    let ba = c.b - c.a;
-    let baba = ba.length_squared();
-    // Most rays miss the capsule's bounding sphere: reject them first.
-    let half = 0.5 * baba.sqrt() + c.radius;
-    let oc = origin - (c.a + c.b) * 0.5;
-    let (b, cc) = (oc.dot(dir), oc.length_squared() - half * half);
-    if cc > 0.0 && (b > 0.0 || b * b < cc) {
-        return None;
+    CapsuleFrom::new(origin, c).hit(dir)
+}
+
+/// A capsule seen from a fixed ray origin: every term of [`capsule`] that
+/// does not depend on the ray's direction, computed once for a bundle of
+/// rays. [`CapsuleFrom::hit`] gives what [`capsule`] gives, bit for bit
+/// (it *is* `capsule`, with the terms hoisted).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CapsuleFrom {
+    /// The origin is inside the capsule: no ray enters it.
+    inside: bool,
+    /// The capsule's bounding sphere (about the axis' midpoint).
+    bound: SphereFrom,
+    /// The axis, b − a (m), and its squared length (m²).
+    ba: DVec3,
+    baba: f64,
+    /// The origin less a (m), and ba·oa (m²).
+    oa: DVec3,
+    baoa: f64,
+    /// The side's quadratic's constant: baba·|oa|² − baoa² − r²·baba (m⁴).
+    side: f64,
+    /// The end spheres about b and about a.
+    ends: [SphereFrom; 2],
+}
+
+impl CapsuleFrom {
+    /// `c` seen from `origin` (world frame, m).
+    #[inline]
+    pub fn new(origin: DVec3, c: &Capsule) -> Self {
+        let r2 = c.radius * c.radius;
+        let ba = c.b - c.a;
+        let baba = ba.length_squared();
+        let half = 0.5 * baba.sqrt() + c.radius;
+        let bound = SphereFrom::new(origin, (c.a + c.b) * 0.5, half);
+        let oa = origin - c.a;
+        let baoa = ba.dot(oa);
+        // Inside: the origin's distance to the axis segment below the radius.
+        let s = if baba > 0.0 { (baoa / baba).clamp(0.0, 1.0) } else { 0.0 };
+        let inside = (oa - ba * s).length_squared() <= r2;
+        let side = baba * oa.length_squared() - baoa * baoa - r2 * baba;
+        let ends = [SphereFrom::new(origin, c.b, c.radius), SphereFrom::new(origin, c.a, c.radius)];
+        Self { inside, bound, ba, baba, oa, baoa, side, ends }
     }
-    let oa = origin - c.a;
-    let baoa = ba.dot(oa);
-    // Inside: the origin's distance to the axis segment below the radius.
-    let s = if baba > 0.0 { (baoa / baba).clamp(0.0, 1.0) } else { 0.0 };
-    if (oa - ba * s).length_squared() <= r2 {
-        return None;
-    }
-    let mut best: Option<f64> = None;
-    let mut keep = |t: f64| {
-        if t >= 0.0 && best.is_none_or(|b| t < b) {
-            best = Some(t);
+
+    /// The entry along the unit direction `dir` (world), as [`capsule`].
+    #[inline]
+    pub fn hit(&self, dir: DVec3) -> Option<f64> {
+        // Most rays miss the capsule's bounding sphere: reject them first.
+        let (b, cc) = (self.bound.oc.dot(dir), self.bound.c);
+        if cc > 0.0 && (b > 0.0 || b * b < cc) {
+            return None;
         }
-    };
-    if baba > 0.0 {
-        let bard = ba.dot(dir);
-        let rdoa = dir.dot(oa);
-        let a = baba - bard * bard;
-        // Not along the axis (then only the end spheres can be met first).
-        if a > 1e-12 * baba {
-            let b = baba * rdoa - baoa * bard;
-            let cc = baba * oa.length_squared() - baoa * baoa - r2 * baba;
-            let h = b * b - a * cc;
-            if h >= 0.0 {
-                let t = (-b - h.sqrt()) / a;
-                let y = baoa + t * bard;
-                if y > 0.0 && y < baba {
-                    keep(t);
+        if self.inside {
+            return None;
+        }
+        let (ba, baba, baoa) = (self.ba, self.baba, self.baoa);
+        let mut best: Option<f64> = None;
+        let mut keep = |t: f64| {
+            if t >= 0.0 && best.is_none_or(|b| t < b) {
+                best = Some(t);
+            }
+        };
+        if baba > 0.0 {
+            let bard = ba.dot(dir);
+            let rdoa = dir.dot(self.oa);
+            let a = baba - bard * bard;
+            // Not along the axis (then only the end spheres can be met first).
+            if a > 1e-12 * baba {
+                let b = baba * rdoa - baoa * bard;
+                let h = b * b - a * self.side;
+                if h >= 0.0 {
+                    let t = (-b - h.sqrt()) / a;
+                    let y = baoa + t * bard;
+                    if y > 0.0 && y < baba {
+                        keep(t);
+                    }
                 }
             }
+            if let Some(t) = self.ends[0].hit(dir) {
+                keep(t);
+            }
         }
-        if let Some(t) = sphere(origin, dir, c.b, c.radius) {
+        if let Some(t) = self.ends[1].hit(dir) {
             keep(t);
         }
+        best
     }
-    if let Some(t) = sphere(origin, dir, c.a, c.radius) {
-        keep(t);
-    }
-    best
 }
 
 /// Entry into an upright box (the slab test in the box's frame).
 #[inline]
 pub fn obb(origin: DVec3, dir: DVec3, b: &Obb) -> Option<f64> {
-    let o = b.to_local(origin);
+    obb_from(b.to_local(origin), dir, b)
+}
+
+/// [`obb`] with the origin already in the box's frame (`o`), for a bundle
+/// of rays from one origin.
+#[inline]
+pub fn obb_from(o: DVec3, dir: DVec3, b: &Obb) -> Option<f64> {
     let d = b.rotate_in(dir);
     let (mut enter, mut exit) = (f64::NEG_INFINITY, f64::INFINITY);
     for k in 0..3 {
