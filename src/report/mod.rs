@@ -289,15 +289,15 @@ pub fn run_paper(
     progress: &mut dyn FnMut(&PaperProgress),
 ) -> Result<PaperReport, ReportError> {
     let start = Instant::now();
-    let mut scenarios = Vec::new();
-    for def in &TESTS {
+    let [test1, test2, test3] = TESTS.each_ref().map(|def| -> Result<Scenario, ReportError> {
         let (mut s, embedded) = load_test(def, opts.scenarios.as_deref(), &overrides(def, opts.quick))?;
         s.trace_format = opts.trace_format;
         if embedded {
             notes(&format!("{}: scenarios/{}.toml not found, using the built-in copy", def.key, def.key));
         }
-        scenarios.push(s);
-    }
+        Ok(s)
+    });
+    let scenarios = [test1?, test2?, test3?];
     crate::output::create_dir(&opts.out)?;
     let total_steps: u64 = scenarios.iter().map(|s| s.steps).sum();
     let mut done_steps = 0;
@@ -320,9 +320,19 @@ pub fn run_paper(
         let mut start_sensed = || {
             let Some(tx) = sender.take() else { return };
             let spawned = std::thread::Builder::new().name("sensed-runs".into()).spawn_scoped(scope, move || {
-                sensed::run(opts, scenarios, &mut |phase| {
-                    let _ = tx.send(phase.to_string());
-                })
+                let run = || {
+                    sensed::run(opts, scenarios, &mut |phase| {
+                        let _ = tx.send(phase.to_string());
+                    })
+                };
+                // On this thread alone: the renderer has the other cores,
+                // and rayon's workers would spin between captures, idle
+                // but busy, taking the renderer's time. (The captures are
+                // the same with any number of threads.)
+                match rayon::ThreadPoolBuilder::new().num_threads(1).use_current_thread().build() {
+                    Ok(pool) => pool.install(run),
+                    Err(_) => run(),
+                }
             });
             match spawned {
                 Ok(handle) => beside = Some(handle),

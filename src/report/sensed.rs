@@ -38,13 +38,18 @@ pub(super) struct Sensed {
 /// the rig's sensors, into `OUT/KEY_sensed/`.
 pub(super) fn run(
     opts: &PaperOptions,
-    tests: &[Scenario],
+    tests: &[Scenario; 3],
     progress: &mut dyn FnMut(&str),
 ) -> Result<Sensed, ReportError> {
     let (rig, _) = load_test(&RIG, opts.scenarios.as_deref().filter(|d| d.join("test3_sensed.toml").is_file()), &[])?;
-    let mut outcomes = Vec::new();
-    let mut results = Vec::new();
-    for (def, test) in TESTS.iter().zip(tests) {
+    let mut done: [Option<((RunOutcome, f64), TestResult)>; 3] = Default::default();
+    // The longest first: beside the rendered runs, the last re-run to
+    // start is then the shortest, and the least of it is left when the
+    // renderers end.
+    let mut by_length = [0, 1, 2];
+    by_length.sort_by_key(|i| std::cmp::Reverse(tests[*i].steps));
+    for i in by_length {
+        let (def, test) = (&TESTS[i], &tests[i]);
         progress(&format!("{} seen by test3_sensed's cameras", def.key));
         let mut scenario = test.clone();
         scenario.sensors = rig.sensors.clone();
@@ -57,10 +62,12 @@ pub(super) fn run(
         let trace_error = |e: MissingColumn| {
             ReportError::Plot(PlotError::Trace { path: outcome.trace_path.clone(), reason: e.to_string() })
         };
-        results.push(TestResult::measure(outcome.summary.clone(), &table, opts.quick).map_err(trace_error)?);
-        outcomes.push((outcome, start.elapsed().as_secs_f64()));
+        let result = TestResult::measure(outcome.summary.clone(), &table, opts.quick).map_err(trace_error)?;
+        done[i] = Some(((outcome, start.elapsed().as_secs_f64()), result));
     }
-    let results: [TestResult; 3] = [results[0].clone(), results[1].clone(), results[2].clone()];
+    // `by_length` is a permutation of the three.
+    let [Some((o1, r1)), Some((o2, r2)), Some((o3, r3))] = done else { unreachable!("each test is re-run once") };
+    let (outcomes, results) = (vec![o1, o2, o3], [r1, r2, r3]);
     Ok(Sensed { rig, outcomes, rows: rows(&results) })
 }
 
