@@ -17,6 +17,9 @@ use crate::human::{BODY_PARTS, Body, BodyPart};
 use crate::math::{DAffine3, DVec3, ParryPose, to_parry};
 use crate::robot::LinkId;
 
+mod coherent;
+pub use coherent::Coherence;
+
 /// Which robot geometry the distance is computed on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -228,12 +231,23 @@ impl DistanceQuery {
         (any && best.distance < f64::INFINITY).then(|| best.finish(geometry, &self.world, body))
     }
 
-    /// Place the robot elements and refresh the bounding spheres.
+    /// Place the robot elements and the body's parts, with their bounding
+    /// spheres.
     fn place(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3], body: &Body) {
+        self.place_robot(geometry, link_poses);
+        self.place_body(body);
+    }
+
+    /// Place the robot elements and their bounding spheres.
+    fn place_robot(&mut self, geometry: &RobotGeometry, link_poses: &[DAffine3]) {
         for ((w, s), e) in self.world.iter_mut().zip(self.spheres.iter_mut()).zip(geometry.elements()) {
             *w = e.proxy.transformed(&link_poses[e.link.0]);
             *s = (w.center(), w.bounding_radius());
         }
+    }
+
+    /// The body parts' bounding spheres.
+    fn place_body(&mut self, body: &Body) {
         for (s, p) in self.parts.iter_mut().zip(body.parts.iter()) {
             *s = (p.center(), p.bounding_radius());
         }

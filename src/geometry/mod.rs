@@ -16,7 +16,7 @@ pub mod mesh_tree;
 pub mod shapes;
 
 pub use capsule::{Capsule, distance_capsule_capsule};
-pub use distance::{DistanceQuery, GeometryLevel, Proximity};
+pub use distance::{Coherence, DistanceQuery, GeometryLevel, Proximity};
 pub use fixture::{ClearanceCache, Obb, clearance, conveyor_boxes, table_boxes};
 pub use shapes::{Element, RobotGeometry};
 

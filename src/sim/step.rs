@@ -27,7 +27,7 @@ use crate::control::{
     Controller, FieldController, FieldTerms, Limits, PotentialField, StepInputs, Strategy, TaskInput, TcpLimit, Tool,
     limit_joint_velocity, limit_tcp_acceleration,
 };
-use crate::geometry::{DistanceQuery, GeometryLevel, Proximity};
+use crate::geometry::{Coherence, DistanceQuery, GeometryLevel, Proximity};
 use crate::human::{Body, Detour, MotionSample};
 use crate::math::{DAffine3, DVec3, quat_of};
 use crate::perception::{PerceivedQuery, PerceptionScratch};
@@ -187,14 +187,15 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
     scratch.distance.set_level(s.geometry);
     // The nearest co-worker (the first of equals).
     let mut nearest = 0;
-    for (i, body) in out.bodies.iter().enumerate() {
-        let p = scratch.distance.min_distance(geometry, out.kin.link_poses(), body);
-        out.distances[i] = p.distance;
-        if i == 0 || p.distance < out.proximity.distance {
-            out.proximity = p;
+    let (distances, proximity) = (&mut out.distances, &mut out.proximity);
+    let poses = out.kin.link_poses();
+    scratch.distance.min_distances_coherent(geometry, poses, &out.bodies, &mut scratch.coherence, |i, p| {
+        distances[i] = p.distance;
+        if i == 0 || p.distance < proximity.distance {
+            *proximity = p;
             nearest = i;
         }
-    }
+    });
     // Safety: S_p from the speeds the robot moves at now.
     let ssm = model.ssm_params();
     out.ssm = monitor(robot, ssm, s.qd_prev, &mut scratch.pr_jacobian, &out.kin, &out.proximity);
@@ -231,6 +232,8 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
 #[derive(Debug, Clone)]
 pub struct Scratch {
     distance: DistanceQuery,
+    /// The bounds the step's distance queries carry.
+    coherence: Coherence,
     field: PotentialField,
     pr_jacobian: Vec<DVec3>,
     /// The closest pair of every link, for the `every_link` monitor.
@@ -261,6 +264,7 @@ impl Scratch {
         let n = model.robot().dof();
         Self {
             distance: DistanceQuery::new(model.geometry(), model.initial_settings().geometry),
+            coherence: Coherence::default(),
             field: PotentialField::new(n),
             pr_jacobian: vec![DVec3::ZERO; n],
             monitored: Vec::new(),

@@ -387,3 +387,53 @@ fn per_link_distances_match_brute_force_per_link() {
     }
     assert!(reported >= 16, "too few links near the co-worker: {reported}");
 }
+
+#[test]
+fn carried_bounds_give_the_fresh_minimum_every_step() {
+    // A smooth joint trajectory and two co-workers walking (one of them
+    // through the robot), 1 ms apart for 3 s, then a jump: every step the
+    // query that carries its bounds gives what a fresh query gives, bit for
+    // bit, for each co-worker.
+    use safecell::geometry::Coherence;
+    let mut scene = Scene::new(fanuc());
+    let mannequin = Mannequin::new(1.75);
+    let mut coherent = DistanceQuery::new(&scene.geometry, GeometryLevel::Capsules);
+    let mut coherence = Coherence::default();
+    let mut bodies = [Body::empty(), Body::empty()];
+    let (mut checked, mut nearest) = (0, f64::INFINITY);
+    for step in 0..3001 {
+        let t = if step == 3000 { 20.0 } else { step as f64 * 1e-3 };
+        let q: Vec<f64> =
+            (0..6).map(|j| 0.7 * (0.9 * t + j as f64).sin() + if j == 4 { -FRAC_PI_2 } else { 0.0 }).collect();
+        forward_kinematics(&scene.model, &q, &mut scene.kin);
+        for (k, body) in bodies.iter_mut().enumerate() {
+            let (start, heading) =
+                if k == 0 { (DVec2::new(2.4, -0.3), PI) } else { (DVec2::new(0.3, 1.8), -FRAC_PI_2) };
+            let velocity = DVec2::from_angle(heading) * 0.6;
+            let sample =
+                MotionSample { position: start + velocity * t, heading, speed: 0.6, velocity, distance: 0.6 * t };
+            pose_body(&mannequin, &sample, body);
+        }
+        let poses = scene.kin.link_poses();
+        coherent.min_distances_coherent(&scene.geometry, poses, &bodies, &mut coherence, |i, p| {
+            let fresh = DistanceQuery::new(&scene.geometry, GeometryLevel::Capsules).min_distance(
+                &scene.geometry,
+                poses,
+                &bodies[i],
+            );
+            assert_eq!(p, fresh, "step {step}, co-worker {i}");
+            checked += 1;
+            nearest = nearest.min(p.distance);
+        });
+    }
+    assert_eq!(checked, 6002);
+    assert!(nearest < 0.0, "the first co-worker walks into the robot ({nearest} m)");
+    // The exact level takes no carried bounds and answers as min_distance.
+    coherent.set_level(GeometryLevel::Exact);
+    let poses = scene.kin.link_poses();
+    coherent.min_distances_coherent(&scene.geometry, poses, &bodies, &mut coherence, |i, p| {
+        let fresh =
+            DistanceQuery::new(&scene.geometry, GeometryLevel::Exact).min_distance(&scene.geometry, poses, &bodies[i]);
+        assert_eq!(p.distance, fresh.distance, "exact, co-worker {i}");
+    });
+}

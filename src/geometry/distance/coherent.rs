@@ -1,0 +1,193 @@
+//! The capsule query of a step that repeats it every step: each robot
+//! element's lower bound on its distance to the co-worker's body is
+//! carried from one query to the next, less how far the element and the
+//! body have moved since, so that only the elements that may hold the
+//! minimum are measured again.
+//!
+//! Why it holds: a capsule whose endpoints move by at most δ (and whose
+//! radius changes by at most |Δr|) moves every point of its surface by at
+//! most δ + |Δr|, since its axis points are convex combinations of the
+//! endpoints. The signed distance between two capsules thus changes by at
+//! most the sum of the two motions, and an element's distance to the body
+//! (the least over its parts) by at most its own motion plus the largest
+//! part's. Summing each query's motions into odometers, a bound `lb`
+//! found when the odometers read `o_e` and `o_b` is still a bound when
+//! they read `o_e'` and `o_b'`: `lb − (o_e' − o_e) − (o_b' − o_b)`.
+//!
+//! The answer is the minimum over every element and part, as
+//! [`DistanceQuery::min_distance`] gives: an element is skipped only when
+//! its bound (less a nanometre for rounding) is at least the best
+//! distance found. Between pairs at exactly equal distances the witness
+//! may differ from a query without the carried bounds.
+
+use super::{Best, DistanceQuery, GeometryLevel, Proximity};
+use crate::geometry::{Capsule, RobotGeometry};
+use crate::human::{BODY_PARTS, Body};
+use crate::math::DAffine3;
+
+/// Rounding slack of the carried bounds (m).
+const SLACK: f64 = 1e-9;
+
+/// What a step's queries carry from one to the next for the robot and
+/// each co-worker (see the module documentation). A new one, or one
+/// given other co-workers or another robot, measures every element once.
+#[derive(Debug, Clone, Default)]
+pub struct Coherence {
+    /// Per element: its capsule at the last query (world frame).
+    last: Vec<Capsule>,
+    /// Per element: the motion of its capsule summed over queries (m).
+    odometer: Vec<f64>,
+    /// Per co-worker.
+    bodies: Vec<BodyTrack>,
+}
+
+/// A co-worker's part of [`Coherence`].
+#[derive(Debug, Clone)]
+struct BodyTrack {
+    /// The parts at the last query.
+    last: [Capsule; BODY_PARTS],
+    /// The largest part's motion per query, summed (m).
+    odometer: f64,
+    /// Per element: its lower bound on its distance to this body when last
+    /// measured, plus both odometers then (m).
+    key: Vec<f64>,
+}
+
+/// The most any surface point of a capsule moved from `from` to `to` (m).
+#[inline]
+fn motion(from: &Capsule, to: &Capsule) -> f64 {
+    (from.a - to.a).length_squared().max((from.b - to.b).length_squared()).sqrt() + (from.radius - to.radius).abs()
+}
+
+/// The most any surface point of any of the parts moved (m): at least
+/// [`motion`] of each, with one square root.
+#[inline]
+fn body_motion(from: &[Capsule; BODY_PARTS], to: &[Capsule; BODY_PARTS]) -> f64 {
+    let (mut sq, mut dr) = (0.0f64, 0.0f64);
+    for (f, t) in from.iter().zip(to) {
+        sq = sq.max((f.a - t.a).length_squared()).max((f.b - t.b).length_squared());
+        dr = dr.max((f.radius - t.radius).abs());
+    }
+    sq.sqrt() + dr
+}
+
+impl Coherence {
+    /// Bring the odometers to the elements' and the bodies' poses now,
+    /// starting over when the element or the co-worker count changed.
+    fn advance(&mut self, world: &[Capsule], bodies: &[Body]) {
+        if self.last.len() != world.len() || self.bodies.len() != bodies.len() {
+            self.last = world.to_vec();
+            self.odometer = vec![0.0; world.len()];
+            self.bodies = bodies
+                .iter()
+                .map(|b| BodyTrack { last: b.parts, odometer: 0.0, key: vec![f64::NEG_INFINITY; world.len()] })
+                .collect();
+            return;
+        }
+        for ((last, now), odometer) in self.last.iter_mut().zip(world).zip(&mut self.odometer) {
+            *odometer += motion(last, now);
+            *last = *now;
+        }
+        for (track, body) in self.bodies.iter_mut().zip(bodies) {
+            track.odometer += body_motion(&track.last, &body.parts);
+            track.last = body.parts;
+        }
+    }
+}
+
+impl DistanceQuery {
+    /// [`DistanceQuery::min_distance`] to each of `bodies`, for queries
+    /// repeated every step, with what `coherence` carries from the last
+    /// ones: `each(i, proximity)` for body `i`, in order. At the exact
+    /// level it is `min_distance` to each, and `coherence` is reset.
+    pub fn min_distances_coherent(
+        &mut self,
+        geometry: &RobotGeometry,
+        link_poses: &[DAffine3],
+        bodies: &[Body],
+        coherence: &mut Coherence,
+        mut each: impl FnMut(usize, Proximity),
+    ) {
+        if self.level != GeometryLevel::Capsules {
+            *coherence = Coherence::default();
+            for (i, body) in bodies.iter().enumerate() {
+                each(i, self.min_distance(geometry, link_poses, body));
+            }
+            return;
+        }
+        self.place_robot(geometry, link_poses);
+        coherence.advance(&self.world, bodies);
+        let n = self.world.len();
+        for (b, body) in bodies.iter().enumerate() {
+            self.place_body(body);
+            let track = &mut coherence.bodies[b];
+            for i in 0..n {
+                self.bounds[i] = track.key[i] - coherence.odometer[i] - track.odometer - SLACK;
+            }
+            // Lowest bound first (a stable sort from index order, so ties
+            // go by index), until a bound reaches the best distance.
+            for (k, o) in self.order.iter_mut().enumerate() {
+                *o = k;
+            }
+            for k in 1..n {
+                let mut j = k;
+                while j > 0 && self.bounds[self.order[j - 1]] > self.bounds[self.order[j]] {
+                    self.order.swap(j - 1, j);
+                    j -= 1;
+                }
+            }
+            let mut best = Best::new();
+            for k in 0..n {
+                let i = self.order[k];
+                if self.bounds[i] >= best.distance {
+                    break;
+                }
+                let lower = self.capsule_element_bounded(i, body, &mut best);
+                track.key[i] = lower + coherence.odometer[i] + track.odometer;
+            }
+            each(b, best.finish(geometry, &self.world, body));
+        }
+    }
+
+    /// [`DistanceQuery::capsule_element`] that also returns a lower bound
+    /// on the element's distance to the body: the least over the parts of
+    /// the distance where measured, else of the bounding spheres' gap.
+    #[inline]
+    fn capsule_element_bounded(&self, i: usize, body: &Body, best: &mut Best) -> f64 {
+        let w = &self.world[i];
+        let (wc, wr) = self.spheres[i];
+        let mut lower = f64::INFINITY;
+        for (j, (part, (pc, pr))) in body.parts.iter().zip(&self.parts).enumerate() {
+            let gap = (*pc - wc).length() - wr - pr;
+            if gap - SLACK >= best.distance {
+                lower = lower.min(gap);
+                continue;
+            }
+            let (d, p, q) = super::distance_capsule_capsule(w, part);
+            lower = lower.min(d);
+            if d < best.distance {
+                *best = Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, ..Best::new() };
+            }
+        }
+        lower
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::DVec3;
+
+    #[test]
+    fn a_capsule_moved_moves_no_point_further_than_its_motion() {
+        let from = Capsule::new(DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), 0.1);
+        let to = Capsule::new(DVec3::new(0.0, 0.1, 0.0), DVec3::new(1.0, 0.3, 0.0), 0.12);
+        let m = motion(&from, &to);
+        assert!((m - (0.3 + 0.02)).abs() < 1e-12, "{m}");
+        for k in 0..=10 {
+            let s = k as f64 / 10.0;
+            let (p, q) = (from.a + (from.b - from.a) * s, to.a + (to.b - to.a) * s);
+            assert!((p - q).length() <= m - 0.02 + 1e-12);
+        }
+    }
+}
