@@ -272,20 +272,9 @@ impl DistanceQuery {
         }
         // Visit elements nearest the body first so the bound prunes early;
         // once an element's bound exceeds the best distance, all later ones
-        // do too. The sort starts from index order every time and is stable,
-        // so ties resolve the same way whatever came before: the result is a
-        // pure function of the poses.
+        // do too.
         let n = self.world.len();
-        for (k, o) in self.order.iter_mut().enumerate() {
-            *o = k;
-        }
-        for k in 1..n {
-            let mut j = k;
-            while j > 0 && self.bounds[self.order[j - 1]] > self.bounds[self.order[j]] {
-                self.order.swap(j - 1, j);
-                j -= 1;
-            }
-        }
+        self.order_by_bounds();
         let mut best = Best::new();
         for k in 0..n {
             let i = self.order[k];
@@ -295,6 +284,23 @@ impl DistanceQuery {
             self.capsule_element(i, body, &mut best);
         }
         best.finish(geometry, &self.world, body)
+    }
+
+    /// `order` = the element indices by `bounds`, lowest first. The sort
+    /// starts from index order every time and is stable, so ties resolve
+    /// the same way whatever came before: the order is a pure function of
+    /// the bounds.
+    fn order_by_bounds(&mut self) {
+        for (k, o) in self.order.iter_mut().enumerate() {
+            *o = k;
+        }
+        for k in 1..self.order.len() {
+            let mut j = k;
+            while j > 0 && self.bounds[self.order[j - 1]] > self.bounds[self.order[j]] {
+                self.order.swap(j - 1, j);
+                j -= 1;
+            }
+        }
     }
 
     #[inline]

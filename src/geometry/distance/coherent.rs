@@ -124,18 +124,8 @@ impl DistanceQuery {
             for i in 0..n {
                 self.bounds[i] = track.key[i] - coherence.odometer[i] - track.odometer - SLACK;
             }
-            // Lowest bound first (a stable sort from index order, so ties
-            // go by index), until a bound reaches the best distance.
-            for (k, o) in self.order.iter_mut().enumerate() {
-                *o = k;
-            }
-            for k in 1..n {
-                let mut j = k;
-                while j > 0 && self.bounds[self.order[j - 1]] > self.bounds[self.order[j]] {
-                    self.order.swap(j - 1, j);
-                    j -= 1;
-                }
-            }
+            // Lowest bound first, until a bound reaches the best distance.
+            self.order_by_bounds();
             let mut best = Best::new();
             for k in 0..n {
                 let i = self.order[k];
