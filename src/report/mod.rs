@@ -665,8 +665,9 @@ fn document(
         timing,
     ));
     b.push(Block::Para(format!(
-        "Rendered on: {adapter}. The re-runs through the cameras run headless on a thread of their own beside \
-         the rendered runs, so their rows overlap those; the total is the wall time of the whole report."
+        "Rendered on: {adapter}. The re-runs through the cameras run headless beside the rendered runs, on one \
+         thread of their own and the longest first, so their rows overlap those; the total is the wall time of \
+         the whole report."
     )));
     b
 }
