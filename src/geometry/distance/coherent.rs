@@ -1,8 +1,8 @@
-//! The capsule query of a step that repeats it every step: each robot
-//! element's lower bound on its distance to the co-worker's body is
-//! carried from one query to the next, less how far the element and the
-//! body have moved since, so that only the elements that may hold the
-//! minimum are measured again.
+//! The capsule query of a step that repeats it every step: a lower bound
+//! on the distance of each robot element to each of the co-worker's body
+//! parts is carried from one query to the next, less how far the element
+//! and the body have moved since, so that only the elements, and within
+//! them the parts, that may hold the minimum are measured again.
 //!
 //! Why it holds: a capsule whose endpoints move by at most δ (and whose
 //! radius changes by at most |Δr|) moves every point of its surface by at
@@ -12,13 +12,16 @@
 //! (the least over its parts) by at most its own motion plus the largest
 //! part's. Summing each query's motions into odometers, a bound `lb`
 //! found when the odometers read `o_e` and `o_b` is still a bound when
-//! they read `o_e'` and `o_b'`: `lb − (o_e' − o_e) − (o_b' − o_b)`.
+//! they read `o_e'` and `o_b'`: `lb − (o_e' − o_e) − (o_b' − o_b)`. So
+//! each pair keeps `lb + o_e + o_b` as its key, and an element the least
+//! of its parts' keys, and a bound now is a key less the odometers now.
 //!
 //! The answer is the minimum over every element and part, as
-//! [`DistanceQuery::min_distance`] gives: an element is skipped only when
-//! its bound (less a nanometre for rounding) is at least the best
-//! distance found. Between pairs at exactly equal distances the witness
-//! may differ from a query without the carried bounds.
+//! [`DistanceQuery::min_distance`] gives: an element, or a pair, is
+//! skipped only when its bound (less a nanometre for rounding) is at
+//! least the best distance found. Between pairs at exactly equal
+//! distances the witness may differ from a query without the carried
+//! bounds.
 
 use super::{Best, DistanceQuery, GeometryLevel, Proximity};
 use crate::geometry::{Capsule, RobotGeometry};
@@ -48,8 +51,11 @@ struct BodyTrack {
     last: [Capsule; BODY_PARTS],
     /// The largest part's motion per query, summed (m).
     odometer: f64,
-    /// Per element: its lower bound on its distance to this body when last
+    /// Per element and part: a lower bound on their distance when last
     /// measured, plus both odometers then (m).
+    pair: Vec<[f64; BODY_PARTS]>,
+    /// Per element: the least of its `pair` keys, which is the same for
+    /// the element as a whole (m).
     key: Vec<f64>,
 }
 
@@ -80,7 +86,12 @@ impl Coherence {
             self.odometer = vec![0.0; world.len()];
             self.bodies = bodies
                 .iter()
-                .map(|b| BodyTrack { last: b.parts, odometer: 0.0, key: vec![f64::NEG_INFINITY; world.len()] })
+                .map(|b| BodyTrack {
+                    last: b.parts,
+                    odometer: 0.0,
+                    pair: vec![[f64::NEG_INFINITY; BODY_PARTS]; world.len()],
+                    key: vec![f64::NEG_INFINITY; world.len()],
+                })
                 .collect();
             return;
         }
@@ -132,34 +143,50 @@ impl DistanceQuery {
                 if self.bounds[i] >= best.distance {
                     break;
                 }
-                let lower = self.capsule_element_bounded(i, body, &mut best);
-                track.key[i] = lower + coherence.odometer[i] + track.odometer;
+                let moved = coherence.odometer[i] + track.odometer;
+                track.key[i] = self.capsule_element_carried(i, body, moved, &mut track.pair[i], &mut best);
             }
             each(b, best.finish(geometry, &self.world, body));
         }
     }
 
-    /// [`DistanceQuery::capsule_element`] that also returns a lower bound
-    /// on the element's distance to the body: the least over the parts of
-    /// the distance where measured, else of the bounding spheres' gap.
+    /// [`DistanceQuery::capsule_element`] over the parts whose carried
+    /// bound (`keys[j] − moved`, `moved` the two odometers' sum now) is
+    /// below the best distance: each part measured gets the fresh lower
+    /// bound on its distance, the bounding spheres' gap or the distance
+    /// itself, as its new key. Returns the least key, the element's.
     #[inline]
-    fn capsule_element_bounded(&self, i: usize, body: &Body, best: &mut Best) -> f64 {
+    fn capsule_element_carried(
+        &self,
+        i: usize,
+        body: &Body,
+        moved: f64,
+        keys: &mut [f64; BODY_PARTS],
+        best: &mut Best,
+    ) -> f64 {
         let w = &self.world[i];
         let (wc, wr) = self.spheres[i];
-        let mut lower = f64::INFINITY;
-        for (j, (part, (pc, pr))) in body.parts.iter().zip(&self.parts).enumerate() {
+        let mut least = f64::INFINITY;
+        for (j, ((part, (pc, pr)), key)) in body.parts.iter().zip(&self.parts).zip(keys.iter_mut()).enumerate() {
+            let carried = *key - moved;
+            if carried - SLACK >= best.distance {
+                least = least.min(*key);
+                continue;
+            }
             let gap = (*pc - wc).length() - wr - pr;
             if gap - SLACK >= best.distance {
-                lower = lower.min(gap);
+                *key = gap.max(carried) + moved;
+                least = least.min(*key);
                 continue;
             }
             let (d, p, q) = super::distance_capsule_capsule(w, part);
-            lower = lower.min(d);
+            *key = d + moved;
+            least = least.min(*key);
             if d < best.distance {
                 *best = Best { distance: d, element: i, part: j, axis_robot: p, axis_human: q, ..Best::new() };
             }
         }
-        lower
+        least
     }
 }
 
