@@ -31,11 +31,21 @@ pub fn solve3(columns: &[DVec3], lambda: f64, v: DVec3, qd: &mut [f64]) {
 /// `q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ [v; w]` for a 6×n Jacobian given by its linear
 /// and angular columns.
 pub fn solve6(linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVec3, qd: &mut [f64]) {
-    let mut a = Matrix6::<f64>::identity() * (lambda * lambda);
-    for (l, g) in linear.iter().zip(angular) {
-        let c = Vector6::new(l.x, l.y, l.z, g.x, g.y, g.z);
-        a += c * c.transpose();
+    // J Jᵀ + λ² I, its lower triangle only: the Cholesky factorisation
+    // reads no other entry. Each entry sums its products in column order.
+    let mut lower = [[0.0f64; 6]; 6];
+    for (r, row) in lower.iter_mut().enumerate() {
+        row[r] = lambda * lambda;
     }
+    for (l, g) in linear.iter().zip(angular) {
+        let c = [l.x, l.y, l.z, g.x, g.y, g.z];
+        for (r, row) in lower.iter_mut().enumerate() {
+            for (k, entry) in row.iter_mut().enumerate().take(r + 1) {
+                *entry += c[r] * c[k];
+            }
+        }
+    }
+    let a = Matrix6::<f64>::from_fn(|r, k| if k <= r { lower[r][k] } else { lower[k][r] });
     let y = match a.cholesky() {
         Some(ch) => ch.solve(&Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)),
         None => Vector6::zeros(),

@@ -48,6 +48,16 @@ impl Capsule {
     pub fn bounding_radius(&self) -> f64 {
         (self.b - self.a).length() * 0.5 + self.radius
     }
+
+    /// The farthest any point of this capsule's surface is from the
+    /// capsule `to` (m): the larger endpoint displacement plus the change
+    /// of radius. Its axis points are convex combinations of the
+    /// endpoints, so none moves farther than the endpoints do, and the
+    /// distance from `to` to anything changes by at most this much.
+    #[inline]
+    pub fn displacement_bound(&self, to: &Capsule) -> f64 {
+        (self.a - to.a).length_squared().max((self.b - to.b).length_squared()).sqrt() + (self.radius - to.radius).abs()
+    }
 }
 
 /// Closest points between two segments: `(p, q)` with `p` on `a0–a1` and `q`
@@ -94,6 +104,31 @@ mod tests {
         let c2 = Capsule::new(DVec3::new(0.0, -1.0, 0.05), DVec3::new(0.0, 1.0, 0.05), 0.1);
         let (d, _, _) = distance_capsule_capsule(&c1, &c2);
         assert!((d + 0.15).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_capsule_moved_moves_no_point_further_than_its_displacement_bound() {
+        let from = Capsule::new(DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), 0.1);
+        let to = Capsule::new(DVec3::new(0.0, 0.1, 0.0), DVec3::new(1.0, 0.3, 0.0), 0.12);
+        let m = from.displacement_bound(&to);
+        assert!((m - (0.3 + 0.02)).abs() < 1e-12, "{m}");
+        for k in 0..=10 {
+            let s = k as f64 / 10.0;
+            let (p, q) = (from.a + (from.b - from.a) * s, to.a + (to.b - to.a) * s);
+            assert!((p - q).length() <= m - 0.02 + 1e-12);
+        }
+        // The distance to any other capsule changes by at most the bound.
+        for k in 0..200 {
+            let t = k as f64;
+            let other = Capsule::new(
+                DVec3::new((t * 0.37).sin() * 2.0, (t * 0.71).cos() * 2.0, (t * 0.13).sin()),
+                DVec3::new((t * 0.53).cos() * 2.0, (t * 0.29).sin() * 2.0, (t * 0.91).cos()),
+                0.05 + 0.1 * (t * 0.17).sin().abs(),
+            );
+            let (d0, _, _) = distance_capsule_capsule(&from, &other);
+            let (d1, _, _) = distance_capsule_capsule(&to, &other);
+            assert!((d0 - d1).abs() <= m + 1e-12, "{d0} {d1} {m}");
+        }
     }
 
     #[test]

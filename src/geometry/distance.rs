@@ -286,21 +286,13 @@ impl DistanceQuery {
         best.finish(geometry, &self.world, body)
     }
 
-    /// `order` = the element indices by `bounds`, lowest first. The sort
-    /// starts from index order every time and is stable, so ties resolve
-    /// the same way whatever came before: the order is a pure function of
-    /// the bounds.
+    /// `order` = the element indices by `bounds`, lowest first, from
+    /// index order ([`sort_by_bounds`]).
     fn order_by_bounds(&mut self) {
         for (k, o) in self.order.iter_mut().enumerate() {
             *o = k;
         }
-        for k in 1..self.order.len() {
-            let mut j = k;
-            while j > 0 && self.bounds[self.order[j - 1]] > self.bounds[self.order[j]] {
-                self.order.swap(j - 1, j);
-                j -= 1;
-            }
-        }
+        sort_by_bounds(&mut self.order, &self.bounds);
     }
 
     #[inline]
@@ -532,6 +524,21 @@ fn mesh_candidate(hit: &MeshHit, pose: &DAffine3, radius: f64, element: usize, p
 fn fallback_direction(robot: &Capsule, human: &Capsule) -> DVec3 {
     let d = robot.center() - human.center();
     if d.length() > 1e-12 { d.normalize() } else { DVec3::Z }
+}
+
+/// Sort the indices `order` (a permutation of `0..bounds.len()`) by
+/// `(bounds[i], i)`, lowest first: insertion sort, so an order already
+/// nearly sorted (last step's) costs about one pass. The order is a pure
+/// function of the bounds, whatever permutation it starts from.
+fn sort_by_bounds(order: &mut [usize], bounds: &[f64]) {
+    let after = |x: usize, y: usize| bounds[x] > bounds[y] || (bounds[x] == bounds[y] && x > y);
+    for k in 1..order.len() {
+        let mut j = k;
+        while j > 0 && after(order[j - 1], order[j]) {
+            order.swap(j - 1, j);
+            j -= 1;
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy)]

@@ -64,70 +64,89 @@ impl Obb {
 /// The smallest distance from any of `capsules` to any of `boxes` (m; 0
 /// at contact, ∞ with no boxes), with the index of that capsule.
 ///
-/// The pair nearest at the last call is measured first; then every other
-/// pair is measured only if its lower bound is below the best so far: the
-/// larger of what `cache` remembers (the pair's last measured distance or
-/// bound, less how far its capsule has moved since: a rigid motion moves
-/// no point of a segment farther than one of its ends) and the box's
-/// distance to the capsule's centre less the capsule's bounding radius.
-/// The result is exact whatever the cache holds: a fresh one only makes
-/// the call slower.
+/// What `cache` carries from the last calls makes most pairs cheap. The
+/// pair nearest at the last call is measured first. Every other pair is
+/// measured only if its lower bound is below the best so far: the larger
+/// of its carried bound and the box's distance to the capsule's centre
+/// less the capsule's bounding radius. A carried bound is the pair's last
+/// measured distance (or bound) less how far its capsule has moved since,
+/// summed over calls ([`Capsule::displacement_bound`]: the boxes do not
+/// move); a capsule whose least carried bound is at least the best so far
+/// is passed over whole. The result is exact whatever the cache holds: a
+/// fresh one only makes the call slower.
 pub fn clearance(capsules: &[Capsule], boxes: &[Obb], cache: &mut ClearanceCache) -> (f64, usize) {
+    /// Rounding slack of the carried bounds (m).
+    const SLACK: f64 = 1e-9;
     let (n, m) = (capsules.len(), boxes.len());
-    if cache.previous.len() != n || cache.bounds.len() != n * m {
+    if cache.previous.len() != n || cache.keys.len() != n * m {
         cache.previous.clear();
         cache.previous.extend_from_slice(capsules);
-        cache.bounds.clear();
-        cache.bounds.resize(n * m, f64::NEG_INFINITY);
+        cache.odometer.clear();
+        cache.odometer.resize(n, 0.0);
+        cache.keys.clear();
+        cache.keys.resize(n * m, f64::NEG_INFINITY);
+        cache.least.clear();
+        cache.least.resize(n, f64::NEG_INFINITY);
         cache.nearest = None;
     }
-    for (i, (c, before)) in capsules.iter().zip(cache.previous.iter_mut()).enumerate() {
-        let moved = (c.a - before.a).length().max((c.b - before.b).length()) + (c.radius - before.radius).abs();
+    for ((c, before), odometer) in capsules.iter().zip(cache.previous.iter_mut()).zip(cache.odometer.iter_mut()) {
+        *odometer += before.displacement_bound(c);
         *before = *c;
-        if moved > 0.0 {
-            cache.bounds[i * m..(i + 1) * m].iter_mut().for_each(|b| *b -= moved);
-        }
     }
     let mut best = (f64::INFINITY, 0);
     if let Some(p) = cache.nearest.filter(|p| *p < n * m) {
-        let d = boxes[p % m].distance_to_capsule(&capsules[p / m]);
-        cache.bounds[p] = d;
-        best = (d, p / m);
+        let i = p / m;
+        let d = boxes[p % m].distance_to_capsule(&capsules[i]);
+        cache.keys[p] = d + cache.odometer[i];
+        cache.least[i] = cache.least[i].min(cache.keys[p]);
+        best = (d, i);
     }
     let mut nearest = cache.nearest;
     for (i, c) in capsules.iter().enumerate() {
+        let moved = cache.odometer[i];
+        if cache.least[i] - moved - SLACK >= best.0 {
+            continue;
+        }
+        let keys = &mut cache.keys[i * m..(i + 1) * m];
         let (centre, radius) = (c.center(), c.bounding_radius());
-        for (j, b) in boxes.iter().enumerate() {
+        for (j, (b, key)) in boxes.iter().zip(keys.iter_mut()).enumerate() {
             let p = i * m + j;
-            let bound = &mut cache.bounds[p];
-            if *bound >= best.0 || Some(p) == cache.nearest {
+            let carried = *key - moved;
+            if carried - SLACK >= best.0 || Some(p) == cache.nearest {
                 continue;
             }
             let lower = b.distance_to(centre) - radius;
-            if lower >= best.0 {
-                *bound = bound.max(lower);
+            if lower - SLACK >= best.0 {
+                *key = lower.max(carried) + moved;
                 continue;
             }
             let d = b.distance_to_capsule(c);
-            *bound = d;
+            *key = d + moved;
             if d < best.0 || (d == best.0 && i < best.1) {
                 best = (d, i);
                 nearest = Some(p);
             }
         }
+        cache.least[i] = keys.iter().copied().fold(f64::INFINITY, f64::min);
     }
     cache.nearest = nearest.or(Some(0)).filter(|_| n * m > 0);
     best
 }
 
-/// What [`clearance`] remembers between calls: the capsules of the last
-/// call and a lower bound for every capsule–box pair. Only a speed-up:
-/// dropping it changes no result.
+/// What [`clearance`] carries between calls: the capsules of the last
+/// call, each capsule's motion summed over calls, and a lower bound for
+/// every capsule–box pair. Only a speed-up: dropping it changes no result.
 #[derive(Debug, Clone, Default)]
 pub struct ClearanceCache {
     previous: Vec<Capsule>,
-    bounds: Vec<f64>,
-    /// The pair (capsule × boxes + box) nearest at the last call.
+    /// Per capsule: how far it has moved, summed over calls (m).
+    odometer: Vec<f64>,
+    /// Per pair (capsule × boxes + box): a lower bound on its distance
+    /// when last measured plus the capsule's odometer then (m).
+    keys: Vec<f64>,
+    /// Per capsule: the least of its pairs' keys.
+    least: Vec<f64>,
+    /// The pair nearest at the last call.
     nearest: Option<usize>,
 }
 
@@ -255,6 +274,38 @@ mod tests {
             }
         }
         assert!(apart > 1000 && apart < 2000, "{apart} of 2000 apart");
+    }
+
+    /// Three capsules wandering among a conveyor and a table for many
+    /// calls, with what the cache carries: every answer equals one from a
+    /// fresh cache, and brute force over the pairs.
+    #[test]
+    fn the_carried_bounds_give_the_fresh_clearance_every_call() {
+        let mut boxes = Vec::new();
+        conveyor_boxes(DVec2::new(1.0, 0.4), DVec2::new(0.2, 0.4), 0.75, 0.3, &mut boxes);
+        table_boxes(DVec2::new(0.6, -0.5), DVec3::new(0.8, 0.5, 0.7), 0.3, &mut boxes);
+        let mut cache = ClearanceCache::default();
+        let mut contacts = 0;
+        for k in 0..3000 {
+            let t = k as f64 * 0.004;
+            let capsules: Vec<Capsule> = (0..3)
+                .map(|i| {
+                    let f = i as f64 + 1.0;
+                    let a =
+                        DVec3::new(0.6 + 0.7 * (t * f).sin(), 0.6 * (t * 0.7 * f).cos(), 0.9 + 0.3 * (t * 1.3).sin());
+                    Capsule::new(a, a + DVec3::new(0.2, 0.1 * f, -0.15), 0.04 + 0.01 * f)
+                })
+                .collect();
+            let carried = clearance(&capsules, &boxes, &mut cache);
+            assert_eq!(carried, clearance(&capsules, &boxes, &mut ClearanceCache::default()), "call {k}");
+            let brute = capsules
+                .iter()
+                .map(|c| boxes.iter().map(|b| b.distance_to_capsule(c)).fold(f64::INFINITY, f64::min))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(carried.0, brute, "call {k}");
+            contacts += usize::from(carried.0 == 0.0);
+        }
+        assert!(contacts > 0 && contacts < 3000, "{contacts} calls in contact");
     }
 
     #[test]

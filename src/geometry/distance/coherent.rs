@@ -57,16 +57,12 @@ struct BodyTrack {
     /// Per element: the least of its `pair` keys, which is the same for
     /// the element as a whole (m).
     key: Vec<f64>,
-}
-
-/// The most any surface point of a capsule moved from `from` to `to` (m).
-#[inline]
-fn motion(from: &Capsule, to: &Capsule) -> f64 {
-    (from.a - to.a).length_squared().max((from.b - to.b).length_squared()).sqrt() + (from.radius - to.radius).abs()
+    /// The elements by bound at the last query, lowest first.
+    order: Vec<usize>,
 }
 
 /// The most any surface point of any of the parts moved (m): at least
-/// [`motion`] of each, with one square root.
+/// [`Capsule::displacement_bound`] of each, with one square root.
 #[inline]
 fn body_motion(from: &[Capsule; BODY_PARTS], to: &[Capsule; BODY_PARTS]) -> f64 {
     let (mut sq, mut dr) = (0.0f64, 0.0f64);
@@ -91,12 +87,13 @@ impl Coherence {
                     odometer: 0.0,
                     pair: vec![[f64::NEG_INFINITY; BODY_PARTS]; world.len()],
                     key: vec![f64::NEG_INFINITY; world.len()],
+                    order: (0..world.len()).collect(),
                 })
                 .collect();
             return;
         }
         for ((last, now), odometer) in self.last.iter_mut().zip(world).zip(&mut self.odometer) {
-            *odometer += motion(last, now);
+            *odometer += last.displacement_bound(now);
             *last = *now;
         }
         for (track, body) in self.bodies.iter_mut().zip(bodies) {
@@ -135,11 +132,12 @@ impl DistanceQuery {
             for i in 0..n {
                 self.bounds[i] = track.key[i] - coherence.odometer[i] - track.odometer - SLACK;
             }
-            // Lowest bound first, until a bound reaches the best distance.
-            self.order_by_bounds();
+            // Lowest bound first, until a bound reaches the best distance
+            // (sorted from the last query's order, which is nearly so).
+            super::sort_by_bounds(&mut track.order, &self.bounds);
             let mut best = Best::new();
             for k in 0..n {
-                let i = self.order[k];
+                let i = track.order[k];
                 if self.bounds[i] >= best.distance {
                     break;
                 }
@@ -187,24 +185,5 @@ impl DistanceQuery {
             }
         }
         least
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::math::DVec3;
-
-    #[test]
-    fn a_capsule_moved_moves_no_point_further_than_its_motion() {
-        let from = Capsule::new(DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), 0.1);
-        let to = Capsule::new(DVec3::new(0.0, 0.1, 0.0), DVec3::new(1.0, 0.3, 0.0), 0.12);
-        let m = motion(&from, &to);
-        assert!((m - (0.3 + 0.02)).abs() < 1e-12, "{m}");
-        for k in 0..=10 {
-            let s = k as f64 / 10.0;
-            let (p, q) = (from.a + (from.b - from.a) * s, to.a + (to.b - to.a) * s);
-            assert!((p - q).length() <= m - 0.02 + 1e-12);
-        }
     }
 }
