@@ -111,6 +111,14 @@ impl DistanceQuery {
         }
     }
 
+    /// The robot's elements as the last query placed them: one capsule per
+    /// element of the geometry (its capsule proxy), world frame. What
+    /// [`DistanceQuery::min_distances_coherent`] leaves here is the robot at
+    /// that call's `link_poses`.
+    pub fn placed(&self) -> &[Capsule] {
+        &self.world
+    }
+
     /// The geometry level in use.
     pub fn level(&self) -> GeometryLevel {
         self.level

@@ -198,6 +198,8 @@ pub struct RobotModel {
     pub(crate) notes: Vec<String>,
     /// The base frame's pose in the world frame.
     world_from_base: DAffine3,
+    /// `world_from_base * base_from_root`, kept with them.
+    root_pose: DAffine3,
 }
 
 /// The largest number of actuated joints a chain may have.
@@ -257,6 +259,7 @@ impl RobotModel {
             base_from_root: root_from_base.inverse(),
             notes: Vec::new(),
             world_from_base: DAffine3::IDENTITY,
+            root_pose: DAffine3::IDENTITY * root_from_base.inverse(),
         }
     }
 
@@ -276,7 +279,7 @@ impl RobotModel {
     /// puts every link: the placement of the base frame in the world
     /// ([`RobotModel::set_placement`]) times [`RobotModel::base_from_root`].
     pub fn root_pose(&self) -> DAffine3 {
-        self.world_from_base * self.base_from_root
+        self.root_pose
     }
 
     /// The base frame's pose in the world frame (identity: the robot at the
@@ -290,6 +293,7 @@ impl RobotModel {
     /// coordinates.
     pub fn set_placement(&mut self, world_from_base: DAffine3) {
         self.world_from_base = world_from_base;
+        self.root_pose = self.world_from_base * self.base_from_root;
     }
 
     /// Stand the robot on a pedestal: a cylinder of `radius` from the base

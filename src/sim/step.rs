@@ -214,13 +214,10 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
     out.truth = GroundTruth { proximity: out.proximity, ssm: out.ssm, coworker: nearest };
     out.fixture = (!model.fixtures().is_empty()).then(|| {
         let elements = geometry.elements();
+        // The moving elements' capsules as the distance query placed them.
+        let placed = scratch.distance.placed();
         scratch.fixture_capsules.clear();
-        scratch.fixture_capsules.extend(
-            model
-                .moving_elements()
-                .iter()
-                .map(|i| elements[*i].proxy.transformed(&out.kin.link_poses()[elements[*i].link.0])),
-        );
+        scratch.fixture_capsules.extend(model.moving_elements().iter().map(|i| placed[*i]));
         let (d, k) =
             crate::geometry::clearance(&scratch.fixture_capsules, model.fixtures(), &mut scratch.fixture_cache);
         (d, model.moving_elements().get(k).map_or(robot.base(), |i| elements[*i].link))

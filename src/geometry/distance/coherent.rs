@@ -65,10 +65,14 @@ struct BodyTrack {
 /// [`Capsule::displacement_bound`] of each, with one square root.
 #[inline]
 fn body_motion(from: &[Capsule; BODY_PARTS], to: &[Capsule; BODY_PARTS]) -> f64 {
+    // Plain comparisons: the values are finite, and `f64::max`'s NaN rule
+    // costs several instructions each.
     let (mut sq, mut dr) = (0.0f64, 0.0f64);
     for (f, t) in from.iter().zip(to) {
-        sq = sq.max((f.a - t.a).length_squared()).max((f.b - t.b).length_squared());
-        dr = dr.max((f.radius - t.radius).abs());
+        let (da, db, r) = ((f.a - t.a).length_squared(), (f.b - t.b).length_squared(), (f.radius - t.radius).abs());
+        sq = if da > sq { da } else { sq };
+        sq = if db > sq { db } else { sq };
+        dr = if r > dr { r } else { dr };
     }
     sq.sqrt() + dr
 }
@@ -108,6 +112,8 @@ impl DistanceQuery {
     /// repeated every step, with what `coherence` carries from the last
     /// ones: `each(i, proximity)` for body `i`, in order. At the exact
     /// level it is `min_distance` to each, and `coherence` is reset.
+    /// Afterwards [`DistanceQuery::placed`] holds the robot's elements at
+    /// `link_poses`, at either level and with any number of bodies.
     pub fn min_distances_coherent(
         &mut self,
         geometry: &RobotGeometry,
@@ -116,6 +122,7 @@ impl DistanceQuery {
         coherence: &mut Coherence,
         mut each: impl FnMut(usize, Proximity),
     ) {
+        self.place_robot(geometry, link_poses);
         if self.level != GeometryLevel::Capsules {
             *coherence = Coherence::default();
             for (i, body) in bodies.iter().enumerate() {
@@ -123,11 +130,9 @@ impl DistanceQuery {
             }
             return;
         }
-        self.place_robot(geometry, link_poses);
         coherence.advance(&self.world, bodies);
         let n = self.world.len();
         for (b, body) in bodies.iter().enumerate() {
-            self.place_body(body);
             let track = &mut coherence.bodies[b];
             for i in 0..n {
                 self.bounds[i] = track.key[i] - coherence.odometer[i] - track.odometer - SLACK;
@@ -150,7 +155,8 @@ impl DistanceQuery {
 
     /// [`DistanceQuery::capsule_element`] over the parts whose carried
     /// bound (`keys[j] − moved`, `moved` the two odometers' sum now) is
-    /// below the best distance: each part measured gets the fresh lower
+    /// below the best distance (the parts' spheres are not placed): each
+    /// part measured gets the fresh lower
     /// bound on its distance, the bounding spheres' gap or the distance
     /// itself, as its new key. Returns the least key, the element's.
     #[inline]
@@ -165,13 +171,14 @@ impl DistanceQuery {
         let w = &self.world[i];
         let (wc, wr) = self.spheres[i];
         let mut least = f64::INFINITY;
-        for (j, ((part, (pc, pr)), key)) in body.parts.iter().zip(&self.parts).zip(keys.iter_mut()).enumerate() {
+        for (j, (part, key)) in body.parts.iter().zip(keys.iter_mut()).enumerate() {
             let carried = *key - moved;
             if carried - SLACK >= best.distance {
                 least = least.min(*key);
                 continue;
             }
-            let gap = (*pc - wc).length() - wr - pr;
+            // The part's bounding sphere, only for the parts that get here.
+            let gap = (part.center() - wc).length() - wr - part.bounding_radius();
             if gap - SLACK >= best.distance {
                 *key = gap.max(carried) + moved;
                 least = least.min(*key);
