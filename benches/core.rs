@@ -191,6 +191,34 @@ fn step(c: &mut Criterion) {
             )
         });
     }
+    // The step as a run loop takes it, its buffers and carried bounds warm:
+    // runs of 1 000 consecutive steps (the second of the scenario from the
+    // same moment) timed together, the world cloned between runs outside
+    // the timing. The figure is per step.
+    for (label, name, t) in [
+        ("cobot_bench_repelling_1s_run", "cobot_bench.toml", 9.5),
+        ("test3_pick_and_place_1s_run", "test3.toml", 30.0),
+    ] {
+        let world = world_at(name, t, &[]);
+        group.bench_function(label, |b| {
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                let mut left = iters;
+                while left > 0 {
+                    let run = left.min(1000);
+                    let mut w = world.clone();
+                    let start = std::time::Instant::now();
+                    for _ in 0..run {
+                        w.step();
+                    }
+                    total += start.elapsed();
+                    black_box(w.frame().proximity.distance);
+                    left -= run;
+                }
+                total
+            })
+        });
+    }
     // The strategies side by side, in the crowded Test 3 at a moment when
     // the co-worker is within d0 of several links.
     for (label, set) in [
