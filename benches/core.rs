@@ -195,10 +195,9 @@ fn step(c: &mut Criterion) {
     // runs of 1 000 consecutive steps (the second of the scenario from the
     // same moment) timed together, the world cloned between runs outside
     // the timing. The figure is per step.
-    for (label, name, t) in [
-        ("cobot_bench_repelling_1s_run", "cobot_bench.toml", 9.5),
-        ("test3_pick_and_place_1s_run", "test3.toml", 30.0),
-    ] {
+    for (label, name, t) in
+        [("cobot_bench_repelling_1s_run", "cobot_bench.toml", 9.5), ("test3_pick_and_place_1s_run", "test3.toml", 30.0)]
+    {
         let world = world_at(name, t, &[]);
         group.bench_function(label, |b| {
             b.iter_custom(|iters| {
