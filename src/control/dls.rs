@@ -81,6 +81,42 @@ mod tests {
         assert!((qd[0] - 0.01 / (1e-4 + 1e-2)).abs() < 1e-12);
     }
 
+    /// The normal matrix from its lower triangle gives the same solution,
+    /// to the bit, as the full J Jᵀ summed by nalgebra's outer products.
+    #[test]
+    fn the_lower_triangle_solves_as_the_full_normal_matrix() {
+        let reference = |linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVec3| {
+            let mut a = Matrix6::<f64>::identity() * (lambda * lambda);
+            for (l, g) in linear.iter().zip(angular) {
+                let c = Vector6::new(l.x, l.y, l.z, g.x, g.y, g.z);
+                a += c * c.transpose();
+            }
+            let y = a.cholesky().map_or(Vector6::zeros(), |ch| ch.solve(&Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)));
+            let (yl, yw) = (DVec3::new(y[0], y[1], y[2]), DVec3::new(y[3], y[4], y[5]));
+            linear.iter().zip(angular).map(|(l, g)| l.dot(yl) + g.dot(yw)).collect::<Vec<f64>>()
+        };
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in [1, 3, 6, 7, 9] {
+            for _ in 0..200 {
+                let mut v3 = || DVec3::new(next(), next(), next());
+                let linear: Vec<DVec3> = (0..n).map(|_| v3()).collect();
+                let angular: Vec<DVec3> = (0..n).map(|_| v3()).collect();
+                let (v, w) = (v3(), v3());
+                let mut qd = vec![0.0; n];
+                solve6(&linear, &angular, 0.05, v, w, &mut qd);
+                let expect = reference(&linear, &angular, 0.05, v, w);
+                let bits = |q: &[f64]| q.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+                assert_eq!(bits(&qd), bits(&expect), "{n} joints");
+            }
+        }
+    }
+
     #[test]
     fn six_dof_solve_reproduces_the_twist() {
         let lin = [DVec3::X, DVec3::Y, DVec3::Z, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO];

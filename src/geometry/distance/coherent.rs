@@ -194,3 +194,37 @@ impl DistanceQuery {
         least
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// The order by `(bound, index)` is the same from any starting
+    /// permutation, ties included: what lets each co-worker's order start
+    /// from the last step's.
+    #[test]
+    fn the_order_by_bounds_does_not_depend_on_where_it_starts() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        for n in [1usize, 2, 5, 14, 30] {
+            for _ in 0..100 {
+                // Few distinct values, so that ties are common.
+                let bounds: Vec<f64> = (0..n).map(|_| (next() % 4) as f64 * 0.1).collect();
+                let mut from_index: Vec<usize> = (0..n).collect();
+                super::super::sort_by_bounds(&mut from_index, &bounds);
+                let mut shuffled: Vec<usize> = (0..n).collect();
+                for i in (1..n).rev() {
+                    shuffled.swap(i, (next() % (i as u64 + 1)) as usize);
+                }
+                super::super::sort_by_bounds(&mut shuffled, &bounds);
+                assert_eq!(shuffled, from_index);
+                let mut expect: Vec<usize> = (0..n).collect();
+                expect.sort_by(|a, b| bounds[*a].total_cmp(&bounds[*b]).then(a.cmp(b)));
+                assert_eq!(from_index, expect);
+            }
+        }
+    }
+}
