@@ -95,13 +95,9 @@ mod tests {
             let (yl, yw) = (DVec3::new(y[0], y[1], y[2]), DVec3::new(y[3], y[4], y[5]));
             linear.iter().zip(angular).map(|(l, g)| l.dot(yl) + g.dot(yw)).collect::<Vec<f64>>()
         };
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        let mut next = || rng.random_range(-1.0..1.0);
         for n in [1, 3, 6, 7, 9] {
             for _ in 0..200 {
                 let mut v3 = || DVec3::new(next(), next(), next());

@@ -202,13 +202,9 @@ mod tests {
     /// from the last step's.
     #[test]
     fn the_order_by_bounds_does_not_depend_on_where_it_starts() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
+        let mut next = || rng.random::<u64>();
         for n in [1usize, 2, 5, 14, 30] {
             for _ in 0..100 {
                 // Few distinct values, so that ties are common.
