@@ -5,7 +5,7 @@
 //! small fixed-size matrix whatever the robot: no allocation, and one 3×3 or
 //! 6×6 Cholesky solve per call.
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::math::DVec3;
 
@@ -45,20 +45,70 @@ pub fn solve6(linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVe
             }
         }
     }
-    let a = Matrix6::<f64>::from_fn(|r, k| if k <= r { lower[r][k] } else { lower[k][r] });
-    let y = match a.cholesky() {
-        Some(ch) => ch.solve(&Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)),
-        None => Vector6::zeros(),
-    };
+    let mut y = [v.x, v.y, v.z, w.x, w.y, w.z];
+    if !cholesky_solve6(&mut lower, &mut y) {
+        y = [0.0; 6];
+    }
     let (yl, yw) = (DVec3::new(y[0], y[1], y[2]), DVec3::new(y[3], y[4], y[5]));
     for ((out, l), g) in qd.iter_mut().zip(linear).zip(angular) {
         *out = l.dot(yl) + g.dot(yw);
     }
 }
 
+/// Solve `A y = b` for the symmetric 6×6 `A` given by its lower triangle
+/// (`a[r][k]`, k ≤ r; the rest is not read), in place: `a` becomes its
+/// Cholesky factor L (A = L Lᵀ) and `b` the solution. `false`, with `a`
+/// and `b` left part-way, when `A` is not positive definite (a pivot zero,
+/// negative or NaN).
+///
+/// Each operation is nalgebra's (`Matrix::cholesky`, then
+/// `Cholesky::solve`), in its order, so the solution is the same to the bit
+/// (tested below): its column updates `y ← (−l)·x + y`, its divisions by
+/// each pivot, its back substitution's dot products summed from +0 in row
+/// order. Written out, the 6×6 case takes no copies of the matrix and
+/// none of nalgebra's views.
+fn cholesky_solve6(a: &mut [[f64; 6]; 6], b: &mut [f64; 6]) -> bool {
+    for j in 0..6 {
+        for k in 0..j {
+            let factor = -a[j][k];
+            for i in j..6 {
+                a[i][j] = factor * a[i][k] + a[i][j];
+            }
+        }
+        let pivot = a[j][j];
+        // nalgebra refuses a zero pivot and one without a square root.
+        if !(pivot > 0.0) {
+            return false;
+        }
+        let root = pivot.sqrt();
+        a[j][j] = root;
+        for row in a.iter_mut().skip(j + 1) {
+            row[j] /= root;
+        }
+    }
+    // L y = b, column by column.
+    for i in 0..6 {
+        let coeff = b[i] / a[i][i];
+        b[i] = coeff;
+        for k in i + 1..6 {
+            b[k] = -coeff * a[k][i] + b[k];
+        }
+    }
+    // Lᵀ x = y, from the last row up.
+    for i in (0..6).rev() {
+        let mut dot = 0.0;
+        for k in i + 1..6 {
+            dot += a[k][i] * b[k];
+        }
+        b[i] = (b[i] - dot) / a[i][i];
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{Matrix6, Vector6};
 
     #[test]
     fn undamped_limit_is_the_pseudoinverse() {
@@ -81,8 +131,12 @@ mod tests {
         assert!((qd[0] - 0.01 / (1e-4 + 1e-2)).abs() < 1e-12);
     }
 
-    /// The normal matrix from its lower triangle gives the same solution,
-    /// to the bit, as the full J Jᵀ summed by nalgebra's outer products.
+    /// The normal matrix from its lower triangle, factorised and solved by
+    /// [`cholesky_solve6`], gives the same solution, to the bit, as the
+    /// full J Jᵀ summed by nalgebra's outer products and solved by its
+    /// Cholesky: damped, and undamped, where fewer than six joints leave
+    /// J Jᵀ singular (both then give zero) and more make it definite but
+    /// for rounding.
     #[test]
     fn the_lower_triangle_solves_as_the_full_normal_matrix() {
         let reference = |linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVec3| {
@@ -98,19 +152,27 @@ mod tests {
         use rand::{RngExt, SeedableRng};
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
         let mut next = || rng.random_range(-1.0..1.0);
-        for n in [1, 3, 6, 7, 9] {
+        let (mut solved, mut refused) = (0, 0);
+        for (n, lambda) in [1, 3, 6, 7, 9].into_iter().flat_map(|n| [(n, 0.05), (n, 0.0)]) {
             for _ in 0..200 {
                 let mut v3 = || DVec3::new(next(), next(), next());
                 let linear: Vec<DVec3> = (0..n).map(|_| v3()).collect();
                 let angular: Vec<DVec3> = (0..n).map(|_| v3()).collect();
                 let (v, w) = (v3(), v3());
                 let mut qd = vec![0.0; n];
-                solve6(&linear, &angular, 0.05, v, w, &mut qd);
-                let expect = reference(&linear, &angular, 0.05, v, w);
+                solve6(&linear, &angular, lambda, v, w, &mut qd);
+                let expect = reference(&linear, &angular, lambda, v, w);
                 let bits = |q: &[f64]| q.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
-                assert_eq!(bits(&qd), bits(&expect), "{n} joints");
+                assert_eq!(bits(&qd), bits(&expect), "{n} joints, λ = {lambda}");
+                if qd.iter().all(|&q| q == 0.0) {
+                    refused += 1;
+                } else {
+                    solved += 1;
+                }
             }
         }
+        // Both of nalgebra's outcomes were met: a solution, and a refusal.
+        assert!(solved > 1000 && refused > 100, "{solved} solved, {refused} refused");
     }
 
     #[test]
