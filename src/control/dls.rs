@@ -28,21 +28,48 @@ pub fn solve3(columns: &[DVec3], lambda: f64, v: DVec3, qd: &mut [f64]) {
     }
 }
 
+/// The part of J Jᵀ, for a 6×n Jacobian, that solves with the same J and
+/// different dampings share: its lower triangle (`[r][k]`, k < r) without
+/// the diagonal, which [`solve6_with`] sums after its damping term. Each
+/// entry sums its products from +0 in column order.
+#[derive(Debug, Clone, Copy)]
+pub struct Gram6([[f64; 6]; 6]);
+
+impl Gram6 {
+    /// For the Jacobian with these linear and angular columns.
+    pub fn of(linear: &[DVec3], angular: &[DVec3]) -> Self {
+        let mut lower = [[0.0f64; 6]; 6];
+        for (l, g) in linear.iter().zip(angular) {
+            let c = [l.x, l.y, l.z, g.x, g.y, g.z];
+            for (r, row) in lower.iter_mut().enumerate().skip(1) {
+                for (k, entry) in row.iter_mut().enumerate().take(r) {
+                    *entry += c[r] * c[k];
+                }
+            }
+        }
+        Self(lower)
+    }
+}
+
 /// `q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ [v; w]` for a 6×n Jacobian given by its linear
 /// and angular columns.
 pub fn solve6(linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVec3, qd: &mut [f64]) {
+    solve6_with(&Gram6::of(linear, angular), linear, angular, lambda, v, w, qd);
+}
+
+/// [`solve6`] with the off-diagonal part of J Jᵀ given (`gram`, made by
+/// [`Gram6::of`] from the same columns): the same result, to the bit.
+pub fn solve6_with(gram: &Gram6, linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVec3, qd: &mut [f64]) {
     // J Jᵀ + λ² I, its lower triangle only: the Cholesky factorisation
-    // reads no other entry. Each entry sums its products in column order.
-    let mut lower = [[0.0f64; 6]; 6];
+    // reads no other entry. The diagonal sums from λ² in column order.
+    let mut lower = gram.0;
     for (r, row) in lower.iter_mut().enumerate() {
         row[r] = lambda * lambda;
     }
     for (l, g) in linear.iter().zip(angular) {
         let c = [l.x, l.y, l.z, g.x, g.y, g.z];
         for (r, row) in lower.iter_mut().enumerate() {
-            for (k, entry) in row.iter_mut().enumerate().take(r + 1) {
-                *entry += c[r] * c[k];
-            }
+            row[r] += c[r] * c[r];
         }
     }
     let mut y = [v.x, v.y, v.z, w.x, w.y, w.z];

@@ -175,17 +175,23 @@ impl PotentialField {
         if saturated {
             v_att *= params.max_tcp_speed / speed;
         }
-        let w_att = if params.kp_rot > 0.0 {
-            let w = rotation_error(goal.orientation, tool.rotation) * params.kp_rot;
-            dls::solve6(tool_linear, tool_angular, params.lambda, v_att, w, qd);
-            w
-        } else {
-            dls::solve3(tool_linear, params.lambda, v_att, qd);
-            DVec3::ZERO
+        // J Jᵀ's off-diagonal part, shared by the attraction's solve and the
+        // null space's (the same J, another damping).
+        let gram = (params.kp_rot > 0.0).then(|| dls::Gram6::of(tool_linear, tool_angular));
+        let w_att = match &gram {
+            Some(gram) => {
+                let w = rotation_error(goal.orientation, tool.rotation) * params.kp_rot;
+                dls::solve6_with(gram, tool_linear, tool_angular, params.lambda, v_att, w, qd);
+                w
+            }
+            None => {
+                dls::solve3(tool_linear, params.lambda, v_att, qd);
+                DVec3::ZERO
+            }
         };
-        let rows = if params.kp_rot > 0.0 { 6 } else { 3 };
+        let rows = if gram.is_some() { 6 } else { 3 };
         if params.null_space_gain > 0.0 && qd.len() > rows {
-            self.null_space(params, model, q, tool_linear, tool_angular, rows, qd);
+            self.null_space(params, model, q, tool_linear, tool_angular, gram.as_ref(), qd);
         }
         let scaled = attraction_scale < 1.0;
         if scaled {
@@ -225,7 +231,8 @@ impl PotentialField {
     /// towards its middle at k_n times its normalised offset (rad/s or
     /// m/s). J is the attraction's (3×n or 6×n); J⁺ = Jᵀ(J Jᵀ + μ² I)⁻¹ with
     /// μ = 10⁻³, so that (I − J⁺J) projects onto the null space (its
-    /// eigenvalues μ²/(σ² + μ²) stay in (0, 1] near singularities).
+    /// eigenvalues μ²/(σ² + μ²) stay in (0, 1] near singularities). With
+    /// `gram` (J's [`dls::Gram6`]) J is 6×n, without it 3×n.
     #[allow(clippy::too_many_arguments)]
     fn null_space(
         &mut self,
@@ -234,7 +241,7 @@ impl PotentialField {
         q: &[f64],
         linear: &[DVec3],
         angular: &[DVec3],
-        rows: usize,
+        gram: Option<&dls::Gram6>,
         qd: &mut [f64],
     ) {
         const MU: f64 = 1e-3;
@@ -251,10 +258,9 @@ impl PotentialField {
             jz_lin += linear[i] * z;
             jz_ang += angular[i] * z;
         }
-        if rows == 6 {
-            dls::solve6(linear, angular, MU, jz_lin, jz_ang, &mut self.qd_rep);
-        } else {
-            dls::solve3(linear, MU, jz_lin, &mut self.qd_rep);
+        match gram {
+            Some(gram) => dls::solve6_with(gram, linear, angular, MU, jz_lin, jz_ang, &mut self.qd_rep),
+            None => dls::solve3(linear, MU, jz_lin, &mut self.qd_rep),
         }
         for ((v, z), r) in qd.iter_mut().zip(&self.null).zip(&self.qd_rep) {
             *v += z - r;
