@@ -94,20 +94,20 @@ pub fn solve6_with(gram: &Gram6, linear: &[DVec3], angular: &[DVec3], lambda: f6
 /// each pivot, its back substitution's dot products summed from +0 in row
 /// order. Written out, the 6×6 case takes no copies of the matrix and
 /// none of nalgebra's views.
+#[allow(clippy::needless_range_loop)] // (the indices are the algorithm's)
 fn cholesky_solve6(a: &mut [[f64; 6]; 6], b: &mut [f64; 6]) -> bool {
     for j in 0..6 {
         for k in 0..j {
+            // (IEEE addition commutes: `y += f·x` is nalgebra's `f·x + y`.)
             let factor = -a[j][k];
             for i in j..6 {
-                a[i][j] = factor * a[i][k] + a[i][j];
+                a[i][j] += factor * a[i][k];
             }
         }
+        // nalgebra refuses a zero pivot and one without a square root
+        // (negative or NaN).
         let pivot = a[j][j];
-        // nalgebra refuses a zero pivot and one without a square root.
-        if !(pivot > 0.0) {
-            return false;
-        }
-        let root = pivot.sqrt();
+        let root = if pivot > 0.0 { pivot.sqrt() } else { return false };
         a[j][j] = root;
         for row in a.iter_mut().skip(j + 1) {
             row[j] /= root;
@@ -118,7 +118,7 @@ fn cholesky_solve6(a: &mut [[f64; 6]; 6], b: &mut [f64; 6]) -> bool {
         let coeff = b[i] / a[i][i];
         b[i] = coeff;
         for k in i + 1..6 {
-            b[k] = -coeff * a[k][i] + b[k];
+            b[k] += -coeff * a[k][i];
         }
     }
     // Lᵀ x = y, from the last row up.
