@@ -54,7 +54,23 @@ impl Gram6 {
 /// `q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ [v; w]` for a 6×n Jacobian given by its linear
 /// and angular columns.
 pub fn solve6(linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVec3, qd: &mut [f64]) {
-    solve6_with(&Gram6::of(linear, angular), linear, angular, lambda, v, w, qd);
+    // J Jᵀ + λ² I, its lower triangle only: the Cholesky factorisation
+    // reads no other entry. Each entry sums its products in column order,
+    // from λ² on the diagonal and +0 off it, as in [`solve6_with`]: one
+    // loop over the columns builds it in fewer instructions than two.
+    let mut lower = [[0.0f64; 6]; 6];
+    for (r, row) in lower.iter_mut().enumerate() {
+        row[r] = lambda * lambda;
+    }
+    for (l, g) in linear.iter().zip(angular) {
+        let c = [l.x, l.y, l.z, g.x, g.y, g.z];
+        for (r, row) in lower.iter_mut().enumerate() {
+            for (k, entry) in row.iter_mut().enumerate().take(r + 1) {
+                *entry += c[r] * c[k];
+            }
+        }
+    }
+    solve_normal6(lower, linear, angular, v, w, qd);
 }
 
 /// [`solve6`] with the off-diagonal part of J Jᵀ given (`gram`, made by
@@ -72,6 +88,11 @@ pub fn solve6_with(gram: &Gram6, linear: &[DVec3], angular: &[DVec3], lambda: f6
             row[r] += c[r] * c[r];
         }
     }
+    solve_normal6(lower, linear, angular, v, w, qd);
+}
+
+/// `q̇ = Jᵀ A⁻¹ [v; w]` for the normal matrix A given by its lower triangle.
+fn solve_normal6(mut lower: [[f64; 6]; 6], linear: &[DVec3], angular: &[DVec3], v: DVec3, w: DVec3, qd: &mut [f64]) {
     let mut y = [v.x, v.y, v.z, w.x, w.y, w.z];
     if !cholesky_solve6(&mut lower, &mut y) {
         y = [0.0; 6];

@@ -175,22 +175,23 @@ impl PotentialField {
         if saturated {
             v_att *= params.max_tcp_speed / speed;
         }
-        // J Jᵀ's off-diagonal part, shared by the attraction's solve and the
-        // null space's (the same J, another damping).
-        let gram = (params.kp_rot > 0.0).then(|| dls::Gram6::of(tool_linear, tool_angular));
-        let w_att = match &gram {
-            Some(gram) => {
-                let w = rotation_error(goal.orientation, tool.rotation) * params.kp_rot;
-                dls::solve6_with(gram, tool_linear, tool_angular, params.lambda, v_att, w, qd);
-                w
+        let rows = if params.kp_rot > 0.0 { 6 } else { 3 };
+        let null_space = params.null_space_gain > 0.0 && qd.len() > rows;
+        // With the null space, J Jᵀ's off-diagonal part, which its solve
+        // shares with the attraction's (the same J, another damping).
+        let gram = (rows == 6 && null_space).then(|| dls::Gram6::of(tool_linear, tool_angular));
+        let w_att = if rows == 6 {
+            let w = rotation_error(goal.orientation, tool.rotation) * params.kp_rot;
+            match &gram {
+                Some(gram) => dls::solve6_with(gram, tool_linear, tool_angular, params.lambda, v_att, w, qd),
+                None => dls::solve6(tool_linear, tool_angular, params.lambda, v_att, w, qd),
             }
-            None => {
-                dls::solve3(tool_linear, params.lambda, v_att, qd);
-                DVec3::ZERO
-            }
+            w
+        } else {
+            dls::solve3(tool_linear, params.lambda, v_att, qd);
+            DVec3::ZERO
         };
-        let rows = if gram.is_some() { 6 } else { 3 };
-        if params.null_space_gain > 0.0 && qd.len() > rows {
+        if null_space {
             self.null_space(params, model, q, tool_linear, tool_angular, gram.as_ref(), qd);
         }
         let scaled = attraction_scale < 1.0;
