@@ -212,6 +212,10 @@ mod tests {
                 let expect = reference(&linear, &angular, lambda, v, w);
                 let bits = |q: &[f64]| q.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
                 assert_eq!(bits(&qd), bits(&expect), "{n} joints, λ = {lambda}");
+                // And with J Jᵀ's off-diagonal part made beforehand.
+                let mut shared = vec![0.0; n];
+                solve6_with(&Gram6::of(&linear, &angular), &linear, &angular, lambda, v, w, &mut shared);
+                assert_eq!(bits(&shared), bits(&expect), "{n} joints, λ = {lambda}, shared");
                 if qd.iter().all(|&q| q == 0.0) {
                     refused += 1;
                 } else {
