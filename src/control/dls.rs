@@ -183,8 +183,8 @@ mod tests {
     /// [`cholesky_solve6`], gives the same solution, to the bit, as the
     /// full J Jᵀ summed by nalgebra's outer products and solved by its
     /// Cholesky: damped, and undamped, where fewer than six joints leave
-    /// J Jᵀ singular (both then give zero) and more make it definite but
-    /// for rounding.
+    /// J Jᵀ singular, so that nalgebra refuses it (both then give zero) or,
+    /// by rounding, takes it.
     #[test]
     fn the_lower_triangle_solves_as_the_full_normal_matrix() {
         let reference = |linear: &[DVec3], angular: &[DVec3], lambda: f64, v: DVec3, w: DVec3| {
