@@ -96,6 +96,19 @@ impl DepthImage {
     }
 }
 
+/// What a fixed camera sees of the static scene, per pixel (row-major):
+/// made once by [`Caster::background`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Background {
+    /// The distance (m, along the unit ray) from the camera to the static
+    /// scene, `f32::INFINITY` where it sees nothing.
+    pub ray: Vec<f32>,
+    /// The depth image of the static scene alone: z (m) per pixel, 0
+    /// where it sees nothing (what a cast gives where nothing that moves
+    /// covers the pixel).
+    pub depth: Vec<f32>,
+}
+
 /// One primitive the camera may see.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Primitive {
@@ -166,7 +179,11 @@ impl Seen {
 }
 
 /// Side of the square tiles primitives are binned into (pixels).
-const TILE: u32 = 16;
+const TILE: u32 = 8;
+
+/// In [`Caster::hits`]: no primitive was entered (the floor, the
+/// background or nothing).
+pub const NO_HIT: u16 = u16::MAX;
 
 /// A ray caster's reusable buffers: the primitives of one capture binned
 /// into image tiles by their projected bounding spheres, so that a pixel
@@ -179,8 +196,11 @@ pub struct Caster {
     rects: Vec<[u32; 4]>,
     fill: Vec<u32>,
     /// Per pixel, the unit direction of its centre ray in the optical
-    /// frame and the length of [`Intrinsics::ray`], for `rays_for`.
-    rays: Vec<(DVec3, f64)>,
+    /// frame, and the length of [`Intrinsics::ray`], for `rays_for`.
+    units: Vec<DVec3>,
+    norms: Vec<f64>,
+    /// Per pixel, the primitive its ray entered first ([`Caster::hits`]).
+    hits: Vec<u16>,
     rays_for: Option<Intrinsics>,
     /// The primitives of the capture seen from the camera, and a lower
     /// bound on each one's entry ([`Primitive::nearest_entry`]).
@@ -189,31 +209,27 @@ pub struct Caster {
 }
 
 impl Caster {
-    /// Cast `primitives` (world frame) and, unless `background` holds each
-    /// pixel's ray length to the fixed scene already, the floor; into
-    /// `out` (resized to the camera's image).
-    ///
-    /// `background[i]` is the distance (m, along the unit ray) from the
-    /// camera to the static scene at pixel i, `f32::INFINITY` where it sees
-    /// nothing: [`Caster::background`] makes it once for a fixed camera.
+    /// Cast `primitives` (world frame) and, unless `background` holds the
+    /// fixed scene already ([`Caster::background`], for a fixed camera),
+    /// the floor; into `out` (resized to the camera's image).
     pub fn cast(
         &mut self,
         intrinsics: &Intrinsics,
         pose: &DAffine3,
         primitives: &[Primitive],
-        background: Option<&[f32]>,
+        background: Option<&Background>,
         out: &mut DepthImage,
     ) {
         let (w, h) = (intrinsics.width, intrinsics.height);
         if self.rays_for != Some(*intrinsics) {
-            self.rays = (0..h)
+            (self.units, self.norms) = (0..h)
                 .flat_map(|v| (0..w).map(move |u| (u, v)))
                 .map(|(u, v)| {
                     let d = intrinsics.ray(u, v);
                     let n = d.length();
                     (d / n, n)
                 })
-                .collect();
+                .unzip();
             self.rays_for = Some(*intrinsics);
         }
         self.seen.clear();
@@ -224,29 +240,36 @@ impl Caster {
         out.width = w;
         out.height = h;
         out.depth.resize(w as usize * h as usize, 0.0);
+        self.hits.resize(w as usize * h as usize, NO_HIT);
+        // Indices past NO_HIT are not recorded.
+        let label = |k: u32| u16::try_from(k).unwrap_or(NO_HIT);
         let tiles_x = w.div_ceil(TILE);
-        let (starts, items, rays, seen, near) = (&self.starts, &self.items, &self.rays, &self.seen, &self.near);
-        out.depth.par_chunks_mut(w as usize).enumerate().for_each(|(v, row)| {
+        let (starts, items, units, norms, seen, near) =
+            (&self.starts, &self.items, &self.units, &self.norms, &self.seen, &self.near);
+        let rows = out.depth.par_chunks_mut(w as usize).zip(self.hits.par_chunks_mut(w as usize));
+        rows.enumerate().for_each(|(v, (row, hit_row))| {
             let v = v as u32;
             // Tile by tile along the row.
-            for (tx, span) in row.chunks_mut(TILE as usize).enumerate() {
+            let tiles = row.chunks_mut(TILE as usize).zip(hit_row.chunks_mut(TILE as usize));
+            for (tx, (span, hits)) in tiles.enumerate() {
                 let tile = ((v / TILE) * tiles_x) as usize + tx;
                 let candidates = &items[starts[tile] as usize..starts[tile + 1] as usize];
                 let first = (v * w) as usize + tx * TILE as usize;
-                let rays = &rays[first..first + span.len()];
+                let pixels = first..first + span.len();
                 if let (Some(bg), true) = (background, candidates.is_empty()) {
                     // Nothing that moves can cover this span.
-                    for ((z, (_, norm)), bg) in span.iter_mut().zip(rays).zip(&bg[first..]) {
-                        *z = if bg.is_finite() { (f64::from(*bg) / norm) as f32 } else { 0.0 };
-                    }
+                    span.copy_from_slice(&bg.depth[pixels]);
+                    hits.fill(NO_HIT);
                     continue;
                 }
-                for (j, (z, (unit, norm))) in span.iter_mut().zip(rays).enumerate() {
+                let rays = units[pixels.clone()].iter().zip(&norms[pixels]);
+                for (j, ((z, hit), (unit, norm))) in span.iter_mut().zip(hits.iter_mut()).zip(rays).enumerate() {
                     let dir = pose.matrix3 * *unit;
                     let mut best = match background {
-                        Some(bg) => f64::from(bg[first + j]),
+                        Some(bg) => f64::from(bg.ray[first + j]),
                         None => ray::floor(pose.translation, dir).unwrap_or(f64::INFINITY),
                     };
+                    *hit = NO_HIT;
                     // Nearest first: a primitive that cannot be entered
                     // before the best entry so far ends the search, and so
                     // do all after it.
@@ -258,6 +281,7 @@ impl Caster {
                             && t < best
                         {
                             best = t;
+                            *hit = label(k);
                         }
                     }
                     *z = if best.is_finite() { (best / norm) as f32 } else { 0.0 };
@@ -266,21 +290,32 @@ impl Caster {
         });
     }
 
-    /// Per pixel (row-major), the unit direction of its centre ray in the
-    /// optical frame and the length of [`Intrinsics::ray`], for the
-    /// intrinsics of the last [`Caster::cast`].
-    pub fn rays(&self) -> &[(DVec3, f64)] {
-        &self.rays
+    /// Per pixel (row-major), the index in the last [`Caster::cast`]'s
+    /// primitives of the one its centre ray entered first, or [`NO_HIT`]
+    /// (the floor, the background, nothing, or an index from `NO_HIT` on).
+    pub fn hits(&self) -> &[u16] {
+        &self.hits
     }
 
-    /// The ray length (m) from a camera to the static scene (`statics`
-    /// and the floor) at each pixel, `f32::INFINITY` where it sees
-    /// nothing: the background of a camera that never moves.
-    pub fn background(&mut self, intrinsics: &Intrinsics, pose: &DAffine3, statics: &[Primitive]) -> Vec<f32> {
+    /// Per pixel (row-major), the length of [`Intrinsics::ray`] (m of ray
+    /// per m of depth), for the intrinsics of the last [`Caster::cast`].
+    pub fn norms(&self) -> &[f64] {
+        &self.norms
+    }
+
+    /// Per pixel (row-major), the unit direction of its centre ray in the
+    /// optical frame, for the intrinsics of the last [`Caster::cast`].
+    pub fn units(&self) -> &[DVec3] {
+        &self.units
+    }
+
+    /// What a camera that never moves sees of the static scene (`statics`
+    /// and the floor).
+    pub fn background(&mut self, intrinsics: &Intrinsics, pose: &DAffine3, statics: &[Primitive]) -> Background {
         let mut image = DepthImage::new(intrinsics.width, intrinsics.height);
         self.cast(intrinsics, pose, statics, None, &mut image);
         let w = intrinsics.width;
-        image
+        let ray: Vec<f32> = image
             .depth
             .iter()
             .enumerate()
@@ -291,7 +326,15 @@ impl Caster {
                     f32::INFINITY
                 }
             })
-            .collect()
+            .collect();
+        // A cast's depth where nothing moves: the ray's length over the
+        // pixel's norm, as the cast computes it.
+        let depth = ray
+            .iter()
+            .zip(&self.norms)
+            .map(|(bg, norm)| if bg.is_finite() { (f64::from(*bg) / norm) as f32 } else { 0.0 })
+            .collect();
+        Background { ray, depth }
     }
 
     /// Bin the primitives into tiles by the image rectangle that holds the

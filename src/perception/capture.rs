@@ -23,8 +23,8 @@ use rand_distr::StandardNormal;
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 
-use super::camera::{Caster, DepthImage, Primitive};
-use super::cloud::{CELL, Cloud};
+use super::camera::{Background, Caster, DepthImage, Primitive};
+use super::cloud::{CELL, Cloud, segment_point};
 use super::ray;
 use super::sensor::{BodyTracker, DepthCamera};
 use crate::geometry::{Capsule, Obb};
@@ -75,19 +75,37 @@ pub struct DepthScratch {
 }
 
 /// Capture `m` of a depth camera at `pose`: its (noisy) image and the
-/// co-worker's points as seen. `background` is the camera's ray length to
-/// the fixed cell per pixel when it is fixed ([`Caster::background`]).
+/// co-worker's points as seen. `background` is what the camera sees of the
+/// fixed cell when it is fixed ([`Caster::background`]).
 #[allow(clippy::too_many_arguments)]
 pub fn depth(
     camera: &DepthCamera,
     pose: &DAffine3,
-    background: Option<&[f32]>,
+    background: Option<&Background>,
     truth: &Truth<'_>,
     filters: &Filters,
     seed: u64,
     m: u64,
     scratch: &mut DepthScratch,
     image: &mut DepthImage,
+) -> Cloud {
+    depth_with(camera, pose, background, truth, filters, (seed, m), scratch, image, true)
+}
+
+/// [`depth`]; `early` tests each point against the robot capsule its ray
+/// entered before the cloud is made (a speed-up only: the test compares
+/// the two).
+#[allow(clippy::too_many_arguments)]
+fn depth_with(
+    camera: &DepthCamera,
+    pose: &DAffine3,
+    background: Option<&Background>,
+    truth: &Truth<'_>,
+    filters: &Filters,
+    (seed, m): (u64, u64),
+    scratch: &mut DepthScratch,
+    image: &mut DepthImage,
+    early: bool,
 ) -> Cloud {
     let k = &camera.intrinsics;
     scratch.primitives.clear();
@@ -101,7 +119,11 @@ pub fn depth(
     let noisy = camera.noise_a > 0.0 || camera.noise_b > 0.0 || camera.dropout > 0.0;
     let sigma = |z: f64| camera.noise_a + camera.noise_b * z * z;
     let margin_at = |z: f64| filters.margin + filters.sigmas * sigma(z);
-    let rays = scratch.caster.rays();
+    let (units, norms, hits) = (scratch.caster.units(), scratch.caster.norms(), scratch.caster.hits());
+    let (origin, axis) = (pose.translation, pose.matrix3.z_axis);
+    // The self-filter's margin at a point, as `Cloud::remove_near_each`
+    // is given it below.
+    let margin_of = |p: DVec3| margin_at((p - origin).dot(axis));
     let rows: Vec<Vec<DVec3>> = image
         .depth
         .par_chunks_mut(w)
@@ -131,17 +153,29 @@ pub fn depth(
                 }
                 *z = zf as f32;
                 // Along the ray: `norm` m per metre of depth.
-                let (unit, norm) = rays[v * w + u];
+                let norm = norms[v * w + u];
                 let margin = margin_at(zf);
                 // Within the margin of the fixed cell's background: tested
                 // before the point is placed, as most pixels are.
-                if background.is_some_and(|bg| (zf + margin) * norm >= f64::from(bg[v * w + u])) {
+                if background.is_some_and(|bg| (zf + margin) * norm >= f64::from(bg.ray[v * w + u])) {
                     continue;
                 }
-                let p = pose.transform_point3(unit * (norm * zf));
+                let p = pose.transform_point3(units[v * w + u] * (norm * zf));
                 if background.is_none() && (p.z <= margin || truth.fixtures.iter().any(|b| b.distance_to(p) <= margin))
                 {
                     continue;
+                }
+                // The self-filter's test against the robot capsule the
+                // ray entered, before the cloud is sorted: most points on
+                // the robot end here. (The filter below removes what is
+                // within the margin of any capsule; a point removed here
+                // is one of those, and filtering before the stable sort
+                // by cell leaves the cloud as filtering after it.)
+                if let Some(c) = truth.robot.get(usize::from(hits[v * w + u])).filter(|_| early) {
+                    let reach = c.radius + margin_of(p);
+                    if (p - segment_point(c.a, c.b, p)).length_squared() <= reach * reach {
+                        continue;
+                    }
                 }
                 points.push(p);
             }
@@ -149,9 +183,8 @@ pub fn depth(
         })
         .collect();
     let mut cloud = Cloud::new(rows.concat(), CELL);
-    let (origin, axis) = (pose.translation, pose.matrix3.z_axis);
     let widest = margin_at(camera.range_max);
-    cloud.remove_near_each(truth.robot, widest, |p| margin_at((p - origin).dot(axis)));
+    cloud.remove_near_each(truth.robot, widest, margin_of);
     cloud.remove_isolated(filters.neighbor_radius, filters.min_neighbors);
     cloud
 }
@@ -245,4 +278,50 @@ fn clear(origin: DVec3, target: DVec3, truth: &Truth<'_>) -> bool {
         || truth.robot.iter().any(|c| before(ray::capsule(origin, dir, c)))
         || truth.fixtures.iter().any(|b| before(ray::obb(origin, dir, b)))
         || truth.bodies.iter().flat_map(|b| b.parts.iter()).any(|c| !holds(c) && before(ray::capsule(origin, dir, c))))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::perception::{Mount, PerceivedQuery, SensorKind};
+    use crate::sim::{CellModel, World};
+
+    #[test]
+    fn the_early_self_filter_changes_no_capture() {
+        // Test 3 seen by its two corner cameras, every 0.25 s for 6 s: the
+        // robot and the co-worker in view, near each other and apart.
+        let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/test3_sensed.toml"));
+        let scenario = crate::scenario::Scenario::load(path, &["sim.duration=6".into()]).expect("scenario");
+        let model = CellModel::headless(&scenario).expect("model");
+        let mut world = World::new(std::sync::Arc::new(model));
+        let mut query = PerceivedQuery::new(world.model().geometry());
+        let (mut scratch, mut image, mut plain) =
+            (DepthScratch::default(), DepthImage::new(0, 0), DepthImage::new(0, 0));
+        let (mut robot_pixels, mut points) = (0, 0);
+        for m in 0..24u64 {
+            for _ in 0..250 {
+                world.step();
+            }
+            let (model, frame) = (world.model(), world.frame());
+            let perception = model.perception().expect("sensors");
+            let robot = query.place(model.geometry(), frame.link_poses).to_vec();
+            let truth = Truth { robot: &robot, bodies: frame.bodies, fixtures: perception.fixtures() };
+            for sensor in perception.sensors() {
+                let (SensorKind::Depth(camera), Mount::Fixed(pose)) = (&sensor.kind, &sensor.mount) else {
+                    panic!("fixed depth cameras")
+                };
+                let statics: Vec<_> = perception.fixtures().iter().map(|b| Primitive::Box(*b)).collect();
+                let background = Caster::default().background(&camera.intrinsics, pose, &statics);
+                let args = (camera, pose, Some(&background), &truth, perception.filters());
+                let early = depth_with(args.0, args.1, args.2, args.3, args.4, (7, m), &mut scratch, &mut image, true);
+                robot_pixels += scratch.caster.hits().iter().filter(|h| usize::from(**h) < robot.len()).count();
+                let late = depth_with(args.0, args.1, args.2, args.3, args.4, (7, m), &mut scratch, &mut plain, false);
+                assert_eq!(early, late, "capture {m} of {}", sensor.name);
+                assert_eq!(image, plain);
+                points += early.len();
+            }
+        }
+        assert!(robot_pixels > 100_000, "the robot is in view ({robot_pixels} pixels)");
+        assert!(points > 10_000, "the co-worker is seen ({points} points)");
+    }
 }

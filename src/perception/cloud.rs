@@ -122,8 +122,9 @@ pub struct NearestPoint {
     pub axis: DVec3,
 }
 
+/// The point of the segment `a`–`b` nearest `p`.
 #[inline]
-fn segment_point(a: DVec3, b: DVec3, p: DVec3) -> DVec3 {
+pub(crate) fn segment_point(a: DVec3, b: DVec3, p: DVec3) -> DVec3 {
     let ab = b - a;
     let l2 = ab.length_squared();
     if l2 <= 0.0 {

@@ -29,7 +29,7 @@ pub mod pipeline;
 pub mod ray;
 pub mod sensor;
 
-pub use camera::{Caster, DepthImage, Intrinsics, look_at};
+pub use camera::{Background, Caster, DepthImage, Intrinsics, look_at};
 pub use capture::Filters;
 pub use cloud::Cloud;
 pub use perceived::{Observation, PerceivedCoworker, PerceivedQuery};

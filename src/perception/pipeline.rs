@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use super::camera::{Caster, DepthImage};
+use super::camera::{Background, Caster, DepthImage};
 use super::capture::{self, DepthScratch, Filters, Truth};
 use super::perceived::{Observation, PerceivedCoworker};
 use super::sensor::{Schedule, Sensor, SensorKind};
@@ -45,9 +45,9 @@ pub enum Unseen {
 pub struct Perception {
     sensors: Vec<Sensor>,
     schedules: Vec<Schedule>,
-    /// Per sensor: for a fixed depth camera, its ray length to the fixed
-    /// cell per pixel.
-    backgrounds: Vec<Option<Arc<Vec<f32>>>>,
+    /// Per sensor: for a fixed depth camera, what it sees of the fixed
+    /// cell.
+    backgrounds: Vec<Option<Arc<Background>>>,
     fixtures: Vec<Obb>,
     filters: Filters,
     unseen: Unseen,
@@ -192,7 +192,7 @@ fn capture_one(
     let mut observation = Observation { sensor: i, captured: k, pose, cloud: Default::default(), parts: Vec::new() };
     match &sensor.kind {
         SensorKind::Depth(camera) => {
-            let background = p.backgrounds[i].as_deref().map(Vec::as_slice);
+            let background = p.backgrounds[i].as_deref();
             observation.cloud = capture::depth(
                 camera,
                 &pose,
