@@ -283,45 +283,80 @@ fn clear(origin: DVec3, target: DVec3, truth: &Truth<'_>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::perception::{Mount, PerceivedQuery, SensorKind};
-    use crate::sim::{CellModel, World};
+    use crate::perception::camera::{Intrinsics, look_at};
+
+    /// A six-capsule arm reaching towards +X, its joints turned by `t`.
+    fn arm(t: f64) -> Vec<Capsule> {
+        let mut points = vec![DVec3::ZERO, DVec3::new(0.0, 0.0, 0.6)];
+        let (mut at, mut dir) = (points[1], DVec3::new(0.4, 0.1 * t.sin(), 0.3).normalize());
+        for i in 0..4 {
+            let turn = 0.5 * (t * (1.0 + i as f64 * 0.3)).sin();
+            dir = (dir + DVec3::new(0.1, turn, -0.2 - 0.1 * i as f64)).normalize();
+            at += dir * 0.35;
+            points.push(at);
+        }
+        points.windows(2).enumerate().map(|(i, w)| Capsule::new(w[0], w[1], 0.18 - 0.02 * i as f64)).collect()
+    }
+
+    /// A standing figure of capsules at `x` m along X, arms reaching out.
+    fn body(x: f64) -> Body {
+        let mut body = Body::empty();
+        let at = |dx: f64, dy: f64, z: f64| DVec3::new(x + dx, 0.2 + dy, z);
+        for (i, part) in body.parts.iter_mut().enumerate() {
+            let side = if i % 2 == 0 { -1.0 } else { 1.0 };
+            *part = match i {
+                0 => Capsule::new(at(0.0, 0.0, 1.0), at(0.0, 0.0, 1.45), 0.16),
+                1 => Capsule::sphere(at(0.0, 0.0, 1.65), 0.11),
+                2..=5 => Capsule::new(
+                    at(0.0, side * 0.1, 0.05 + 0.45 * (i / 4) as f64),
+                    at(0.0, side * 0.1, 0.5 + 0.45 * (i / 4) as f64),
+                    0.07,
+                ),
+                6..=9 => Capsule::new(
+                    at(-0.2 * (i / 8) as f64, side * 0.22, 1.4 - 0.1 * (i / 8) as f64),
+                    at(-0.2 - 0.25 * (i / 8) as f64, side * 0.25, 1.25),
+                    0.05,
+                ),
+                _ => Capsule::sphere(at(-0.45, side * 0.25, 1.25 - 0.01 * i as f64), 0.045),
+            };
+        }
+        body
+    }
 
     #[test]
     fn the_early_self_filter_changes_no_capture() {
-        // Test 3 seen by its two corner cameras, every 0.25 s for 6 s: the
-        // robot and the co-worker in view, near each other and apart.
-        let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/test3_sensed.toml"));
-        let scenario = crate::scenario::Scenario::load(path, &["sim.duration=6".into()]).expect("scenario");
-        let model = CellModel::headless(&scenario).expect("model");
-        let mut world = World::new(std::sync::Arc::new(model));
-        let mut query = PerceivedQuery::new(world.model().geometry());
+        // A camera high on a corner, an arm moving and a co-worker
+        // walking up to it, a conveyor behind: 40 captures, the last with
+        // the co-worker's hands at the arm.
+        let camera = DepthCamera {
+            intrinsics: Intrinsics::from_fov(192, 144, 87.0),
+            range_min: 0.3,
+            range_max: 6.0,
+            noise_a: 0.001,
+            noise_b: 0.0016,
+            dropout: 0.01,
+        };
+        let pose = look_at(DVec3::new(0.0, 2.4, 2.8), DVec3::new(1.5, 0.0, 0.9)).expect("pose");
+        let fixtures = [Obb::new(DVec3::new(1.6, -1.0, 0.4), DVec3::new(1.5, 0.5, 0.8), 0.0)];
+        let statics: Vec<_> = fixtures.iter().map(|b| Primitive::Box(*b)).collect();
+        let background = Caster::default().background(&camera.intrinsics, &pose, &statics);
+        let filters = Filters { margin: 0.05, sigmas: 3.0, min_neighbors: 3, neighbor_radius: 0.05 };
         let (mut scratch, mut image, mut plain) =
             (DepthScratch::default(), DepthImage::new(0, 0), DepthImage::new(0, 0));
         let (mut robot_pixels, mut points) = (0, 0);
-        for m in 0..24u64 {
-            for _ in 0..250 {
-                world.step();
-            }
-            let (model, frame) = (world.model(), world.frame());
-            let perception = model.perception().expect("sensors");
-            let robot = query.place(model.geometry(), frame.link_poses).to_vec();
-            let truth = Truth { robot: &robot, bodies: frame.bodies, fixtures: perception.fixtures() };
-            for sensor in perception.sensors() {
-                let (SensorKind::Depth(camera), Mount::Fixed(pose)) = (&sensor.kind, &sensor.mount) else {
-                    panic!("fixed depth cameras")
-                };
-                let statics: Vec<_> = perception.fixtures().iter().map(|b| Primitive::Box(*b)).collect();
-                let background = Caster::default().background(&camera.intrinsics, pose, &statics);
-                let args = (camera, pose, Some(&background), &truth, perception.filters());
-                let early = depth_with(args.0, args.1, args.2, args.3, args.4, (7, m), &mut scratch, &mut image, true);
-                robot_pixels += scratch.caster.hits().iter().filter(|h| usize::from(**h) < robot.len()).count();
-                let late = depth_with(args.0, args.1, args.2, args.3, args.4, (7, m), &mut scratch, &mut plain, false);
-                assert_eq!(early, late, "capture {m} of {}", sensor.name);
-                assert_eq!(image, plain);
-                points += early.len();
-            }
+        for m in 0..40u64 {
+            let robot = arm(m as f64 * 0.15);
+            let bodies = [body(2.6 - 0.03 * m as f64)];
+            let truth = Truth { robot: &robot, bodies: &bodies, fixtures: &fixtures };
+            let bg = Some(&background);
+            let early = depth_with(&camera, &pose, bg, &truth, &filters, (7, m), &mut scratch, &mut image, true);
+            robot_pixels += scratch.caster.hits().iter().filter(|h| usize::from(**h) < robot.len()).count();
+            let late = depth_with(&camera, &pose, bg, &truth, &filters, (7, m), &mut scratch, &mut plain, false);
+            assert_eq!(early, late, "capture {m}");
+            assert_eq!(image, plain);
+            points += early.len();
         }
-        assert!(robot_pixels > 100_000, "the robot is in view ({robot_pixels} pixels)");
+        assert!(robot_pixels > 20_000, "the arm is in view ({robot_pixels} pixels)");
         assert!(points > 10_000, "the co-worker is seen ({points} points)");
     }
 }
