@@ -96,8 +96,9 @@ impl DepthImage {
     }
 }
 
-/// What a fixed camera sees of the static scene, per pixel (row-major):
-/// made once by [`Caster::background`].
+/// What a fixed camera sees of the static scene, per pixel (row-major,
+/// both the camera's width × height long): made once by
+/// [`Caster::background`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Background {
     /// The distance (m, along the unit ray) from the camera to the static

@@ -168,9 +168,11 @@ fn depth_with(
                 // The self-filter's test against the robot capsule the
                 // ray entered, before the cloud is sorted: most points on
                 // the robot end here. (The filter below removes what is
-                // within the margin of any capsule; a point removed here
-                // is one of those, and filtering before the stable sort
-                // by cell leaves the cloud as filtering after it.)
+                // within the margin of any capsule, its cell bounds only
+                // sparing it the test of points that cannot be; a point
+                // removed here is one of those, and filtering before the
+                // stable sort by cell leaves the cloud as filtering after
+                // it.)
                 if let Some(c) = truth.robot.get(usize::from(hits[v * w + u])).filter(|_| early) {
                     let reach = c.radius + margin_of(p);
                     if (p - segment_point(c.a, c.b, p)).length_squared() <= reach * reach {
