@@ -315,18 +315,12 @@ impl Caster {
     pub fn background(&mut self, intrinsics: &Intrinsics, pose: &DAffine3, statics: &[Primitive]) -> Background {
         let mut image = DepthImage::new(intrinsics.width, intrinsics.height);
         self.cast(intrinsics, pose, statics, None, &mut image);
-        let w = intrinsics.width;
+        // The cast's norms: what `Intrinsics::ray(u, v).length()` gives.
         let ray: Vec<f32> = image
             .depth
             .iter()
-            .enumerate()
-            .map(|(i, z)| {
-                if *z > 0.0 {
-                    (f64::from(*z) * intrinsics.ray(i as u32 % w, i as u32 / w).length()) as f32
-                } else {
-                    f32::INFINITY
-                }
-            })
+            .zip(&self.norms)
+            .map(|(z, norm)| if *z > 0.0 { (f64::from(*z) * norm) as f32 } else { f32::INFINITY })
             .collect();
         // A cast's depth where nothing moves: the ray's length over the
         // pixel's norm, as the cast computes it.
