@@ -70,11 +70,21 @@ fn arm(m: &Mannequin, side: f64, shoulder_z: f64, swing: f64, elbow_flex: f64) -
     [Capsule::new(shoulder, elbow, 0.05 * s), Capsule::new(elbow, wrist, 0.043 * s), Capsule::sphere(hand, 0.05 * s)]
 }
 
-/// Pose the mannequin for one motion sample, writing world-frame capsules.
-pub fn pose_body(m: &Mannequin, sample: &MotionSample, body: &mut Body) {
+/// A posture in the body's own frame (X forward, Y left, Z up, origin on
+/// the floor under the pelvis): what a pose is before it is placed at the
+/// co-worker's position and heading.
+#[derive(Debug, Clone, Copy)]
+struct Posture {
+    parts: [Capsule; super::body::BODY_PARTS],
+    /// The paper's reference point (the middle of the torso's axis).
+    reference: DVec3,
+}
+
+/// The posture at `speed` (m/s) after walking `distance` (m).
+fn posture(m: &Mannequin, speed: f64, distance: f64) -> Posture {
     let s = m.s;
-    let alpha = smoothstep(sample.speed / FULL_SWING_SPEED);
-    let phi = std::f64::consts::TAU * sample.distance / (CYCLE_LENGTH * s);
+    let alpha = smoothstep(speed / FULL_SWING_SPEED);
+    let phi = std::f64::consts::TAU * distance / (CYCLE_LENGTH * s);
     let (sp, cp) = phi.sin_cos();
 
     let hip_l = alpha * HIP_SWING * sp;
@@ -114,13 +124,105 @@ pub fn pose_body(m: &Mannequin, sample: &MotionSample, body: &mut Body) {
         local[foot.index()] = Capsule::new(up(l.heel), up(l.toe), FOOT_RADIUS * s);
     }
 
+    Posture { parts: local, reference: z(0.30) }
+}
+
+/// Place `posture` at the sample's position and heading, writing
+/// world-frame capsules.
+fn place(posture: &Posture, sample: &MotionSample, body: &mut Body) {
     let (sh, ch) = sample.heading.sin_cos();
     let origin = DVec3::new(sample.position.x, sample.position.y, 0.0);
     let to_world = |v: DVec3| origin + DVec3::new(ch * v.x - sh * v.y, sh * v.x + ch * v.y, v.z);
-    for (dst, src) in body.parts.iter_mut().zip(local.iter()) {
+    for (dst, src) in body.parts.iter_mut().zip(posture.parts.iter()) {
         *dst = Capsule::new(to_world(src.a), to_world(src.b), src.radius);
     }
-    body.reference = to_world(z(0.30));
+    body.reference = to_world(posture.reference);
     body.ground = origin;
     body.heading = sample.heading;
+}
+
+/// Pose the mannequin for one motion sample, writing world-frame capsules.
+pub fn pose_body(m: &Mannequin, sample: &MotionSample, body: &mut Body) {
+    place(&posture(m, sample.speed, sample.distance), sample, body);
+}
+
+/// One co-worker's last posture, to place it again without working it out
+/// while the co-worker neither walks nor changes speed (standing or turning
+/// on the spot: most of a typical cell's steps). A posture is a function of
+/// the mannequin, the speed and the distance walked alone, so where those
+/// are the same bits so is the posture, and [`PoseMemo::pose`] gives the
+/// body [`pose_body`] gives, bit for bit: a memo changes no pose, only its
+/// cost.
+#[derive(Debug, Clone, Default)]
+pub struct PoseMemo {
+    last: Option<([u64; 4], Posture)>,
+}
+
+impl PoseMemo {
+    /// Pose `body` as [`pose_body`] does, reusing the last posture when its
+    /// inputs (the mannequin's height and scale, the speed, the distance)
+    /// were the same.
+    pub fn pose(&mut self, m: &Mannequin, sample: &MotionSample, body: &mut Body) {
+        let key = [m.height.to_bits(), m.s.to_bits(), sample.speed.to_bits(), sample.distance.to_bits()];
+        let posture = match &mut self.last {
+            Some((last, posture)) if *last == key => posture,
+            slot => &slot.insert((key, posture(m, sample.speed, sample.distance))).1,
+        };
+        place(posture, sample, body);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::DVec2;
+
+    /// Every coordinate's bits, so that a sign of zero counts too.
+    fn bits(body: &Body) -> Vec<u64> {
+        let mut out: Vec<u64> = body
+            .parts
+            .iter()
+            .flat_map(|c| [c.a, c.b].into_iter().flat_map(|p| p.to_array()))
+            .map(f64::to_bits)
+            .collect();
+        out.extend(body.parts.iter().map(|c| c.radius.to_bits()));
+        out.extend(body.reference.to_array().into_iter().chain(body.ground.to_array()).map(f64::to_bits));
+        out.push(body.heading.to_bits());
+        out
+    }
+
+    fn sample(x: f64, heading: f64, speed: f64, distance: f64) -> MotionSample {
+        MotionSample { position: DVec2::new(x, 0.3), heading, speed, velocity: DVec2::ZERO, distance }
+    }
+
+    /// Through a memo, a co-worker who walks, stops, turns on the spot,
+    /// stands, walks on and changes size is posed as [`pose_body`] poses
+    /// them, bit for bit, at every sample.
+    #[test]
+    fn a_memo_poses_as_pose_body_does() {
+        let (tall, short) = (Mannequin::new(1.9), Mannequin::new(1.6));
+        let mut samples = Vec::new();
+        for k in 0..20 {
+            let t = k as f64 * 0.05;
+            samples.push((tall, sample(1.0 + 0.4 * t, 0.2, 0.4, 0.4 * t)));
+        }
+        // Stopped: the same posture, turning and then still.
+        for k in 0..10 {
+            samples.push((tall, sample(1.4, 0.2 + 0.1 * k as f64, 0.0, 0.4)));
+        }
+        samples.extend([(tall, sample(1.4, 1.1, 0.0, 0.4)); 3]);
+        // The signs of zero of a heading are inputs too.
+        samples.extend([(tall, sample(1.4, -0.0, 0.0, 0.4)), (tall, sample(1.4, 0.0, 0.0, 0.4))]);
+        // Speeding up on the spot (the posture changes with speed alone).
+        samples.extend([(tall, sample(1.4, 1.1, 0.1, 0.4)), (tall, sample(1.4, 1.1, 0.2, 0.4))]);
+        // Another mannequin with the same motion.
+        samples.extend([(short, sample(1.4, 1.1, 0.2, 0.4)), (tall, sample(1.4, 1.1, 0.2, 0.4))]);
+        let mut memo = PoseMemo::default();
+        let (mut memoised, mut direct) = (Body::empty(), Body::empty());
+        for (i, (m, s)) in samples.iter().enumerate() {
+            memo.pose(m, s, &mut memoised);
+            pose_body(m, s, &mut direct);
+            assert_eq!(bits(&memoised), bits(&direct), "sample {i}: {s:?}");
+        }
+    }
 }

@@ -125,6 +125,20 @@ impl Human {
         sample
     }
 
+    /// As [`Self::pose_at`], through `memo`: the same body, bit for bit,
+    /// without posing it again while the motion sample has not changed.
+    pub fn pose_at_memo(
+        &self,
+        detour: Option<&Detour>,
+        t: f64,
+        memo: &mut gait::PoseMemo,
+        body: &mut Body,
+    ) -> MotionSample {
+        let sample = self.sample(detour, t);
+        memo.pose(&self.mannequin, &sample, body);
+        sample
+    }
+
     /// The detour that, from time `t` on (with `current` in force until
     /// then), walks to `target` at `speed`; then stands there, or
     /// (`resume`) walks back to where the scenario motion was left and

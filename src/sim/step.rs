@@ -176,8 +176,11 @@ fn sense_into(model: &CellModel, s: &SenseInputs<'_>, scratch: &mut Scratch, out
     let geometry = model.geometry();
     out.step = s.step;
     out.time = s.step as f64 * model.dt();
-    for (i, (h, body)) in model.humans().iter().zip(out.bodies.iter_mut()).enumerate() {
-        out.motions[i] = h.pose_at(if i == 0 { s.detour } else { None }, out.time, body);
+    // (A scratch made for another model still poses every co-worker.)
+    scratch.poses.resize_with(model.humans().len(), Default::default);
+    let people = model.humans().iter().zip(out.bodies.iter_mut()).zip(scratch.poses.iter_mut());
+    for (i, ((h, body), memo)) in people.enumerate() {
+        out.motions[i] = h.pose_at_memo(if i == 0 { s.detour } else { None }, out.time, memo, body);
     }
     crate::robot::forward_kinematics(robot, s.q, &mut out.kin);
     let (tool_link, tcp_offset) = model.tool();
@@ -247,6 +250,9 @@ pub struct Scratch {
     /// Its bounds from the last step (a speed-up only: the clearance is
     /// exact without them).
     fixture_cache: crate::geometry::ClearanceCache,
+    /// Each co-worker's last pose (a speed-up only: the same bodies
+    /// without it).
+    poses: Vec<crate::human::gait::PoseMemo>,
 }
 
 impl Scratch {
@@ -271,6 +277,7 @@ impl Scratch {
             perception: PerceptionScratch::default(),
             fixture_capsules: Vec::with_capacity(model.moving_elements().len()),
             fixture_cache: Default::default(),
+            poses: vec![Default::default(); model.humans().len()],
         }
     }
 }
