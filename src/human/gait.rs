@@ -80,8 +80,15 @@ struct Posture {
     reference: DVec3,
 }
 
-/// The posture at `speed` (m/s) after walking `distance` (m).
-fn posture(m: &Mannequin, speed: f64, distance: f64) -> Posture {
+impl Posture {
+    /// Every part collapsed at the origin (before the first posture).
+    const EMPTY: Self =
+        Self { parts: [Capsule::sphere(DVec3::ZERO, 0.0); super::body::BODY_PARTS], reference: DVec3::ZERO };
+}
+
+/// The posture at `speed` (m/s) after walking `distance` (m), written into
+/// `out` (in place: a memo's posture is not copied).
+fn posture(m: &Mannequin, speed: f64, distance: f64, out: &mut Posture) {
     let s = m.s;
     let alpha = smoothstep(speed / FULL_SWING_SPEED);
     let phi = std::f64::consts::TAU * distance / (CYCLE_LENGTH * s);
@@ -103,7 +110,7 @@ fn posture(m: &Mannequin, speed: f64, distance: f64) -> Posture {
 
     let up = |v: DVec3| v + DVec3::new(0.0, 0.0, hip_z);
     let z = |h: f64| DVec3::new(0.0, 0.0, hip_z + h * s);
-    let mut local = [Capsule::sphere(DVec3::ZERO, 0.0); super::body::BODY_PARTS];
+    let local = &mut out.parts;
     local[BodyPart::Head.index()] = Capsule::sphere(z(0.71) + DVec3::new(0.01 * s, 0.0, 0.0), 0.11 * s);
     local[BodyPart::Neck.index()] = Capsule::new(z(0.56), z(0.66), 0.055 * s);
     local[BodyPart::Torso.index()] = Capsule::new(z(0.17), z(0.43), 0.15 * s);
@@ -124,7 +131,7 @@ fn posture(m: &Mannequin, speed: f64, distance: f64) -> Posture {
         local[foot.index()] = Capsule::new(up(l.heel), up(l.toe), FOOT_RADIUS * s);
     }
 
-    Posture { parts: local, reference: z(0.30) }
+    out.reference = z(0.30);
 }
 
 /// Place `posture` at the sample's position and heading, writing
@@ -143,7 +150,9 @@ fn place(posture: &Posture, sample: &MotionSample, body: &mut Body) {
 
 /// Pose the mannequin for one motion sample, writing world-frame capsules.
 pub fn pose_body(m: &Mannequin, sample: &MotionSample, body: &mut Body) {
-    place(&posture(m, sample.speed, sample.distance), sample, body);
+    let mut p = Posture::EMPTY;
+    posture(m, sample.speed, sample.distance, &mut p);
+    place(&p, sample, body);
 }
 
 /// One co-worker's last posture, to place it again without working it out
@@ -153,9 +162,18 @@ pub fn pose_body(m: &Mannequin, sample: &MotionSample, body: &mut Body) {
 /// are the same bits so is the posture, and [`PoseMemo::pose`] gives the
 /// body [`pose_body`] gives, bit for bit: a memo changes no pose, only its
 /// cost.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct PoseMemo {
-    last: Option<([u64; 4], Posture)>,
+    /// The inputs of `posture`: the mannequin's height and scale, the
+    /// speed and the distance (bits); `None` before the first.
+    key: Option<[u64; 4]>,
+    posture: Posture,
+}
+
+impl Default for PoseMemo {
+    fn default() -> Self {
+        Self { key: None, posture: Posture::EMPTY }
+    }
 }
 
 impl PoseMemo {
@@ -164,11 +182,11 @@ impl PoseMemo {
     /// were the same.
     pub fn pose(&mut self, m: &Mannequin, sample: &MotionSample, body: &mut Body) {
         let key = [m.height.to_bits(), m.s.to_bits(), sample.speed.to_bits(), sample.distance.to_bits()];
-        let posture = match &mut self.last {
-            Some((last, posture)) if *last == key => posture,
-            slot => &slot.insert((key, posture(m, sample.speed, sample.distance))).1,
-        };
-        place(posture, sample, body);
+        if self.key != Some(key) {
+            posture(m, sample.speed, sample.distance, &mut self.posture);
+            self.key = Some(key);
+        }
+        place(&self.posture, sample, body);
     }
 }
 
