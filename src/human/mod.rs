@@ -126,7 +126,8 @@ impl Human {
     }
 
     /// As [`Self::pose_at`], through `memo`: the same body, bit for bit,
-    /// without posing it again while the motion sample has not changed.
+    /// without working out its posture again while the co-worker neither
+    /// walks on nor changes speed ([`gait::PoseMemo`]).
     pub fn pose_at_memo(
         &self,
         detour: Option<&Detour>,

@@ -250,7 +250,7 @@ pub struct Scratch {
     /// Its bounds from the last step (a speed-up only: the clearance is
     /// exact without them).
     fixture_cache: crate::geometry::ClearanceCache,
-    /// Each co-worker's last pose (a speed-up only: the same bodies
+    /// Each co-worker's last posture (a speed-up only: the same bodies
     /// without it).
     poses: Vec<crate::human::gait::PoseMemo>,
 }
