@@ -164,9 +164,10 @@ pub fn pose_body(m: &Mannequin, sample: &MotionSample, body: &mut Body) {
 /// cost.
 #[derive(Debug, Clone)]
 pub struct PoseMemo {
-    /// The inputs of `posture`: the mannequin's height and scale, the
-    /// speed and the distance (bits); `None` before the first.
-    key: Option<[u64; 4]>,
+    /// The inputs of `posture`: the mannequin's scale (all its lengths
+    /// follow from it), the speed and the distance (bits); `None` before
+    /// the first.
+    key: Option<[u64; 3]>,
     posture: Posture,
 }
 
@@ -178,10 +179,10 @@ impl Default for PoseMemo {
 
 impl PoseMemo {
     /// Pose `body` as [`pose_body`] does, reusing the last posture when its
-    /// inputs (the mannequin's height and scale, the speed, the distance)
-    /// were the same.
+    /// inputs (the mannequin's scale, the speed, the distance) were the
+    /// same.
     pub fn pose(&mut self, m: &Mannequin, sample: &MotionSample, body: &mut Body) {
-        let key = [m.height.to_bits(), m.s.to_bits(), sample.speed.to_bits(), sample.distance.to_bits()];
+        let key = [m.s.to_bits(), sample.speed.to_bits(), sample.distance.to_bits()];
         if self.key != Some(key) {
             posture(m, sample.speed, sample.distance, &mut self.posture);
             self.key = Some(key);
