@@ -306,12 +306,20 @@ impl Recording {
             return Ok(false);
         }
         self.overlays.push(frame.time, frame.tcp, self.trail_seconds);
+        // Each view's pixels go into a buffer an output is done with: the
+        // PNG pool's, else the video encoder's (no allocation per frame).
+        let pngs = self.pngs.as_ref();
         let views = self
             .outputs
-            .iter()
+            .iter_mut()
             .map(|o| {
                 let text = hud_text(&self.title, &o.name, frame, self.d0, self.pick_and_place);
-                (o.camera, text, self.pngs.as_ref().map(PngPool::buffer).unwrap_or_default())
+                let buffer = match (pngs, o.video.as_mut()) {
+                    (Some(pool), _) => pool.buffer(),
+                    (None, Some(video)) => video.spare().unwrap_or_default(),
+                    (None, None) => Vec::new(),
+                };
+                (o.camera, text, buffer)
             })
             .collect();
         let job = lanes::Job { frame: frame.to_owned_frame(), overlays: self.overlays.clone(), views };
@@ -326,11 +334,15 @@ impl Recording {
     fn write(&mut self, pixels: Vec<Vec<u8>>) -> Result<(), RecordingError> {
         let (w, h) = self.size;
         for (out, px) in self.outputs.iter_mut().zip(pixels) {
-            if let Some(v) = out.video.as_mut() {
-                v.push(&px)?;
-            }
-            if let (Some(dir), Some(pool)) = (&out.frames_dir, self.pngs.as_mut()) {
-                pool.submit(dir.join(format!("{:06}.png", self.written)), w, h, px)?;
+            match (&out.frames_dir, self.pngs.as_mut(), out.video.as_mut()) {
+                (Some(dir), Some(pool), video) => {
+                    if let Some(v) = video {
+                        v.push(&px)?;
+                    }
+                    pool.submit(dir.join(format!("{:06}.png", self.written)), w, h, px)?;
+                }
+                (_, _, Some(v)) => v.push_owned(px)?,
+                (_, _, None) => {}
             }
         }
         self.written += 1;

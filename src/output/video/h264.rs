@@ -84,21 +84,39 @@ impl H264Writer {
     }
 
     /// Queue one frame (tightly packed RGBA8 rows of the size given to
-    /// [`H264Writer::start`]).
+    /// [`H264Writer::start`]), copied into a buffer of its own.
     pub fn push(&mut self, rgba: &[u8]) -> Result<(), OutputError> {
-        let expected = self.width as usize * self.height as usize * 4;
-        if rgba.len() != expected {
-            return Err(self.encode_error(format!("a frame of {} bytes, not {expected}", rgba.len())));
-        }
-        let mut buffer = self.spare.try_recv().unwrap_or_default();
+        self.check(rgba.len())?;
+        let mut buffer = self.spare().unwrap_or_default();
         buffer.clear();
         buffer.extend_from_slice(rgba);
-        let sent = self.frames.as_ref().is_some_and(|tx| tx.send(buffer).is_ok());
+        self.push_owned(buffer)
+    }
+
+    /// Queue one frame as [`H264Writer::push`] does, handing the encoder
+    /// its buffer rather than a copy; [`H264Writer::spare`] gives buffers
+    /// back once encoded.
+    pub fn push_owned(&mut self, rgba: Vec<u8>) -> Result<(), OutputError> {
+        self.check(rgba.len())?;
+        let sent = self.frames.as_ref().is_some_and(|tx| tx.send(rgba).is_ok());
         if sent {
             return Ok(());
         }
         // The encoder stopped: it failed; say why.
         Err(self.stop().err().unwrap_or_else(|| self.encode_error("the encoder stopped".into())))
+    }
+
+    /// A buffer of a frame already encoded, to fill with another.
+    pub fn spare(&mut self) -> Option<Vec<u8>> {
+        self.spare.try_recv().ok()
+    }
+
+    fn check(&self, len: usize) -> Result<(), OutputError> {
+        let expected = self.width as usize * self.height as usize * 4;
+        match len == expected {
+            true => Ok(()),
+            false => Err(self.encode_error(format!("a frame of {len} bytes, not {expected}"))),
+        }
     }
 
     /// Encode what is queued, close the container and publish the file.
@@ -310,5 +328,50 @@ impl Mux {
         let mut out = writer.into_writer();
         std::io::Write::flush(&mut out).map_err(|e| e.to_string())?;
         out.into_inner().map_err(|e| e.to_string())?.sync_all().map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Frames of a moving gradient, 48×32.
+    fn frames() -> Vec<Vec<u8>> {
+        (0..12u32)
+            .map(|k| {
+                (0..48 * 32u32).flat_map(|i| [((i % 48) * 5 + k * 7) as u8, (i / 48 * 8) as u8, 90, 255]).collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_frame_handed_over_encodes_as_a_copied_one_and_its_buffer_comes_back() {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let (copied, owned) = (dir.path().join("copied.mp4"), dir.path().join("owned.mp4"));
+        let mut a = H264Writer::start(&copied, 48, 32, 10.0).expect("start");
+        let mut b = H264Writer::start(&owned, 48, 32, 10.0).expect("start");
+        let mut returned = 0;
+        for f in frames() {
+            a.push(&f).expect("push");
+            returned += usize::from(b.spare().is_some());
+            b.push_owned(f).expect("push_owned");
+        }
+        a.finish().expect("finish");
+        b.finish().expect("finish");
+        let read = |p: &Path| std::fs::read(p).expect("the video");
+        assert_eq!(read(&copied), read(&owned));
+        // Twelve frames through a queue of QUEUE: some buffers came back.
+        assert!(returned > 0, "no buffer came back");
+    }
+
+    #[test]
+    fn a_frame_of_the_wrong_size_is_refused_and_leaves_no_file() {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let target = dir.path().join("v.mp4");
+        let mut w = H264Writer::start(&target, 48, 32, 10.0).expect("start");
+        let e = w.push_owned(vec![0; 10]).expect_err("10 bytes");
+        assert!(e.to_string().contains("a frame of 10 bytes, not 6144"), "{e}");
+        drop(w);
+        assert_eq!(std::fs::read_dir(dir.path()).expect("the folder").count(), 0);
     }
 }

@@ -62,6 +62,26 @@ impl VideoWriter {
         }
     }
 
+    /// Append one frame as [`VideoWriter::push`] does, giving up its
+    /// buffer: the built-in encoder keeps it until the frame is encoded and
+    /// then offers it again through [`VideoWriter::spare`] (no copy); ffmpeg
+    /// is written from it and drops it.
+    pub fn push_owned(&mut self, rgba: Vec<u8>) -> Result<(), OutputError> {
+        match self {
+            Self::Builtin(w) => w.push_owned(rgba),
+            Self::Ffmpeg(w) => w.push(&rgba),
+        }
+    }
+
+    /// A buffer the encoder is done with, for another frame (built-in
+    /// encoder only).
+    pub fn spare(&mut self) -> Option<Vec<u8>> {
+        match self {
+            Self::Builtin(w) => w.spare(),
+            Self::Ffmpeg(_) => None,
+        }
+    }
+
     /// Finish the video and publish the file.
     pub fn finish(self) -> Result<PathBuf, OutputError> {
         match self {
