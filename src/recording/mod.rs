@@ -306,18 +306,19 @@ impl Recording {
             return Ok(false);
         }
         self.overlays.push(frame.time, frame.tcp, self.trail_seconds);
-        // Each view's pixels go into a buffer an output is done with: the
-        // PNG pool's, else the video encoder's (no allocation per frame).
+        // Each view's pixels go into a buffer of the output that will take
+        // them in `write` (the PNG pool, else the video encoder) once it is
+        // done with it: no allocation per frame.
         let pngs = self.pngs.as_ref();
         let views = self
             .outputs
             .iter_mut()
             .map(|o| {
                 let text = hud_text(&self.title, &o.name, frame, self.d0, self.pick_and_place);
-                let buffer = match (pngs, o.video.as_mut()) {
-                    (Some(pool), _) => pool.buffer(),
-                    (None, Some(video)) => video.spare().unwrap_or_default(),
-                    (None, None) => Vec::new(),
+                let buffer = match (&o.frames_dir, pngs, o.video.as_mut()) {
+                    (Some(_), Some(pool), _) => pool.buffer(),
+                    (_, _, Some(video)) => video.spare().unwrap_or_default(),
+                    (_, _, None) => Vec::new(),
                 };
                 (o.camera, text, buffer)
             })

@@ -86,7 +86,6 @@ impl H264Writer {
     /// Queue one frame (tightly packed RGBA8 rows of the size given to
     /// [`H264Writer::start`]), copied into a buffer of its own.
     pub fn push(&mut self, rgba: &[u8]) -> Result<(), OutputError> {
-        self.check(rgba.len())?;
         let mut buffer = self.spare().unwrap_or_default();
         buffer.clear();
         buffer.extend_from_slice(rgba);
