@@ -22,6 +22,7 @@ fn bench_frames(c: &mut Criterion) {
     group.measurement_time(std::time::Duration::from_secs(4));
     let variants: &[(&str, &[&str])] = &[
         ("test3_1280x720_fxaa_shadows", &[]),
+        ("test3_960x540_fxaa_shadows", &["render.width=960", "render.height=540"]),
         ("test3_1280x720_fxaa_shadows_from_scratch", &[]),
         ("test3_640x480_fxaa_shadows", &["render.width=640", "render.height=480"]),
         ("test3_1280x720_msaa4_shadows", &["render.msaa=4"]),
